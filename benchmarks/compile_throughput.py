@@ -33,7 +33,7 @@ INSTANCES = [
 
 def one_run(spec: str, opts: list[str], encoding: str, k: int, tmp: Path) -> dict:
     out = tmp / "bench.cnf"
-    argv = [sys.executable, "-m", "runners", "compile", spec, "-o", str(out), "--encoding", encoding, "--json", *opts]
+    argv = [sys.executable, "-m", "pomsat", "compile", spec, "-o", str(out), "--encoding", encoding, "--json", *opts]
     if encoding != "rank":
         argv += ["--k", str(k)]
     start = time.perf_counter()

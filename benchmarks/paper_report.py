@@ -23,10 +23,9 @@ from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
 
-from runners.records import load_records  # noqa: E402
-from runners.report import render_report  # noqa: E402
+from pomsat.runners.records import load_records
+from pomsat.runners.report import render_report
 
 #: family -> [(question, paper time column, paper memory column, paper config, best config)]
 QUESTIONS = {
@@ -84,7 +83,7 @@ def main() -> int:
     paper = list(csv.DictReader(open(results / "paper-tables.csv")))
     limit = max((float(r["limits"]["time_s"]) for r in records.values() if r.get("limits", {}).get("time_s")), default=0)
     lines = ["# The paper's tables reproduced (Chatterjee, Chmelik, Davies, AAAI 2016, Section 5)", "",
-             "Made by `python -m runners bench suites/paper.yaml --jobs 2` then "
+             "Made by `python -m pomsat bench suites/paper.yaml --jobs 2` then "
              "`python benchmarks/paper_report.py`.  ",
              f"Machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}; two tasks "
              f"at a time. Time limit {limit:.0f} s per task (the paper: 30 minutes), memory limit "

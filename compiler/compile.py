@@ -11,13 +11,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
 
-from compiler import __version__
-from compiler.dimacs import ClauseCounter, DimacsWriter
-from compiler.encodings import NO_PREPROCESS, EncodingInfo, make_encoding
-from compiler.model import Pomdp
-from compiler.preprocess import Preprocessed, preprocess
-from compiler.strategy import StrategyClass
-from compiler.symbols import SymbolMap, build_map, map_path_for, write_map
+from pomsat.compiler import __version__
+from pomsat.compiler.dimacs import ClauseCounter, DimacsWriter
+from pomsat.compiler.encodings import NO_PREPROCESS, EncodingInfo, make_encoding
+from pomsat.compiler.model import Pomdp
+from pomsat.compiler.preprocess import Preprocessed, preprocess
+from pomsat.compiler.strategy import StrategyClass
+from pomsat.compiler.symbols import SymbolMap, build_map, map_path_for, write_map
 
 
 @dataclass

@@ -10,9 +10,9 @@ from typing import Iterable
 
 import numpy as np
 
-from compiler.model import Pomdp
-from compiler.strategy import Strategy
-from compiler.symbols import SymbolMap
+from pomsat.compiler.model import Pomdp
+from pomsat.compiler.strategy import Strategy
+from pomsat.compiler.symbols import SymbolMap
 
 
 def truth_table(true_literals: Iterable[int], num_vars: int) -> np.ndarray:

@@ -121,7 +121,7 @@ def gbd_hash_of_file(path: Path) -> str:
     header lines, joined by single spaces, plus a final newline, through MD5. Streaming."""
     md5 = hashlib.md5()
     first = True
-    from compiler.cnfcheck import open_cnf
+    from pomsat.compiler.cnfcheck import open_cnf
 
     with open_cnf(path) as f:
         for raw in f:

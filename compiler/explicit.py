@@ -26,8 +26,8 @@ from __future__ import annotations
 from collections import deque
 from dataclasses import dataclass
 
-from compiler.model import Pomdp
-from compiler.strategy import Strategy, StrategyClass
+from pomsat.compiler.model import Pomdp
+from pomsat.compiler.strategy import Strategy, StrategyClass
 
 
 @dataclass(frozen=True)

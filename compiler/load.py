@@ -9,14 +9,14 @@ from __future__ import annotations
 import os
 from typing import Callable, Sequence
 
-from compiler.errors import ModelError, UsageError
-from compiler.model import Pomdp
+from pomsat.compiler.errors import ModelError, UsageError
+from pomsat.compiler.model import Pomdp
 
 Reader = Callable[[str, Sequence[str], Sequence[str]], Pomdp]
 
 
 def _readers() -> dict[str, Reader]:
-    from compiler.readers import cassandra, drn, native, prism
+    from pomsat.compiler.readers import cassandra, drn, native, prism
 
     return {
         ".yaml": native.read,
@@ -44,7 +44,7 @@ def load_model(source: str, targets: Sequence[str] = (), avoid: Sequence[str] = 
         return reader(source, targets, avoid)
     family, sep, preset = source.partition(":")
     if sep:
-        from compiler.families import generate_spec
+        from pomsat.compiler.families import generate_spec
 
         return generate_spec(family, preset, targets=targets, avoid=avoid)
     raise UsageError(f"{source}: no such file, and not a family spec FAMILY:PRESET")

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Iterable, Mapping, Sequence
 
-from compiler.errors import ModelError
+from pomsat.compiler.errors import ModelError
 
 Prob = Fraction | float
 
@@ -327,6 +327,6 @@ def from_dict(data: Mapping[str, object], path: str | None = None) -> Pomdp:
 
     This is the in-code API; the native reader uses the same builder with line numbers.
     """
-    from compiler.readers.native import build_native  # local import: readers depend on model
+    from pomsat.compiler.readers.native import build_native  # local import: readers depend on model
 
     return build_native(data, path=path, lines=None)

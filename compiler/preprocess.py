@@ -16,7 +16,7 @@ from __future__ import annotations
 from collections import deque
 from dataclasses import dataclass
 
-from compiler.model import Pomdp
+from pomsat.compiler.model import Pomdp
 
 UNREACHABLE = 1 << 30
 

@@ -8,9 +8,9 @@ the first keys are tried; the answer is winning either way.
 
 from __future__ import annotations
 
-from compiler.model import Pomdp
-from compiler.strategy import Strategy
-from compiler.verify import verify
+from pomsat.compiler.model import Pomdp
+from pomsat.compiler.strategy import Strategy
+from pomsat.compiler.verify import verify
 
 
 def shrink(pomdp: Pomdp, strategy: Strategy, max_trials: int = 200) -> Strategy:

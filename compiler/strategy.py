@@ -11,8 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Literal, Mapping
 
-from compiler.errors import ModelError, UsageError
-from compiler.model import Pomdp
+from pomsat.compiler.errors import ModelError, UsageError
+from pomsat.compiler.model import Pomdp
 
 Kind = Literal["memoryless", "fsc"]
 Controller = Literal["obs", "paper"]

@@ -11,12 +11,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from compiler import __version__
-from compiler.encodings.base import EncodingInfo
-from compiler.errors import ModelError
-from compiler.model import Pomdp
-from compiler.strategy import StrategyClass
-from compiler.varpool import Family
+from pomsat.compiler import __version__
+from pomsat.compiler.encodings.base import EncodingInfo
+from pomsat.compiler.errors import ModelError
+from pomsat.compiler.model import Pomdp
+from pomsat.compiler.strategy import StrategyClass
+from pomsat.compiler.varpool import Family
 
 FORMAT = "pomsat-symbols/1"
 

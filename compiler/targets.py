@@ -24,8 +24,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Iterable, Literal, Mapping, Sequence
 
-from compiler.errors import ModelError, UsageError
-from compiler.model import PomdpBuilder
+from pomsat.compiler.errors import ModelError, UsageError
+from pomsat.compiler.model import PomdpBuilder
 
 SpecKind = Literal["label", "not-label", "obs", "states"]
 

@@ -18,8 +18,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from compiler.model import Pomdp
-from compiler.strategy import Strategy
+from pomsat.compiler.model import Pomdp
+from pomsat.compiler.strategy import Strategy
 
 
 @dataclass(frozen=True)

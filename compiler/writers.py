@@ -41,8 +41,8 @@ from contextlib import contextmanager
 from fractions import Fraction
 from typing import IO, Any, Iterable, Iterator, Mapping
 
-from compiler.errors import UsageError
-from compiler.model import Pomdp, Prob
+from pomsat.compiler.errors import UsageError
+from pomsat.compiler.model import Pomdp, Prob
 
 NATIVE_EXTENSIONS = (".yaml", ".yml", ".json")
 

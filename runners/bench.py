@@ -28,10 +28,10 @@ from typing import Any, Callable, Iterator, Sequence
 
 import psutil
 
-from runners.records import (JSONL_NAME, RecordExists, append_jsonl, read_record, record_path,
+from pomsat.runners.records import (JSONL_NAME, RecordExists, append_jsonl, read_record, record_path,
                              regenerate_jsonl, remove_tmp_of, write_record)
-from runners.suite import Suite, Task, expand
-from runners.tasks import run_task
+from pomsat.runners.suite import Suite, Task, expand
+from pomsat.runners.tasks import run_task
 
 
 @dataclass

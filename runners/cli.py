@@ -12,8 +12,8 @@ import importlib
 import sys
 from typing import Sequence
 
-from compiler import __version__
-from compiler.errors import PomsatError
+from pomsat.compiler import __version__
+from pomsat.compiler.errors import PomsatError
 
 COMMANDS = (
     "solve", "explicit", "compile", "run", "decode", "verify", "generate", "solvers",
@@ -30,9 +30,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in COMMANDS:
         try:
-            module = importlib.import_module(f"runners.commands.{name}")
+            module = importlib.import_module(f"pomsat.runners.commands.{name}")
         except ModuleNotFoundError as exc:
-            if exc.name != f"runners.commands.{name}":
+            if exc.name != f"pomsat.runners.commands.{name}":
                 raise
             continue  # a command not written yet
         module.register(sub)

@@ -21,7 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable
 
-from compiler.errors import UsageError
+from pomsat.compiler.errors import UsageError
 
 SAT = "SAT"
 UNSAT = "UNSAT"

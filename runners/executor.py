@@ -45,7 +45,7 @@ from typing import Callable, Iterator, Sequence
 
 import psutil
 
-from compiler.errors import UsageError
+from pomsat.compiler.errors import UsageError
 
 MB = 1024 * 1024
 

@@ -1,4 +1,4 @@
-"""Child-process entry of a suite's explicit configuration: ``python -m runners.explicit_child``.
+"""Child-process entry of a suite's explicit configuration: ``python -m pomsat.runners.explicit_child``.
 
 :mod:`runners.tasks` runs the belief-support algorithm in a child process so that the task's
 time and memory limits hold for it (it is exponential). ``pomsat explicit`` would do, but the full
@@ -13,8 +13,8 @@ import argparse
 import sys
 from typing import Sequence
 
-from compiler.errors import PomsatError
-from runners.commands import explicit
+from pomsat.compiler.errors import PomsatError
+from pomsat.runners.commands import explicit
 
 
 def main(argv: Sequence[str] | None = None) -> int:

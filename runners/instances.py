@@ -20,18 +20,18 @@ from typing import Any, Callable
 
 import jinja2
 
-from compiler import __version__
-from compiler.compile import compile_to_file, preprocess_for
-from compiler.decode import decode
-from compiler.encodings import NEEDS_K
-from compiler.load import load_model
-from compiler.strategy import StrategyClass
-from compiler.verify import verify
-from runners.executor import Limits
-from runners.records import write_atomic
-from runners.registry import load_registry
-from runners.solver_run import run_solver
-from runners.suite import Suite, expand
+from pomsat.compiler import __version__
+from pomsat.compiler.compile import compile_to_file, preprocess_for
+from pomsat.compiler.decode import decode
+from pomsat.compiler.encodings import NEEDS_K
+from pomsat.compiler.load import load_model
+from pomsat.compiler.strategy import StrategyClass
+from pomsat.compiler.verify import verify
+from pomsat.runners.executor import Limits
+from pomsat.runners.records import write_atomic
+from pomsat.runners.registry import load_registry
+from pomsat.runners.solver_run import run_solver
+from pomsat.runners.suite import Suite, expand
 
 CSV_FIELDS = ("file", "gbd_hash", "instance", "model", "states", "config", "strategy", "memory", "controller",
               "deterministic", "encoding", "k", "complete", "variables", "clauses", "expected", "evidence",
@@ -100,7 +100,7 @@ def write_instances(suite: Suite, out_dir: Path, solve: bool = True,
 
 
 def render_description(suite: Suite, rows: list[dict[str, Any]]) -> str:
-    env = jinja2.Environment(loader=jinja2.PackageLoader("runners", "templates"), autoescape=False,
+    env = jinja2.Environment(loader=jinja2.PackageLoader("pomsat.runners", "templates"), autoescape=False,
                              trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True)
     return env.get_template("instances.md.j2").render(
         suite=suite, rows=rows, version=__version__, date=time.strftime("%Y-%m-%d"),

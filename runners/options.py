@@ -7,10 +7,10 @@ from __future__ import annotations
 
 import argparse
 
-from compiler.errors import UsageError
-from compiler.load import load_model
-from compiler.model import Pomdp
-from compiler.strategy import StrategyClass
+from pomsat.compiler.errors import UsageError
+from pomsat.compiler.load import load_model
+from pomsat.compiler.model import Pomdp
+from pomsat.compiler.strategy import StrategyClass
 
 ENCODINGS = ("layered", "paper", "rank")
 

@@ -15,7 +15,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (after choosing the backend)
 
 if TYPE_CHECKING:
-    from runners.report import Comparison, Table
+    from pomsat.runners.report import Comparison, Table
 
 _FLOOR_S = 1e-3  # log axes: times below a millisecond are drawn at a millisecond
 

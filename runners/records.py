@@ -14,7 +14,7 @@ import os
 from pathlib import Path
 from typing import Any, Iterable, Mapping
 
-from compiler.errors import UsageError
+from pomsat.compiler.errors import UsageError
 
 #: the merged view of a suite's records, regenerated from the per-task files
 JSONL_NAME = "records.jsonl"

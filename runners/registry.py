@@ -44,8 +44,8 @@ from typing import Any, Iterable, Iterator, Mapping
 
 import yaml
 
-from compiler.errors import UsageError
-from runners.conventions import PARSERS
+from pomsat.compiler.errors import UsageError
+from pomsat.runners.conventions import PARSERS
 
 ENV_VAR = "POMSAT_SOLVERS"
 PROOF_FORMATS = ("drat-binary", "drat-text", "frat", "none")
@@ -219,7 +219,7 @@ class SolverEntry:
         return _VERSIONS[key]
 
     def _ask_version(self, path: str) -> str | None:
-        from runners.executor import Limits, execute  # the executor imports nothing from here
+        from pomsat.runners.executor import Limits, execute  # the executor imports nothing from here
 
         with tempfile.TemporaryDirectory(prefix="pomsat-version-") as tmp:
             outcome = execute([path, *self.version_args], Limits(wall_s=VERSION_TIMEOUT_S),
@@ -267,7 +267,7 @@ class Registry:
 
 def default_file() -> Path:
     """The registry shipped with pomsat (``runners/data/solvers.yaml``)."""
-    return Path(str(importlib.resources.files("runners") / "data" / "solvers.yaml"))
+    return Path(str(importlib.resources.files("pomsat.runners") / "data" / "solvers.yaml"))
 
 
 def _fail(path: str, entry: str | None, key: str | None, message: str) -> UsageError:

@@ -28,10 +28,10 @@ from typing import Any, Iterable, Mapping, Sequence
 
 import jinja2
 
-from compiler.encodings import NEEDS_K
-from compiler.errors import UsageError
-from runners.records import load_records
-from runners.tasks import DECIDED
+from pomsat.compiler.encodings import NEEDS_K
+from pomsat.compiler.errors import UsageError
+from pomsat.runners.records import load_records
+from pomsat.runners.tasks import DECIDED
 
 TEMPLATES = Path(__file__).resolve().parent / "templates"
 TIME_KEY = "solve_s"
@@ -361,7 +361,7 @@ def render_report(results_dir: str | Path, out_dir: str | Path | None = None, ba
     files.latex.write_text(env.get_template("report.tex.j2").render(**context), encoding="utf-8")
     write_csv(records, files.csv)
     try:
-        from runners import plots
+        from pomsat.runners import plots
     except ImportError as exc:  # matplotlib is an optional extra
         files.notes.append(f"no plots: {exc} (pip install 'pomsat[plots]')")
         return files

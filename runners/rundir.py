@@ -21,9 +21,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Sequence
 
-from compiler.errors import UsageError
-from runners.records import write_atomic
-from runners.suite import Task
+from pomsat.compiler.errors import UsageError
+from pomsat.runners.records import write_atomic
+from pomsat.runners.suite import Task
 
 MANIFEST = "manifest.jsonl"
 SUITE_COPY = "suite.yaml"

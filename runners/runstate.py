@@ -17,8 +17,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping, Sequence
 
-from runners.rundir import RunDir
-from runners.suite import Task
+from pomsat.runners.rundir import RunDir
+from pomsat.runners.suite import Task
 
 STATES = ("done", "running", "pending", "failed", "missing")
 #: squeue's compact states that mean "not started yet" (anything else listed counts as running)

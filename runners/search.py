@@ -22,17 +22,17 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
-from compiler.compile import compile_to_file, preprocess_for
-from compiler.decode import decode
-from compiler.encodings import NEEDS_K
-from compiler.model import Pomdp
-from compiler.preprocess import preprocess
-from compiler.shrink import shrink
-from compiler.strategy import StrategyClass
-from compiler.verify import verify
-from runners.executor import Limits
-from runners.registry import Registry, load_registry
-from runners.solver_run import run_solver
+from pomsat.compiler.compile import compile_to_file, preprocess_for
+from pomsat.compiler.decode import decode
+from pomsat.compiler.encodings import NEEDS_K
+from pomsat.compiler.model import Pomdp
+from pomsat.compiler.preprocess import preprocess
+from pomsat.compiler.shrink import shrink
+from pomsat.compiler.strategy import StrategyClass
+from pomsat.compiler.verify import verify
+from pomsat.runners.executor import Limits
+from pomsat.runners.registry import Registry, load_registry
+from pomsat.runners.solver_run import run_solver
 
 
 @dataclass
@@ -209,7 +209,7 @@ def _safe(name: str) -> str:
 
 
 def _trivial_strategy(pomdp: Pomdp, cls: StrategyClass):
-    from compiler.strategy import Strategy
+    from pomsat.compiler.strategy import Strategy
 
     every = frozenset(range(pomdp.num_actions))
     acts = {(m, z): (every if cls.paper_controller else frozenset(a[:1]))

@@ -1,7 +1,7 @@
 """SLURM job arrays as text: rendering sbatch scripts and reading scheduler output (no I/O).
 
 pomsat does not schedule anything on a cluster; it writes ordinary job arrays whose elements each
-run ``python -m runners task RUN_DIR INDEX``. Everything here is pure (apart from reading the
+run ``python -m pomsat task RUN_DIR INDEX``. Everything here is pure (apart from reading the
 template that ships with the package), so the rendering has a golden-file test and the parsing
 of ``scontrol``/``squeue``/``sbatch`` output is tested on strings. Running those programs is
 :mod:`runners.slurm_io`'s job.
@@ -28,7 +28,7 @@ from typing import Iterable, Mapping, Sequence
 
 import jinja2
 
-from compiler.errors import UsageError
+from pomsat.compiler.errors import UsageError
 
 DEFAULT_MAX_ARRAY_SIZE = 1001
 TEMPLATE = "job.sbatch.j2"
@@ -149,7 +149,7 @@ def render_sbatch(ctx: SbatchContext) -> str:
     check_run_dir(ctx.run_dir)
     if ctx.max_parallel is not None and ctx.max_parallel < 1:
         raise UsageError(f"--max-parallel must be at least 1, not {ctx.max_parallel}")
-    source = resources.files("runners").joinpath("templates").joinpath(TEMPLATE).read_text()
+    source = resources.files("pomsat.runners").joinpath("templates").joinpath(TEMPLATE).read_text()
     return _environment().from_string(source).render(ctx=ctx)
 
 

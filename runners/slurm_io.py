@@ -11,8 +11,8 @@ import shutil
 import subprocess
 from pathlib import Path
 
-from compiler.errors import PomsatError, UsageError
-from runners.slurm import (DEFAULT_MAX_ARRAY_SIZE, parse_max_array_size, parse_sbatch_parsable,
+from pomsat.compiler.errors import PomsatError, UsageError
+from pomsat.runners.slurm import (DEFAULT_MAX_ARRAY_SIZE, parse_max_array_size, parse_sbatch_parsable,
                            parse_squeue)
 
 CLIENT_TIMEOUT_S = 60

@@ -17,11 +17,11 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from compiler.cnfcheck import check_model_detail, open_cnf
-from compiler.errors import UsageError
-from runners.conventions import SAT, UNKNOWN, UNSAT, parse
-from runners.executor import Limits, ProcessOutcome, execute
-from runners.registry import SolverEntry
+from pomsat.compiler.cnfcheck import check_model_detail, open_cnf
+from pomsat.compiler.errors import UsageError
+from pomsat.runners.conventions import SAT, UNKNOWN, UNSAT, parse
+from pomsat.runners.executor import Limits, ProcessOutcome, execute
+from pomsat.runners.registry import SolverEntry
 
 TIMEOUT = "TIMEOUT"
 MEMOUT = "MEMOUT"

@@ -39,9 +39,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-from compiler.errors import PomsatError, UsageError
-from compiler.readers.native import load_text
-from runners.options import ENCODINGS, class_for, k_from_args, memory_candidates, parse_int_or_auto
+from pomsat.compiler.errors import PomsatError, UsageError
+from pomsat.compiler.readers.native import load_text
+from pomsat.runners.options import ENCODINGS, class_for, k_from_args, memory_candidates, parse_int_or_auto
 
 SUITE_KEYS = ("name", "description", "solvers", "limits", "repetitions", "instances", "configurations")
 INSTANCE_KEYS = ("model", "name", "target", "avoid", "expected", "params")
@@ -374,7 +374,7 @@ def _check_solvers(where: _Where, configurations: Sequence[Mapping[str, Any]], s
     """Every solver named must have a registry entry (whether its binary is found is the run's business)."""
     if all(c["explicit"] for c in configurations):
         return
-    from runners.registry import load_registry
+    from pomsat.runners.registry import load_registry
 
     registry = load_registry(solvers_file)
     for i, c in enumerate(configurations):

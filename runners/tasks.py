@@ -25,14 +25,14 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
-from compiler import __version__
-from compiler.errors import PomsatError
-from compiler.load import load_model
-from compiler.model import Pomdp
-from runners.records import (RECORD_SCHEMA, RecordExists, load_records, read_record, record_path,
+from pomsat.compiler import __version__
+from pomsat.compiler.errors import PomsatError
+from pomsat.compiler.load import load_model
+from pomsat.compiler.model import Pomdp
+from pomsat.runners.records import (RECORD_SCHEMA, RecordExists, load_records, read_record, record_path,
                              write_record)
-from runners.search import SolveRequest, solve
-from runners.suite import Task
+from pomsat.runners.search import SolveRequest, solve
+from pomsat.runners.suite import Task
 
 __all__ = ["run_task", "verdict", "record_path", "write_record", "load_records", "read_record",
            "RecordExists", "DECIDED"]
@@ -143,18 +143,16 @@ def _run_sat(task: Task, pomdp: Pomdp, record: dict[str, Any], workdir: Path | N
 
 def _run_explicit(task: Task, record: dict[str, Any], workdir: Path | None) -> None:
     """The belief-support algorithm in a child process, so that the task's limits hold for it too."""
-    from runners.executor import Limits, execute
+    from pomsat.runners.executor import Limits, execute
 
-    argv = [sys.executable, "-m", "runners.explicit_child", task.instance, "--json"]
+    argv = [sys.executable, "-m", "pomsat.runners.explicit_child", task.instance, "--json"]
     for spec in task.targets:
         argv += ["--target", spec]
     for spec in task.avoid:
         argv += ["--avoid", spec]
-    root = str(Path(__file__).resolve().parent.parent)
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in (root, os.environ.get("PYTHONPATH")) if p)}
     limits = Limits.of(task.limits.time_s, task.limits.mem_mb)
     with tempfile.TemporaryDirectory(prefix="pomsat-explicit-") as tmp:
-        out = execute(argv, limits, Path(workdir) if workdir else Path(tmp), name="explicit", env=env)
+        out = execute(argv, limits, Path(workdir) if workdir else Path(tmp), name="explicit")
         stdout, stderr = out.stdout_text(), out.stderr_text()
     record.update(cpu_s=round(out.cpu_s, 6), peak_rss_mb=round(out.peak_rss_mb, 3))
     record["times"]["solve_s"] = out.wall_s

@@ -1,9 +1,8 @@
-"""Make tests/ importable (oracle, satcheck helpers) and the repo root, for a plain `pytest`."""
+"""Make tests/ importable (oracle, satcheck helpers) for a plain `pytest`; pomsat itself is installed."""
 
 import sys
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-for p in (HERE, HERE.parent):
-    if str(p) not in sys.path:
-        sys.path.insert(0, str(p))
+if str(HERE) not in sys.path:
+    sys.path.insert(0, str(HERE))

@@ -33,9 +33,9 @@ from fractions import Fraction
 from itertools import combinations
 from typing import Any, Callable, Iterator
 
-from compiler.model import Pomdp, PomdpBuilder
-from compiler.strategy import Strategy, StrategyClass
-from compiler.verify import verify
+from pomsat.compiler.model import Pomdp, PomdpBuilder
+from pomsat.compiler.strategy import Strategy, StrategyClass
+from pomsat.compiler.verify import verify
 
 Pick = Callable[[int, int], int]  # pick(lo, hi): an integer in [lo, hi], both included
 

@@ -11,13 +11,13 @@ from pathlib import Path
 
 from pysat.solvers import Minisat22
 
-from compiler.cnfcheck import check_model, iter_clauses, strict_check
-from compiler.compile import compile_to_file, preprocess_for
-from compiler.decode import decode
-from compiler.encodings import NEEDS_K
-from compiler.model import Pomdp
-from compiler.strategy import Strategy, StrategyClass
-from compiler.verify import verify
+from pomsat.compiler.cnfcheck import check_model, iter_clauses, strict_check
+from pomsat.compiler.compile import compile_to_file, preprocess_for
+from pomsat.compiler.decode import decode
+from pomsat.compiler.encodings import NEEDS_K
+from pomsat.compiler.model import Pomdp
+from pomsat.compiler.strategy import Strategy, StrategyClass
+from pomsat.compiler.verify import verify
 
 
 def sat_answer(pomdp: Pomdp, cls: StrategyClass, encoding: str, tmp: Path, *, k: int | None = None,

@@ -11,14 +11,14 @@ from pathlib import Path
 
 import pytest
 
-from runners.rundir import RunDir
-from runners.runstate import classify, log_error
+from pomsat.runners.rundir import RunDir
+from pomsat.runners.runstate import classify, log_error
 
 REPO = Path(__file__).resolve().parent.parent
 
 
 def pomsat(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "runners", *args], capture_output=True,
+    return subprocess.run([sys.executable, "-m", "pomsat", *args], capture_output=True,
                           text=True, timeout=120, cwd=REPO, env=env)
 
 

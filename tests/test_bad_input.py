@@ -11,8 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from compiler.errors import ModelError, PomsatError, UsageError
-from compiler.load import load_model
+from pomsat.compiler.errors import ModelError, PomsatError, UsageError
+from pomsat.compiler.load import load_model
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -224,7 +224,7 @@ def test_message(case: Case, tmp_path: Path) -> None:
 
 
 def cli(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "runners", "explicit", *args],
+    return subprocess.run([sys.executable, "-m", "pomsat", "explicit", *args],
                           capture_output=True, text=True, cwd=ROOT, timeout=120)
 
 

@@ -1,6 +1,6 @@
 """pomsat bench: atomic records, real solver runs, error records, and interruption with resume.
 
-The interruption tests start ``python -m runners bench`` as a subprocess, interrupt it while
+The interruption tests start ``python -m pomsat bench`` as a subprocess, interrupt it while
 solver processes run (a slow stand-in that holds a child process, then becomes the real kissat),
 and check that no process of the run survives, that no record is partial, and that the rerun runs
 exactly the missing tasks and leaves the earlier records untouched.
@@ -23,12 +23,12 @@ import pytest
 import yaml
 
 from fakes import survivors
-from runners.bench import bench, choose_jobs, usable_cores
-from runners.records import (JSONL_NAME, RecordExists, load_records, read_record, record_files,
+from pomsat.runners.bench import bench, choose_jobs, usable_cores
+from pomsat.runners.records import (JSONL_NAME, RecordExists, load_records, read_record, record_files,
                              remove_tmp_of, write_record)
-from runners.registry import load_registry
-from runners.report import render_report
-from runners.suite import expand, load_suite
+from pomsat.runners.registry import load_registry
+from pomsat.runners.report import render_report
+from pomsat.runners.suite import expand, load_suite
 
 REPO = Path(__file__).resolve().parent.parent
 SLOW = Path(__file__).resolve().parent / "bench_slow_solver.py"
@@ -70,7 +70,7 @@ def default_sigint() -> None:
 
 
 def bench_cmd(suite: Path, results: Path, *extra: str) -> list[str]:
-    return [sys.executable, "-m", "runners", "bench", str(suite), "--jobs", "2", "--results", str(results), "-q", *extra]
+    return [sys.executable, "-m", "pomsat", "bench", str(suite), "--jobs", "2", "--results", str(results), "-q", *extra]
 
 
 def wait_for(predicate, timeout: float, what: str) -> None:  # type: ignore[no-untyped-def]
@@ -126,7 +126,7 @@ def test_write_record_never_overwrites_unless_forced(tmp_path: Path) -> None:
 WRITER = """
 import os, sys, time
 sys.path.insert(0, {repo!r})
-from runners.records import write_record
+from pomsat.runners.records import write_record
 if {stall}:
     def stall(fd):  # the data is in the temporary file; the rename has not happened yet
         print("WRITTEN", flush=True)

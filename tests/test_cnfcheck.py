@@ -11,8 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from compiler import cnfcheck
-from compiler.cnfcheck import check_model, check_model_detail, iter_clauses, read_header, strict_check
+from pomsat.compiler import cnfcheck
+from pomsat.compiler.cnfcheck import check_model, check_model_detail, iter_clauses, read_header, strict_check
 
 
 def write(path: Path, text: str) -> Path:

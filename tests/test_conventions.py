@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from compiler.errors import UsageError
-from runners.conventions import PARSERS, SAT, UNKNOWN, UNSAT, Parsed, parse
+from pomsat.compiler.errors import UsageError
+from pomsat.runners.conventions import PARSERS, SAT, UNKNOWN, UNSAT, Parsed, parse
 
 
 def comp(stdout: str, rc: int) -> Parsed:

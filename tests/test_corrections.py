@@ -7,13 +7,13 @@ from pathlib import Path
 
 from pysat.solvers import Minisat22
 
-from compiler.cnfcheck import iter_clauses
-from compiler.dimacs import ClauseCounter, DimacsWriter
-from compiler.encodings.paper import PaperEncoding
-from compiler.explicit import explicit
-from compiler.model import Pomdp, from_dict
-from compiler.preprocess import preprocess
-from compiler.strategy import StrategyClass
+from pomsat.compiler.cnfcheck import iter_clauses
+from pomsat.compiler.dimacs import ClauseCounter, DimacsWriter
+from pomsat.compiler.encodings.paper import PaperEncoding
+from pomsat.compiler.explicit import explicit
+from pomsat.compiler.model import Pomdp, from_dict
+from pomsat.compiler.preprocess import preprocess
+from pomsat.compiler.strategy import StrategyClass
 from oracle import leaky_target
 
 CLASS = StrategyClass("memoryless")

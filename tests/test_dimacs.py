@@ -12,11 +12,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from compiler.cnfcheck import iter_clauses, read_header, strict_check
-from compiler.compile import compile_to_file
-from compiler.dimacs import ClauseCounter, DimacsWriter, gbd_hash_of_file
-from compiler.load import load_model
-from compiler.strategy import StrategyClass
+from pomsat.compiler.cnfcheck import iter_clauses, read_header, strict_check
+from pomsat.compiler.compile import compile_to_file
+from pomsat.compiler.dimacs import ClauseCounter, DimacsWriter, gbd_hash_of_file
+from pomsat.compiler.load import load_model
+from pomsat.compiler.strategy import StrategyClass
 
 ROOT = Path(__file__).resolve().parent.parent
 M3 = ROOT / "examples" / "paper-m3.yaml"
@@ -96,7 +96,7 @@ def test_compiled_files_are_strict_dimacs_with_gbd_hash(tmp_path: Path, suffix: 
 
 @pytest.mark.parametrize("solver", ["minisat", "cadical", "kissat"])
 def test_real_solvers_accept_the_files(tmp_path: Path, solver: str) -> None:
-    from runners.registry import load_registry
+    from pomsat.runners.registry import load_registry
 
     path = load_registry().get(solver).resolve()
     if path is None:

@@ -13,8 +13,8 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, given, settings
 
-from compiler.model import Pomdp
-from compiler.strategy import StrategyClass
+from pomsat.compiler.model import Pomdp
+from pomsat.compiler.strategy import StrategyClass
 from oracle import exists_winning, pomdps, random_pomdp
 from satcheck import winning_by_sat
 

@@ -16,8 +16,8 @@ from pathlib import Path
 import psutil
 import pytest
 
-from compiler.errors import UsageError
-from runners.executor import Limits, Terminated, execute
+from pomsat.compiler.errors import UsageError
+from pomsat.runners.executor import Limits, Terminated, execute
 
 from fakes import FAKES, new_marker, survivors, write_cnf
 

@@ -20,10 +20,10 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, given, settings
 
-from compiler.explicit import explicit, explicit_witness
-from compiler.model import Pomdp, PomdpBuilder
-from compiler.strategy import StrategyClass
-from compiler.verify import verify
+from pomsat.compiler.explicit import explicit, explicit_witness
+from pomsat.compiler.model import Pomdp, PomdpBuilder
+from pomsat.compiler.strategy import StrategyClass
+from pomsat.compiler.verify import verify
 from oracle import (
     leaky_target,
     ORACLE_CLASSES,
@@ -272,7 +272,7 @@ def test_long_chain_scales() -> None:
 
 
 def run_cli(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "runners", "explicit", *args],
+    return subprocess.run([sys.executable, "-m", "pomsat", "explicit", *args],
                           capture_output=True, text=True, cwd=ROOT, timeout=120)
 
 

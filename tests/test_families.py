@@ -14,16 +14,16 @@ from pathlib import Path
 
 import pytest
 
-from compiler.errors import UsageError
-from compiler.explicit import explicit
-from compiler.families import FAMILIES, comb, escape, generate_spec, hallway, params_for, rocksample
-from compiler.load import load_model
-from compiler.model import Pomdp
-from compiler.readers import drn, native
-from compiler.strategy import Strategy, StrategyClass
-from compiler.verify import verify
-from compiler.writers import to_native, write_drn, write_native
-from runners.cli import main
+from pomsat.compiler.errors import UsageError
+from pomsat.compiler.explicit import explicit
+from pomsat.compiler.families import FAMILIES, comb, escape, generate_spec, hallway, params_for, rocksample
+from pomsat.compiler.load import load_model
+from pomsat.compiler.model import Pomdp
+from pomsat.compiler.readers import drn, native
+from pomsat.compiler.strategy import Strategy, StrategyClass
+from pomsat.compiler.verify import verify
+from pomsat.compiler.writers import to_native, write_drn, write_native
+from pomsat.runners.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
 TABLES = Path("/work/shared/paper/tables.csv")
@@ -508,7 +508,7 @@ def test_pomsat_generate_rejects_bad_input(tmp_path: Path, capsys: pytest.Captur
 
 # -- memory needs through the SAT path (small instances; needs kissat) --------------------------
 def solve_json(args: list[str], capsys: pytest.CaptureFixture[str]) -> dict:
-    from runners.registry import load_registry
+    from pomsat.runners.registry import load_registry
 
     if load_registry().get("kissat").resolve() is None:
         pytest.skip("kissat is not installed")

@@ -11,11 +11,11 @@ from pathlib import Path
 
 import pytest
 
-from runners.cli import main
-from runners.conventions import SAT, UNKNOWN, UNSAT
-from runners.executor import Limits
-from runners.registry import load_registry
-from runners.solver_run import CRASH, ERROR, MEMOUT, TIMEOUT, SolverResult, run_solver
+from pomsat.runners.cli import main
+from pomsat.runners.conventions import SAT, UNKNOWN, UNSAT
+from pomsat.runners.executor import Limits
+from pomsat.runners.registry import load_registry
+from pomsat.runners.solver_run import CRASH, ERROR, MEMOUT, TIMEOUT, SolverResult, run_solver
 
 from fakes import fake_entry, new_marker, pigeonhole, small_sat, survivors, write_cnf, write_registry
 

@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from compiler.cnfcheck import strict_check
-from compiler.dimacs import gbd_hash_of_file
+from pomsat.compiler.cnfcheck import strict_check
+from pomsat.compiler.dimacs import gbd_hash_of_file
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -31,7 +31,7 @@ def test_instance_family(tmp_path: Path) -> None:
     suite = tmp_path / "suite.yaml"
     suite.write_text(SUITE % {"root": ROOT})
     out = tmp_path / "family"
-    proc = subprocess.run([sys.executable, "-m", "runners", "instances", str(suite), "-o", str(out), "-q"],
+    proc = subprocess.run([sys.executable, "-m", "pomsat", "instances", str(suite), "-o", str(out), "-q"],
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
     df = pd.read_csv(out / "instances.csv")

@@ -45,7 +45,7 @@ configurations:
   - {{name: my-sat-fsc2, solver: my-sat, encoding: layered, strategy: fsc, memory: 2}}
 """)
     results = tmp_path / "results"
-    proc = subprocess.run([sys.executable, "-m", "runners", "bench", str(suite), "--jobs", "2",
+    proc = subprocess.run([sys.executable, "-m", "pomsat", "bench", str(suite), "--jobs", "2",
                            "--results", str(results)], capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr[-2000:]
     records = [json.loads(p.read_text()) for p in sorted((results / "newsolver").glob("*.json"))]

@@ -26,7 +26,7 @@ def test_smallest_instance_of_each_family(tmp_path: Path) -> None:
     suite.write_text(head + "instances:\n" + "\n".join(keep)
                      + "\nconfigurations:\n" + configs)
     results = tmp_path / "results"
-    proc = subprocess.run([sys.executable, "-m", "runners", "bench", str(suite), "--jobs", "2",
+    proc = subprocess.run([sys.executable, "-m", "pomsat", "bench", str(suite), "--jobs", "2",
                            "--results", str(results)], capture_output=True, text=True, timeout=1200, cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr[-3000:]
     records = {json.loads(p.read_text())["task"]: json.loads(p.read_text())

@@ -11,10 +11,10 @@ from pathlib import Path
 import pytest
 import yaml
 
-from compiler.errors import ModelError, UsageError
-from compiler.load import load_model
-from compiler.model import Pomdp, from_dict
-from compiler.targets import StateSpec, parse_spec
+from pomsat.compiler.errors import ModelError, UsageError
+from pomsat.compiler.load import load_model
+from pomsat.compiler.model import Pomdp, from_dict
+from pomsat.compiler.targets import StateSpec, parse_spec
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"

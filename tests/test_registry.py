@@ -12,10 +12,10 @@ from pathlib import Path
 import pytest
 import yaml
 
-from compiler.errors import UsageError
-from runners import registry as reg
-from runners.cli import main
-from runners.registry import default_file, load_registry
+from pomsat.compiler.errors import UsageError
+from pomsat.runners import registry as reg
+from pomsat.runners.cli import main
+from pomsat.runners.registry import default_file, load_registry
 
 from fakes import write_registry
 

@@ -11,12 +11,12 @@ from pathlib import Path
 
 import pytest
 
-from runners.bench import bench
-from runners.records import load_records, write_record
-from runners.registry import load_registry
-from runners.report import render_report
-from runners.suite import load_suite
-from compiler.errors import UsageError
+from pomsat.runners.bench import bench
+from pomsat.runners.records import load_records, write_record
+from pomsat.runners.registry import load_registry
+from pomsat.runners.report import render_report
+from pomsat.runners.suite import load_suite
+from pomsat.compiler.errors import UsageError
 
 pd = pytest.importorskip("pandas")
 mpimg = pytest.importorskip("matplotlib.image")
@@ -95,12 +95,12 @@ def test_report_renders_every_output_and_shows_the_wrong_answer_in_red(wrong_sui
 
 
 def test_report_command_line(wrong_suite_results: Path, tmp_path: Path) -> None:
-    out = subprocess.run([sys.executable, "-m", "runners", "report", str(wrong_suite_results), "--out", str(tmp_path)],
+    out = subprocess.run([sys.executable, "-m", "pomsat", "report", str(wrong_suite_results), "--out", str(tmp_path)],
                          capture_output=True, text=True, timeout=120, cwd=REPO)
     assert out.returncode == 0, out.stderr
     assert (tmp_path / "report.md").read_text().startswith("# pomsat report: wrongish")
     assert str(tmp_path / "scatter.png") in out.stdout
-    bad = subprocess.run([sys.executable, "-m", "runners", "report", str(wrong_suite_results), "--baseline", "nope",
+    bad = subprocess.run([sys.executable, "-m", "pomsat", "report", str(wrong_suite_results), "--baseline", "nope",
                           "--best", "kissat", "--out", str(tmp_path)], capture_output=True, text=True, timeout=120, cwd=REPO)
     assert bad.returncode == 2 and "no configuration 'nope'" in bad.stderr
 

@@ -42,7 +42,7 @@ def write_suite(folder: Path, name: str, configurations: list[str], time_s: int,
 
 
 def pomsat(cluster: SlurmCluster, *args: str, timeout: float = 120) -> subprocess.CompletedProcess:
-    done = subprocess.run([sys.executable, "-m", "runners", *args], env=cluster.env,
+    done = subprocess.run([sys.executable, "-m", "pomsat", *args], env=cluster.env,
                           capture_output=True, text=True, timeout=timeout, cwd=REPO)
     assert done.returncode == 0, f"pomsat {' '.join(args)} exited {done.returncode}:\n" \
                                  f"{done.stdout}\n{done.stderr}"
@@ -104,7 +104,7 @@ def test_array_matches_local_bench(slurm: SlurmCluster, tmp_path: Path) -> None:
     assert "#SBATCH --array=0-19%2\n" in (run_dir / "job_0.sbatch").read_text()
 
     # the local run of the same suite, meanwhile (one worker: the array has the other core)
-    bench = subprocess.Popen([sys.executable, "-m", "runners", "bench", str(suite), "--jobs", "1",
+    bench = subprocess.Popen([sys.executable, "-m", "pomsat", "bench", str(suite), "--jobs", "1",
                               "--results", str(tmp_path / "bench"), "-q"],
                              cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:

@@ -10,8 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from compiler.errors import UsageError
-from runners.slurm import (DEFAULT_MAX_ARRAY_SIZE, ArrayPart, SbatchContext, compress_indices,
+from pomsat.compiler.errors import UsageError
+from pomsat.runners.slurm import (DEFAULT_MAX_ARRAY_SIZE, ArrayPart, SbatchContext, compress_indices,
                            job_limits, parse_max_array_size, parse_sbatch_parsable, parse_squeue,
                            render_sbatch, sanitize_job_name, slurm_time, split_indices)
 
@@ -44,7 +44,7 @@ def test_rendered_script_is_valid_bash_and_quotes_paths(tmp_path: Path) -> None:
     assert options["--partition"] == "short" and options["--account"] == "proj-42"
     exec_line = text.strip().splitlines()[-1]
     argv = shlex.split(exec_line)
-    assert argv[:6] == ["exec", "/opt/py env/bin/python3", "-m", "runners", "task",
+    assert argv[:6] == ["exec", "/opt/py env/bin/python3", "-m", "pomsat", "task",
                         "/scratch/pomsat runs/paper m1"]
     assert argv[6] == "$((SLURM_ARRAY_TASK_ID + 1001))"
 
@@ -61,7 +61,7 @@ def test_script_body_computes_the_manifest_index(tmp_path: Path) -> None:
     done = subprocess.run(["bash", str(script)], capture_output=True, text=True,
                           env=dict(os.environ, SLURM_ARRAY_TASK_ID="5"))
     assert done.returncode == 0, done.stderr
-    assert done.stdout.split("|")[:5] == ["-m", "runners", "task", str(tmp_path / "run 'x'"),
+    assert done.stdout.split("|")[:5] == ["-m", "pomsat", "task", str(tmp_path / "run 'x'"),
                                           "2007"]
 
 

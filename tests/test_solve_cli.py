@@ -24,7 +24,7 @@ CLASSES = [
 
 
 def pomsat(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "runners", *args], capture_output=True, text=True,
+    return subprocess.run([sys.executable, "-m", "pomsat", *args], capture_output=True, text=True,
                           timeout=300, cwd=cwd)
 
 

@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from compiler.errors import UsageError
-from runners.suite import Task, expand, load_suite
+from pomsat.compiler.errors import UsageError
+from pomsat.runners.suite import Task, expand, load_suite
 
 REPO = Path(__file__).resolve().parent.parent
 M1 = REPO / "examples" / "paper-m1.yaml"

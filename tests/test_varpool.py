@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from compiler.varpool import Family, VarPool
+from pomsat.compiler.varpool import Family, VarPool
 
 
 def test_ids_decode_back_to_family_and_index() -> None:

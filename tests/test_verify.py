@@ -17,9 +17,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from compiler.model import Pomdp, PomdpBuilder, from_dict
-from compiler.strategy import Strategy, StrategyClass
-from compiler.verify import Verdict, verify
+from pomsat.compiler.model import Pomdp, PomdpBuilder, from_dict
+from pomsat.compiler.strategy import Strategy, StrategyClass
+from pomsat.compiler.verify import Verdict, verify
 from oracle import leaky_target, memory_needed, paper_m1, paper_m2, paper_m3, randomisation_needed
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -309,7 +309,7 @@ def test_large_product_is_fast() -> None:
 
 
 def run_cli(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "runners", "verify", *args],
+    return subprocess.run([sys.executable, "-m", "pomsat", "verify", *args],
                           capture_output=True, text=True, cwd=ROOT, timeout=120)
 
 

@@ -6,14 +6,14 @@
 
 from __future__ import annotations
 
-from compiler.encodings.base import Encoding, EncodingInfo
-from compiler.encodings.layered import LayeredEncoding
-from compiler.encodings.paper import PaperEncoding
-from compiler.encodings.rank import RankEncoding
-from compiler.errors import UsageError
-from compiler.model import Pomdp
-from compiler.preprocess import Preprocessed
-from compiler.strategy import StrategyClass
+from pomsat.compiler.encodings.base import Encoding, EncodingInfo
+from pomsat.compiler.encodings.layered import LayeredEncoding
+from pomsat.compiler.encodings.paper import PaperEncoding
+from pomsat.compiler.encodings.rank import RankEncoding
+from pomsat.compiler.errors import UsageError
+from pomsat.compiler.model import Pomdp
+from pomsat.compiler.preprocess import Preprocessed
+from pomsat.compiler.strategy import StrategyClass
 
 ENCODINGS: dict[str, type[Encoding]] = {
     "layered": LayeredEncoding,

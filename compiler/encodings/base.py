@@ -19,11 +19,11 @@ from typing import Any
 
 import numpy as np
 
-from compiler.dimacs import ClauseSink
-from compiler.model import Pomdp
-from compiler.preprocess import Preprocessed
-from compiler.strategy import StrategyClass
-from compiler.varpool import Family, VarPool
+from pomsat.compiler.dimacs import ClauseSink
+from pomsat.compiler.model import Pomdp
+from pomsat.compiler.preprocess import Preprocessed
+from pomsat.compiler.strategy import StrategyClass
+from pomsat.compiler.varpool import Family, VarPool
 
 TARGET, KEPT, LOSING = 0, 1, 2
 

@@ -18,11 +18,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from compiler.dimacs import ClauseSink
-from compiler.encodings.base import Encoding, clauses_by_width, cols, csr_blocks
-from compiler.model import Pomdp
-from compiler.preprocess import Preprocessed
-from compiler.strategy import StrategyClass
+from pomsat.compiler.dimacs import ClauseSink
+from pomsat.compiler.encodings.base import Encoding, clauses_by_width, cols, csr_blocks
+from pomsat.compiler.model import Pomdp
+from pomsat.compiler.preprocess import Preprocessed
+from pomsat.compiler.strategy import StrategyClass
 
 
 class PaperEncoding(Encoding):

@@ -13,12 +13,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from compiler.dimacs import ClauseSink
-from compiler.encodings.base import KEPT, cols
-from compiler.encodings.witness import WitnessEncoding
-from compiler.model import Pomdp
-from compiler.preprocess import Preprocessed
-from compiler.strategy import StrategyClass
+from pomsat.compiler.dimacs import ClauseSink
+from pomsat.compiler.encodings.base import KEPT, cols
+from pomsat.compiler.encodings.witness import WitnessEncoding
+from pomsat.compiler.model import Pomdp
+from pomsat.compiler.preprocess import Preprocessed
+from pomsat.compiler.strategy import StrategyClass
 
 
 class RankEncoding(WitnessEncoding):

@@ -19,11 +19,11 @@ from typing import Iterator
 
 import numpy as np
 
-from compiler.dimacs import ClauseSink
-from compiler.encodings.base import LOSING, Encoding, cols, csr_blocks, state_aligned_chunks
-from compiler.model import Pomdp
-from compiler.preprocess import Preprocessed
-from compiler.strategy import StrategyClass
+from pomsat.compiler.dimacs import ClauseSink
+from pomsat.compiler.encodings.base import LOSING, Encoding, cols, csr_blocks, state_aligned_chunks
+from pomsat.compiler.model import Pomdp
+from pomsat.compiler.preprocess import Preprocessed
+from pomsat.compiler.strategy import StrategyClass
 
 
 @dataclass

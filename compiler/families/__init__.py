@@ -13,9 +13,9 @@ from __future__ import annotations
 from types import ModuleType
 from typing import Any, Sequence
 
-from compiler.errors import UsageError
-from compiler.families import comb, corridor, escape, hallway, rocksample
-from compiler.model import Pomdp
+from pomsat.compiler.errors import UsageError
+from pomsat.compiler.families import comb, corridor, escape, hallway, rocksample
+from pomsat.compiler.model import Pomdp
 
 #: family name -> module with PRESETS, ALIASES and generate(params, targets, avoid)
 FAMILIES: dict[str, ModuleType] = {

@@ -10,8 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Iterable, Sequence
 
-from compiler.model import Pomdp, PomdpBuilder, Prob
-from compiler.targets import apply_specs, replaces
+from pomsat.compiler.model import Pomdp, PomdpBuilder, Prob
+from pomsat.compiler.targets import apply_specs, replaces
 
 
 @dataclass

@@ -12,8 +12,8 @@ from __future__ import annotations
 from fractions import Fraction
 from typing import AbstractSet, Iterable, Mapping, Sequence
 
-from compiler.families._common import FamilyBuilder
-from compiler.model import Pomdp
+from pomsat.compiler.families._common import FamilyBuilder
+from pomsat.compiler.model import Pomdp
 
 ACTIONS = ("forward", "turn-left", "turn-right")
 HEADINGS = "NESW"  # clockwise

@@ -70,8 +70,8 @@ from __future__ import annotations
 import random
 from dataclasses import dataclass
 
-from compiler.families._grid import ACTIONS, DELTA, HEADINGS, SUCCESS, Cell, build, observation_of, state_name
-from compiler.model import Pomdp
+from pomsat.compiler.families._grid import ACTIONS, DELTA, HEADINGS, SUCCESS, Cell, build, observation_of, state_name
+from pomsat.compiler.model import Pomdp
 
 __all__ = ["ACTIONS", "HEADINGS", "SUCCESS", "HallwayParams", "Layout", "layout", "state_name", "observation", "generate"]
 

@@ -15,8 +15,8 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Sequence
 
-from compiler.families._common import FamilyBuilder
-from compiler.model import Pomdp
+from pomsat.compiler.families._common import FamilyBuilder
+from pomsat.compiler.model import Pomdp
 
 ACTIONS = ("east", "west")
 

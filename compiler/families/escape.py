@@ -54,8 +54,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from fractions import Fraction
 
-from compiler.families._common import FamilyBuilder
-from compiler.model import Pomdp
+from pomsat.compiler.families._common import FamilyBuilder
+from pomsat.compiler.model import Pomdp
 
 ACTIONS = ("north", "south", "east", "west")
 _DELTA = {"north": (-1, 0), "south": (1, 0), "east": (0, 1), "west": (0, -1)}

@@ -74,9 +74,9 @@ import math
 import random
 from dataclasses import dataclass
 
-from compiler.families._grid import ACTIONS, HEADINGS, SUCCESS, Cell, ahead, build, observation_of, state_name, turn
-from compiler.model import Pomdp
-from compiler.strategy import Strategy, StrategyClass
+from pomsat.compiler.families._grid import ACTIONS, HEADINGS, SUCCESS, Cell, ahead, build, observation_of, state_name, turn
+from pomsat.compiler.model import Pomdp
+from pomsat.compiler.strategy import Strategy, StrategyClass
 
 __all__ = ["ACTIONS", "HEADINGS", "SUCCESS", "HallwayParams", "Layout", "PRESETS", "layout", "generate",
            "follower", "follower_steps", "observation", "state_name"]

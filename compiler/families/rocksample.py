@@ -42,8 +42,8 @@ from dataclasses import dataclass
 from fractions import Fraction
 from itertools import product
 
-from compiler.families._common import FamilyBuilder
-from compiler.model import Pomdp
+from pomsat.compiler.families._common import FamilyBuilder
+from pomsat.compiler.model import Pomdp
 
 ACTIONS = ("north", "south", "east", "west", "sample")
 _DELTA = {"north": (-1, 0), "south": (1, 0), "east": (0, 1), "west": (0, -1)}

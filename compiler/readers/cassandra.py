@@ -31,9 +31,9 @@ import os
 from fractions import Fraction
 from typing import Any, Callable, Iterable, Sequence
 
-from compiler.errors import ModelError
-from compiler.model import Pomdp, PomdpBuilder, Prob, parse_probability, sums_to_one
-from compiler.targets import apply_specs
+from pomsat.compiler.errors import ModelError
+from pomsat.compiler.model import Pomdp, PomdpBuilder, Prob, parse_probability, sums_to_one
+from pomsat.compiler.targets import apply_specs
 
 START_OBS = "__start__"
 KEYWORDS = ("discount", "values", "states", "actions", "observations", "start", "T", "O", "R")

@@ -32,9 +32,9 @@ import os
 from fractions import Fraction
 from typing import Iterable, Sequence
 
-from compiler.errors import ModelError
-from compiler.model import Pomdp, PomdpBuilder, parse_probability
-from compiler.targets import apply_specs
+from pomsat.compiler.errors import ModelError
+from pomsat.compiler.model import Pomdp, PomdpBuilder, parse_probability
+from pomsat.compiler.targets import apply_specs
 
 TYPES = ("POMDP", "MDP")
 HEADERS = ("@type:", "@value_type:", "@parameters", "@placeholders", "@reward_models", "@nr_states", "@nr_choices", "@model")

@@ -29,9 +29,9 @@ from typing import Any, Mapping, Sequence
 
 import yaml
 
-from compiler.errors import ModelError
-from compiler.model import Pomdp, PomdpBuilder, Prob, parse_probability
-from compiler.targets import apply_specs, replaces
+from pomsat.compiler.errors import ModelError
+from pomsat.compiler.model import Pomdp, PomdpBuilder, Prob, parse_probability
+from pomsat.compiler.targets import apply_specs, replaces
 
 #: Lines of a composed document: a mapping becomes {key: (line, sub-tree)}, a sequence
 #: [(line, sub-tree), ...], a scalar None. Lines are 1-based.

@@ -14,9 +14,9 @@ import re
 import tempfile
 from typing import Any, Sequence
 
-from compiler.errors import ModelError, UsageError
-from compiler.model import Pomdp
-from compiler.readers.drn import parse_drn
+from pomsat.compiler.errors import ModelError, UsageError
+from pomsat.compiler.model import Pomdp
+from pomsat.compiler.readers.drn import parse_drn
 
 _WHERE = re.compile(r"at (\d+):(\d+)")  # Storm's parse errors say "Parsing error at LINE:COL"
 

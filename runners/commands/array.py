@@ -18,11 +18,11 @@ import sys
 from pathlib import Path
 from typing import Any, Sequence
 
-from compiler.errors import UsageError
-from runners import runstate, slurm, slurm_io
-from runners.records import write_atomic
-from runners.rundir import RunDir
-from runners.suite import Task, expand, load_suite
+from pomsat.compiler.errors import UsageError
+from pomsat.runners import runstate, slurm, slurm_io
+from pomsat.runners.records import write_atomic
+from pomsat.runners.rundir import RunDir
+from pomsat.runners.suite import Task, expand, load_suite
 
 #: the states a resubmission runs again
 RESUBMIT = ("failed", "missing")

@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 import sys
 
-from compiler.errors import UsageError
-from runners.bench import bench, summary_lines
-from runners.suite import load_suite
+from pomsat.compiler.errors import UsageError
+from pomsat.runners.bench import bench, summary_lines
+from pomsat.runners.suite import load_suite
 
 
 def register(sub: argparse._SubParsersAction) -> None:

@@ -16,11 +16,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Sequence
 
-from runners import runstate, slurm_io
-from runners.records import (RecordExists, read_record, record_path, regenerate_jsonl,
+from pomsat.runners import runstate, slurm_io
+from pomsat.runners.records import (RecordExists, read_record, record_path, regenerate_jsonl,
                              write_record)
-from runners.rundir import RunDir
-from runners.suite import Task
+from pomsat.runners.rundir import RunDir
+from pomsat.runners.suite import Task
 
 #: at most this many unfinished tasks are listed one per line in the text summary
 LISTED = 20

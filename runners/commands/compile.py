@@ -8,10 +8,10 @@ import sys
 import time
 from pathlib import Path
 
-from compiler.compile import compile_to_file, preprocess_for
-from compiler.encodings import NEEDS_K
-from compiler.errors import UsageError
-from runners.options import add_class_options, add_model_options, class_for, k_from_args, memory_candidates, model_from_args
+from pomsat.compiler.compile import compile_to_file, preprocess_for
+from pomsat.compiler.encodings import NEEDS_K
+from pomsat.compiler.errors import UsageError
+from pomsat.runners.options import add_class_options, add_model_options, class_for, k_from_args, memory_candidates, model_from_args
 
 
 def register(sub: argparse._SubParsersAction) -> None:

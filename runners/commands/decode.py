@@ -13,13 +13,13 @@ from pathlib import Path
 
 import yaml
 
-from compiler.cnfcheck import check_model
-from compiler.decode import decode
-from compiler.errors import ModelError, UsageError
-from compiler.symbols import read_map
-from compiler.verify import verify
-from runners.conventions import parse
-from runners.options import add_model_options, model_from_args
+from pomsat.compiler.cnfcheck import check_model
+from pomsat.compiler.decode import decode
+from pomsat.compiler.errors import ModelError, UsageError
+from pomsat.compiler.symbols import read_map
+from pomsat.compiler.verify import verify
+from pomsat.runners.conventions import parse
+from pomsat.runners.options import add_model_options, model_from_args
 
 
 def register(sub: argparse._SubParsersAction) -> None:

@@ -10,8 +10,8 @@ import json
 import time
 from typing import Any
 
-from compiler.explicit import explicit
-from runners.options import add_model_options, model_from_args
+from pomsat.compiler.explicit import explicit
+from pomsat.runners.options import add_model_options, model_from_args
 
 
 def register(subparsers: Any) -> None:

@@ -11,9 +11,9 @@ import os
 import time
 from typing import Any
 
-from compiler.errors import UsageError
-from compiler.writers import NATIVE_EXTENSIONS, write_drn, write_native
-from runners.options import add_model_options, model_from_args
+from pomsat.compiler.errors import UsageError
+from pomsat.compiler.writers import NATIVE_EXTENSIONS, write_drn, write_native
+from pomsat.runners.options import add_model_options, model_from_args
 
 
 def register(subparsers: Any) -> None:

@@ -6,8 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from runners.instances import write_instances
-from runners.suite import load_suite
+from pomsat.runners.instances import write_instances
+from pomsat.runners.suite import load_suite
 
 
 def register(sub: argparse._SubParsersAction) -> None:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from runners.report import render_report
+from pomsat.runners.report import render_report
 
 
 def register(sub: argparse._SubParsersAction) -> None:

@@ -13,9 +13,9 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from runners.executor import Limits
-from runners.registry import load_registry
-from runners.solver_run import SolverResult, run_solver
+from pomsat.runners.executor import Limits
+from pomsat.runners.registry import load_registry
+from pomsat.runners.solver_run import SolverResult, run_solver
 
 _S_LINE = {"SAT": "SATISFIABLE", "UNSAT": "UNSATISFIABLE"}
 

@@ -9,10 +9,10 @@ from pathlib import Path
 
 import yaml
 
-from compiler.errors import UsageError
-from runners.options import (add_class_options, add_model_options, class_for, k_from_args,
+from pomsat.compiler.errors import UsageError
+from pomsat.runners.options import (add_class_options, add_model_options, class_for, k_from_args,
                              memory_candidates, model_from_args)
-from runners.search import SolveRequest, solve
+from pomsat.runners.search import SolveRequest, solve
 
 
 def register(sub: argparse._SubParsersAction) -> None:

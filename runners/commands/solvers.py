@@ -9,7 +9,7 @@ import argparse
 import json
 from typing import Any
 
-from runners.registry import SolverEntry, load_registry
+from pomsat.runners.registry import SolverEntry, load_registry
 
 
 def register(subparsers: Any) -> None:

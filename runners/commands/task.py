@@ -12,9 +12,9 @@ from __future__ import annotations
 
 import argparse
 
-from compiler.errors import UsageError
-from runners.rundir import RunDir
-from runners.tasks import RecordExists, run_task, write_record
+from pomsat.compiler.errors import UsageError
+from pomsat.runners.rundir import RunDir
+from pomsat.runners.tasks import RecordExists, run_task, write_record
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

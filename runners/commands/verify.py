@@ -14,10 +14,10 @@ from typing import Any
 
 import yaml
 
-from compiler.errors import ModelError
-from compiler.strategy import Strategy
-from compiler.verify import verify
-from runners.options import add_model_options, model_from_args
+from pomsat.compiler.errors import ModelError
+from pomsat.compiler.strategy import Strategy
+from pomsat.compiler.verify import verify
+from pomsat.runners.options import add_model_options, model_from_args
 
 
 def register(subparsers: Any) -> None:
