@@ -5,7 +5,7 @@ Prints medians over 30 runs (after 3 warm-up runs) of:
   * the same with a memory limit (RLIMIT_AS in the child) and a time limit;
   * a bare ``subprocess.run`` of the same command, for reference;
   * run_solver() (executor + output parsing + model check) minus the child's CPU time.
-The target (issue 4) is an overhead under 50 ms. A benchmark, not a test:
+The target is an overhead under 50 ms. A benchmark, not a test:
 ``python benchmarks/executor_overhead.py [--solver NAME] [--runs N]``.
 """
 

@@ -1,4 +1,4 @@
-"""The paper's three tables beside pomsat's measurements (issue 5): results/paper/README.md.
+"""The paper's three tables beside pomsat's measurements: results/paper/README.md.
 
 Reads the run records of `pomsat bench suites/paper.yaml` (results/paper/*.json) and the paper's
 figures (results/paper/paper-tables.csv, a copy of the paper's tables), and writes per family a

@@ -1,4 +1,4 @@
-"""The explicit belief-support algorithm: does *any* strategy win almost surely? (DESIGN.md §1)
+"""The explicit belief-support algorithm: does *any* strategy win almost surely? (docs/semantics.md)
 
 This is the ground truth the SAT encodings are checked against, so it is written for clarity and
 correctness rather than speed, and shares no code with the encoders.

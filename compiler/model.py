@@ -1,7 +1,7 @@
 """The POMDP every reader produces and every encoder, verifier and generator consumes.
 
 Readers only parse syntax; they hand entries to :class:`PomdpBuilder` together with the line
-each came from, and the builder checks the semantics (DESIGN.md §1) so that every format gets the
+each came from, and the builder checks the semantics (docs/semantics.md) so that every format gets the
 same checks and the same messages (file, line, what was expected).
 
 States, actions and observations are dense integer ids with name tables; probabilities are kept
@@ -323,7 +323,7 @@ class PomdpBuilder:
 
 
 def from_dict(data: Mapping[str, object], path: str | None = None) -> Pomdp:
-    """Build a POMDP from the native format's dictionary (DESIGN.md §4) without line numbers.
+    """Build a POMDP from the native format's dictionary (docs/interfaces.md) without line numbers.
 
     This is the in-code API; the native reader uses the same builder with line numbers.
     """

@@ -1,4 +1,4 @@
-"""Sound preprocessing before encoding (DESIGN.md §2).
+"""Sound preprocessing before encoding (docs/encodings.md).
 
 * keep only states reachable from the initial support (over all actions; absorbing states stop);
 * the perfect-information MDP almost-sure winning region W: a state outside W is never in a
@@ -7,7 +7,7 @@
 * graph distances to the targets inside W, so that P_{s,m,j} with j < dist(s) can be omitted.
 
 With preprocessing off every state is kept and distances are taken as 1 (nothing is pruned).
-The completeness bound k* (DESIGN.md §2) is the number of non-target (state, memory) pairs kept:
+The completeness bound k* (docs/encodings.md) is the number of non-target (state, memory) pairs kept:
 a shortest compatible path to a target visits each non-target pair at most once.
 """
 

@@ -1,4 +1,4 @@
-"""Strategy classes (what is searched for) and strategies (what is found), DESIGN.md §1.
+"""Strategy classes (what is searched for) and strategies (what is found), docs/semantics.md.
 
 A strategy is kept in support form (Prop. 1 of the paper): for each action key the set of actions
 played with positive probability, for each update key the set of possible next memory states.

@@ -1,6 +1,6 @@
 """The symbol map written beside every CNF: families, name tables, class and encoding.
 
-Small JSON (DESIGN.md §3): decoding a solver's model needs only this file and the model, so a
+Small JSON (docs/encodings.md): decoding a solver's model needs only this file and the model, so a
 CNF solved anywhere (another machine, a competition run) can be turned back into a strategy.
 """
 

@@ -1,4 +1,4 @@
-"""State specs for ``--target SPEC`` and ``--avoid SPEC`` (DESIGN.md §4), shared by every reader.
+"""State specs for ``--target SPEC`` and ``--avoid SPEC`` (docs/interfaces.md), for every reader.
 
 Formats without targets (DRN, Cassandra, PRISM) need a way to name the goal; formats with targets
 (native) may have them overridden. The accepted forms:

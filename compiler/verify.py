@@ -1,7 +1,7 @@
-"""The independent verifier: does a given strategy win almost surely? (DESIGN.md §1)
+"""The independent verifier: does a given strategy win almost surely? (docs/semantics.md)
 
 Every strategy a SAT model decodes to is checked here before it is reported, so this module is
-written from DESIGN.md §1 alone and shares no code with the encoders or the preprocessing.
+written from docs/semantics.md alone and shares no code with the encoders or the preprocessing.
 
 The strategy wins iff in the finite product chain over (state, memory) pairs, restricted to the
 pairs reachable from (s, m0) for s in the initial support, every pair can reach a target pair

@@ -4,13 +4,13 @@ They exist so that generated instances (``pomsat generate``) and converted model
 other tools and read back by :mod:`compiler.readers`. Both write line by line to a stream, so a
 model of 50k states costs memory for one state's row at a time.
 
-Native (DESIGN.md §4): exact probabilities are written as integers or ``"p/q"`` strings, decimals
+Native (docs/interfaces.md): exact probabilities are written as integers or ``"p/q"`` strings, decimals
 as numbers; every state's observation is written; states with no row are absorbing (targets and
 avoid states). Observation ids are assigned by the reader in order of first appearance over the
 states, so a model whose observation ids already follow that order (every generator's does) reads
 back with the same fingerprint.
 
-DRN (Storm's explicit format, as ``maze.drn`` in the shared models)::
+DRN (Storm's explicit format, as ``tests/data/maze.drn``)::
 
     @type: POMDP / @parameters / @reward_models / @nr_states / @nr_choices / @model
     state 3 {1} goal              # id, {observation id}, labels
@@ -65,7 +65,7 @@ def _drn_probability(p: Prob, exact: bool) -> str:
 
 # -- native -------------------------------------------------------------------------------------
 def to_native(pomdp: Pomdp, labels: Labels | None = None) -> dict[str, Any]:
-    """The native format's dictionary (DESIGN.md §4) of ``pomdp``."""
+    """The native format's dictionary (docs/interfaces.md) of ``pomdp``."""
     sn, an, zn = pomdp.state_names, pomdp.action_names, pomdp.obs_names
     out: dict[str, Any] = {"name": pomdp.name, "states": list(sn), "actions": list(an)}
     out["initial"] = _native_initial(pomdp)

@@ -1,4 +1,4 @@
-# The paper's perfect-information MDP M3 (appendix; also the example of DESIGN.md section 4).
+# The paper's perfect-information MDP M3 (appendix; also the example of docs/interfaces.md).
 # At s0 action a leads to V and action b to U. From V the next state is U, s0 or G with
 # probability 1/3 each; from U it is U or s0 with probability 1/2 each (whatever the action).
 # Playing a at s0 reaches G almost surely; playing only b never reaches G.

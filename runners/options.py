@@ -1,6 +1,6 @@
 """Command-line options shared by several commands, so that each means the same everywhere.
 
-DESIGN.md §4: the class options and the model options are spelled and interpreted here once.
+docs/interfaces.md: the class options and the model options are spelled and interpreted here once.
 """
 
 from __future__ import annotations

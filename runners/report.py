@@ -1,4 +1,4 @@
-"""``pomsat report``: tables, a CSV and plots from run records alone (DESIGN.md §5, issue 4).
+"""``pomsat report``: tables, a CSV and plots from run records alone (docs/records.md).
 
 Everything is computed from the JSON records under a results folder; nothing is re-run and the
 suite file is not needed. Layout follows the paper's tables: one row per instance with its number

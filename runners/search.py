@@ -11,7 +11,7 @@ solver under the remaining time, and
   otherwise the next k;
 * anything else: ``unknown`` for this μ, with the solver's status as the reason.
 
-Nothing is printed here; the result is the JSON object of DESIGN.md §4 (plus ``attempts``).
+Nothing is printed here; the result is the JSON object of docs/interfaces.md (plus ``attempts``).
 """
 
 from __future__ import annotations

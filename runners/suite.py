@@ -14,7 +14,7 @@ data with a stable id and a lossless ``as_dict`` / ``from_dict``::
       - escape:3                       # family spec
       - model: models/chain.yaml       # a mapping for the optional keys
         name: chain                    # the instance's name in task ids and reports
-        target: [states:G]             # target / avoid specs (DESIGN.md §4)
+        target: [states:G]             # target / avoid specs (docs/interfaces.md)
         avoid: []
         expected: winning              # or {config-name: answer, "*": answer}
     configurations:

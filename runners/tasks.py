@@ -1,4 +1,4 @@
-"""The one code path from a :class:`~runners.suite.Task` to its run record (DESIGN.md §5).
+"""The one code path from a :class:`~runners.suite.Task` to its run record (docs/records.md).
 
 ``pomsat bench`` (in pool workers) and ``pomsat task`` (in SLURM array elements) both call
 :func:`run_task` and then :func:`write_record`, so a record means the same wherever it was made.

@@ -192,7 +192,7 @@ def paper_m2(shared_obs: bool = False) -> Pomdp:
 
 
 def paper_m3() -> Pomdp:
-    """The paper's M3 (DESIGN.md §4): winning by playing a at s0, losing by playing only b."""
+    """The paper's M3 (docs/interfaces.md): winning by playing a at s0, losing by playing only b."""
     b = PomdpBuilder(name="m3")
     b.declare_states(["s0", "V", "U", "G"])
     b.declare_actions(["a", "b"])

@@ -2,7 +2,7 @@
 
 The real-SLURM tests need ``sbatch`` to reach a controller that runs jobs on this machine. On CI and
 on a fresh machine there is none, so :func:`slurm_cluster` builds one, as root, the way
-FIELD-NOTES.md describes: install Debian's packages if ``sbatch`` is missing, write a ``slurm.conf``
+docs/cluster.md describes: install Debian's packages if ``sbatch`` is missing, write a ``slurm.conf``
 into a temporary folder (node ``localhost``, ``proctrack/linuxproc``, ``task/none``, every state,
 spool, pid and log file in that folder), start munged, slurmctld and ``slurmd -N localhost`` in the
 foreground as our own children, and wait until ``sinfo`` shows the node idle.
@@ -148,7 +148,7 @@ def _free_port() -> int:
 
 
 def _cpus() -> int:
-    """2 CPUs as in FIELD-NOTES, fewer on a smaller machine (more would drain the node)."""
+    """2 CPUs as in docs/cluster.md, fewer on a smaller machine (more would drain the node)."""
     return max(1, min(2, os.cpu_count() or 1))
 
 

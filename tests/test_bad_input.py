@@ -1,6 +1,6 @@
-"""Every bad-input case of issue 2 §2, in every format: the message names the file, the line of the
-offending entry and what was expected; through the CLI (`pomsat explicit`) the exit code is 2 with
-one `pomsat: error:` line and no traceback."""
+"""Every bad-input case (docs/interfaces.md) in every format: the message names the file, the line
+of the offending entry and what was expected; through the CLI (`pomsat explicit`) the exit code is 2
+with one `pomsat: error:` line and no traceback."""
 
 from __future__ import annotations
 

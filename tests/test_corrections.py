@@ -1,4 +1,4 @@
-"""Each soundness correction of DESIGN.md §2 matters: without it the paper's clause set answers
+"""Each soundness correction of docs/encodings.md matters: without it the paper's clause set answers
 wrongly on a model built here (and with it, the answer agrees with the explicit algorithm)."""
 
 from __future__ import annotations

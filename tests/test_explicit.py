@@ -74,7 +74,7 @@ def check_explicit_answer(p: Pomdp) -> bool:
 
 
 def plain_support_mdp_winning(p: Pomdp) -> bool:
-    """The WRONG algorithm of DESIGN.md §1: an MDP over supports alone (here only to show that
+    """The WRONG algorithm of docs/semantics.md: an MDP over supports alone (here only to show that
     the trap model really is a trap)."""
     absorbing = p.targets | p.avoid
     def split(states: set[int]) -> list[frozenset[int]]:

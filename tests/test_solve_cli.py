@@ -1,5 +1,5 @@
 """`pomsat solve` end to end with real solver binaries: the paper's examples, every class,
-the JSON object of DESIGN.md §4, strategy files, decode of a solver output produced outside."""
+the JSON object of docs/interfaces.md, strategy files, decode of a solver output produced outside."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""CNF encodings of "a winning strategy of this class exists" (DESIGN.md §2).
+"""CNF encodings of "a winning strategy of this class exists" (docs/encodings.md).
 
 ``make_encoding(name, ...)`` picks one by name: ``paper`` (the baseline), ``layered``
 (default), ``rank`` (size independent of k, always complete).

@@ -4,7 +4,7 @@ An encoding is an object built once per (model, class, k); it allocates its vari
 in the constructor and then ``emit(sink)`` streams all clauses to a sink as numpy blocks, so it
 can be run twice (count, then write) without ever holding the CNF in memory.
 
-Variable families common to all encodings (paper notation, DESIGN.md §2):
+Variable families common to all encodings (paper notation, docs/encodings.md):
   A[m, z, a]      action a is played in memory m at observation z (obs controller)
   A[m, a]         ... in memory m, whatever is observed (paper controller)
   M[m, z, a, m']  after a in memory m, seeing z (successor's observation), memory may become m'

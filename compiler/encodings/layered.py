@@ -1,7 +1,7 @@
 """The default encoding: witness edges plus path-length layers, one-sided and pruned.
 
 P[j, s, m] means "a compatible path of length ≤ j leads from (s, m) to a target" and occurs
-only positively, so only P ⇒ (chosen witness leads to a P at j-1) is written (DESIGN.md §2,
+only positively, so only P ⇒ (chosen witness leads to a P at j-1) is written (docs/encodings.md,
 correction 4): ¬E ∨ ¬P_{s,m,j} ∨ P_{t,m',j-1}, a three-literal clause per witness edge and layer,
 no Tseitin variables. P_{s,m,j} exists only for dist(s) ≤ j (distance pruning); P_{s,m,0} is
 never created for a non-target (correction 1). C_{s,m} → P_{s,m,k}.

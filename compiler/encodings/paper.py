@@ -1,7 +1,7 @@
 """The paper's clause set (Sections 3 and 4), the baseline every figure is compared against.
 
 Exactly the paper's constraints, full Tseitin equivalences included, with only the soundness
-corrections 1-3 of DESIGN.md §2 (¬P_{s,m,0} for non-targets, no C-propagation out of targets or
+corrections 1-3 of docs/encodings.md (¬P_{s,m,0} for non-targets, no C-propagation out of targets or
 avoid states, C for every initial state) and no preprocessing:
 
   memoryless (Section 3): per-state A[s, a] with A_{s,a} ⇔ A_{s',a} for states of one
@@ -30,7 +30,7 @@ class PaperEncoding(Encoding):
 
     def __init__(self, pomdp: Pomdp, cls: StrategyClass, pre: Preprocessed, k: int | None,
                  symmetry: bool = False, ablate: frozenset[int] = frozenset()) -> None:
-        """``ablate`` drops corrections (1, 2, 3) of DESIGN.md §2 — only for the tests that show
+        """``ablate`` drops corrections 1-3 (docs/encodings.md) — only for the tests that show
         each correction is needed; never reachable from the command line."""
         if k is None or k < 1:
             raise ValueError("the paper encoding needs k >= 1")

@@ -8,7 +8,7 @@ format. Supported: ``discount:``, ``values:``, ``states/actions/observations: N 
 are parsed only to be skipped. As in pomdp-solve, a later entry overrides an earlier one for the
 same cell, so the reader keeps per-cell tables and feeds the builder only at the end.
 
-**Observation splitting.** pomsat's POMDPs observe deterministically (DESIGN.md §1), Cassandra's
+**Observation splitting.** pomsat's POMDPs observe deterministically (docs/semantics.md), Cassandra's
 observe ``z`` with probability ``O(a, s', z)`` on entering ``s'`` by action ``a``. Each state
 ``s'`` becomes copies named ``s'|z``, one per observation ``z`` with ``O(a, s', z) > 0`` for some
 ``a``; copy ``s'|z`` is observed as ``z``. From any copy of ``s``, action ``a`` leads to ``s'|z``

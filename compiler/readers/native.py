@@ -1,4 +1,4 @@
-"""Reader of pomsat's native YAML/JSON model format (DESIGN.md §4).
+"""Reader of pomsat's native YAML/JSON model format (docs/interfaces.md).
 
 It exists so that a model written by hand (or by ``pomsat generate``) is checked with messages that
 name the line of the offending entry. PyYAML's composed nodes carry line numbers, so the file is

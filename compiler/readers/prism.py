@@ -2,7 +2,7 @@
 
 PRISM is a language, not a format: only Storm can build the state space. So this reader asks
 stormpy to build the model (with choice labels and all labels), makes a POMDP canonic (Storm's
-observation-consistent action order, FIELD-NOTES.md), exports it as DRN into a temporary file and
+observation-consistent action order, docs/solvers.md), exports it as DRN into a temporary file and
 reads that with :mod:`compiler.readers.drn`. Targets come from PRISM labels:
 ``--target label:goal``. Without stormpy installed: a UsageError naming the extra.
 """

@@ -1,4 +1,6 @@
-"""``pomsat explicit MODEL``: the belief-support baseline for general strategies (DESIGN.md §1, §4).
+"""``pomsat explicit MODEL``: the belief-support baseline for general strategies.
+
+See docs/semantics.md and docs/interfaces.md.
 
 Thin wrapper: load the model, time :func:`compiler.explicit.explicit`, print the answer.
 """

@@ -1,4 +1,6 @@
-"""``pomsat verify MODEL STRATEGY``: check a strategy file against a model (DESIGN.md §1, §4).
+"""``pomsat verify MODEL STRATEGY``: check a strategy file against a model.
+
+See docs/semantics.md and docs/interfaces.md.
 
 The strategy is the YAML/JSON written by :meth:`compiler.strategy.Strategy.to_named` (for example
 by ``pomsat solve --strategy-out``). Exit 0 whether or not it wins; exit 2 if the file cannot be
