@@ -4,8 +4,9 @@ Clauses arrive in blocks (numpy arrays of equal-width clauses), so formatting ru
 The exact ``p cnf V C`` header needs the clause count before the first clause: encoders are run
 twice, first into a :class:`ClauseCounter` (no formatting, no I/O), then into a
 :class:`DimacsWriter`, which checks that the second run produced exactly what was declared.
-The GBD hash (Global Benchmark Database, hash version 2: MD5 over every clause written as
-``lit ... 0``, clauses joined by single spaces, then one newline) is computed while writing.
+The GBD hash is gbd-tools' (the Global Benchmark Database's ``gbdhash``, gbd-tools 5.3.2 with its
+``gbdc`` extension): MD5 over the clause tokens -- comment and header lines dropped -- joined by
+single spaces, with no trailing newline. It is computed while writing.
 ``.cnf.gz`` and ``.cnf.xz`` are compressed on the fly.
 """
 
@@ -109,7 +110,6 @@ class DimacsWriter:
             raise RuntimeError(
                 f"internal error: {self.path} declares {self.declared} clauses but {self.written} were written"
             )
-        self._md5.update(b"\n")
         return self._md5.hexdigest()
 
     def abort(self) -> None:
@@ -117,8 +117,16 @@ class DimacsWriter:
 
 
 def gbd_hash_of_file(path: Path) -> str:
-    """GBD hash (version 2) of an existing DIMACS file: every number token outside comment and
-    header lines, joined by single spaces, plus a final newline, through MD5. Streaming."""
+    """GBD hash of an existing DIMACS file (plain, ``.gz`` or ``.xz``), as gbd-tools computes it:
+    every token outside comment and header lines, joined by single spaces, no trailing newline,
+    through MD5. Streaming.
+
+    >>> import tempfile, hashlib
+    >>> p = Path(tempfile.mkdtemp()) / "t.cnf"
+    >>> _ = p.write_text("c made by hand\\np cnf 3 2\\n1 -2 0\\n3  0\\n")
+    >>> gbd_hash_of_file(p) == hashlib.md5(b"1 -2 0 3 0").hexdigest()
+    True
+    """
     md5 = hashlib.md5()
     first = True
     from pomsat.compiler.cnfcheck import open_cnf
@@ -134,5 +142,4 @@ def gbd_hash_of_file(path: Path) -> str:
             chunk = b" ".join(toks)
             md5.update(chunk if first else b" " + chunk)
             first = False
-    md5.update(b"\n")
     return md5.hexdigest()

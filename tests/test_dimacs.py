@@ -18,31 +18,10 @@ from pomsat.compiler.dimacs import ClauseCounter, DimacsWriter, gbd_hash_of_file
 from pomsat.compiler.load import load_model
 from pomsat.compiler.strategy import StrategyClass
 
+from gbdtools import gbd_tools_hash
+
 ROOT = Path(__file__).resolve().parent.parent
 M3 = ROOT / "examples" / "paper-m3.yaml"
-
-
-def reference_gbd_hash(raw: bytes) -> str:
-    """GBD hash version 2, from its definition: every number token outside comment and header
-    lines, in file order, joined by single spaces, then one newline, through MD5. Byte-level,
-    like GBD's own normaliser, and independent of pomsat's writer."""
-    out = bytearray()
-    skip, space, start = False, False, True
-    for byte in raw:
-        ch = bytes([byte])
-        if not skip and (b"0" <= ch <= b"9" or ch == b"-"):
-            if space and not start:
-                out += b" "
-                space = False
-            out += ch
-            start = False
-        elif ch in (b"c", b"p"):
-            skip = True
-        elif byte <= 32:
-            space = True
-            if ch in (b"\n", b"\r"):
-                skip = False
-    return hashlib.md5(bytes(out) + b"\n").hexdigest()
 
 
 def read_bytes(path: Path) -> bytes:
@@ -72,8 +51,8 @@ def test_writer_hash_matches_reference_on_hand_made_clauses(tmp_path: Path) -> N
     digest = w.close()
     text = path.read_bytes()
     assert text == b"c a comment\nc\np cnf 5 5\n1 -2 0\n3 4 0\n-1 2 -3 0\n5 0\n-5 1 0\n"
-    assert digest == reference_gbd_hash(text) == gbd_hash_of_file(path)
-    assert digest == hashlib.md5(b"1 -2 0 3 4 0 -1 2 -3 0 5 0 -5 1 0\n").hexdigest()
+    assert digest == gbd_tools_hash(path) == gbd_hash_of_file(path)
+    assert digest == hashlib.md5(b"1 -2 0 3 4 0 -1 2 -3 0 5 0 -5 1 0").hexdigest()
 
 
 @pytest.mark.parametrize("suffix", [".cnf", ".cnf.gz", ".cnf.xz"])
@@ -85,7 +64,7 @@ def test_compiled_files_are_strict_dimacs_with_gbd_hash(tmp_path: Path, suffix: 
                            command_line=["pomsat", "compile", "m3"])
     assert strict_check(out) == (comp.num_vars, comp.num_clauses) == read_header(out)
     raw = read_bytes(out)
-    assert comp.gbd_hash == reference_gbd_hash(raw) == gbd_hash_of_file(out)
+    assert comp.gbd_hash == gbd_tools_hash(out) == gbd_hash_of_file(out)
     head = raw.split(b"p cnf")[0].decode()
     for needle in ("pomsat", "fingerprint " + pomdp.fingerprint(), "fsc-obs-mu2", f"encoding {encoding}",
                    "command pomsat compile m3"):
@@ -109,3 +88,18 @@ def test_real_solvers_accept_the_files(tmp_path: Path, solver: str) -> None:
         argv = [path, str(cnf)] + ([str(tmp_path / "out.txt")] if solver == "minisat" else [])
         proc = subprocess.run(argv, capture_output=True, text=True, timeout=60)
         assert proc.returncode == expect, (solver, model.name, proc.stdout[-500:], proc.stderr[-500:])
+
+
+@pytest.mark.parametrize("suffix", [".cnf", ".cnf.gz", ".cnf.xz"])
+def test_compile_prints_and_stores_gbd_tools_hash(tmp_path: Path, suffix: str) -> None:
+    """The hash ``pomsat compile`` prints and writes into the symbol map is gbd-tools' own."""
+    import json
+    import sys
+
+    out = tmp_path / f"m3{suffix}"
+    proc = subprocess.run([sys.executable, "-m", "pomsat", "compile", str(M3), "-o", str(out)],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    expected = gbd_tools_hash(out)
+    assert f"gbd hash {expected}" in proc.stdout
+    assert json.loads((tmp_path / "m3.map.json").read_text())["cnf"]["gbd_hash"] == expected

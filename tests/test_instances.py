@@ -12,6 +12,8 @@ import pandas as pd
 from pomsat.compiler.cnfcheck import strict_check
 from pomsat.compiler.dimacs import gbd_hash_of_file
 
+from gbdtools import gbd_tools_hash
+
 ROOT = Path(__file__).resolve().parent.parent
 
 SUITE = """
@@ -40,7 +42,7 @@ def test_instance_family(tmp_path: Path) -> None:
         path = out / row.file
         assert path.name.endswith(".cnf.xz")
         assert strict_check(path) == (row.variables, row.clauses)
-        assert gbd_hash_of_file(path) == row.gbd_hash
+        assert gbd_hash_of_file(path) == row.gbd_hash == gbd_tools_hash(path)
         assert (out / row.file.replace(".cnf.xz", ".map.json")).exists()
     expected = {(r.instance, r.config): r.expected for r in df.itertuples()}
     assert expected[("paper-m1", "ml-rank")] == "SAT"
