@@ -6,6 +6,12 @@ section of the family's description, rendered from a template. The expected stat
 never assumed: ``SAT`` only after a solver's model decoded into a strategy the verifier
 accepts, ``UNSAT`` only for a complete instance the solver refuted, ``unknown`` otherwise (or
 with ``--no-solve``).
+
+Two configurations can compile one instance to the very same CNF (e.g. a model whose
+preprocessing leaves nothing for the encodings to differ on). Only the first file of each GBD hash
+is kept; the later rows point at it (``file``), name the row it duplicates (``duplicate_of``),
+keep their own symbol map (``map``) and reuse the first solver run, judged under their own
+completeness and decoded through their own map.
 """
 
 from __future__ import annotations
@@ -33,7 +39,7 @@ from pomsat.runners.registry import load_registry
 from pomsat.runners.solver_run import run_solver
 from pomsat.runners.suite import Suite, expand
 
-CSV_FIELDS = ("file", "gbd_hash", "instance", "model", "states", "config", "strategy", "memory", "controller",
+CSV_FIELDS = ("file", "map", "duplicate_of", "gbd_hash", "instance", "model", "states", "config", "strategy", "memory", "controller",
               "deterministic", "encoding", "k", "complete", "variables", "clauses", "expected", "evidence",
               "solver", "solve_s", "compile_s")
 
@@ -45,6 +51,7 @@ def write_instances(suite: Suite, out_dir: Path, solve: bool = True,
     registry = load_registry(suite.solvers_file)
     rows: list[dict[str, Any]] = []
     seen: set[str] = set()
+    firsts: dict[str, dict[str, Any]] = {}  # gbd hash -> the first row, its key and its solver run
     for task in expand(suite):
         key = f"{task.instance_name}__{task.config_name}"
         if key in seen or task.config.get("explicit"):
@@ -66,18 +73,28 @@ def write_instances(suite: Suite, out_dir: Path, solve: bool = True,
         say(f"compiling {path.name}")
         comp = compile_to_file(pomdp, cls, c["encoding"], k, path, pre=pre, symmetry=bool(c["symmetry"]),
                                command_line=["pomsat", "instances", str(suite.path), key])
-        row = {"file": path.name, "gbd_hash": comp.gbd_hash, "instance": task.instance_name, "model": pomdp.name,
+        first = firsts.get(comp.gbd_hash)
+        if first is not None:
+            path.unlink()  # the same CNF is already in the set: one file per hash
+            say(f"{key} is the same CNF as {first['row']['file']} (gbd hash {comp.gbd_hash})")
+        row = {"file": path.name if first is None else first["row"]["file"], "map": comp.map_path.name,
+               "duplicate_of": "" if first is None else first["key"],
+               "gbd_hash": comp.gbd_hash, "instance": task.instance_name, "model": pomdp.name,
                "states": pomdp.num_states, "config": c["name"], "strategy": cls.kind, "memory": cls.memory,
                "controller": cls.controller, "deterministic": cls.deterministic, "encoding": c["encoding"],
                "k": "" if k is None else k, "complete": comp.info.complete, "variables": comp.num_vars,
                "clauses": comp.num_clauses, "expected": "unknown", "evidence": "not solved", "solver": "",
                "solve_s": "", "compile_s": round(comp.compile_s, 3)}
+        run = None if first is None else first["run"]
         if solve:
-            entry = registry.get(c["solver"])
-            say(f"solving {path.name} with {entry.name}")
-            with tempfile.TemporaryDirectory(prefix="pomsat-inst-") as tmp:
-                run = run_solver(entry, path, Limits.of(suite.limits.time_s, suite.limits.mem_mb), Path(tmp))
-            row.update(solver=f"{entry.name} {run.version or ''}".strip(), solve_s=round(run.wall_s, 3))
+            if run is None:
+                entry = registry.get(c["solver"])
+                say(f"solving {path.name} with {entry.name}")
+                with tempfile.TemporaryDirectory(prefix="pomsat-inst-") as tmp:
+                    run = run_solver(entry, path, Limits.of(suite.limits.time_s, suite.limits.mem_mb), Path(tmp))
+                row.update(solver=f"{entry.name} {run.version or ''}".strip(), solve_s=round(run.wall_s, 3))
+            else:
+                row.update(solver=first["row"]["solver"], solve_s=first["row"]["solve_s"])
             if run.status == "SAT":
                 verdict = verify(pomdp, decode(comp.symmap, pomdp, run.assignment or ()))
                 row.update(expected="SAT" if verdict.ok else "unknown",
@@ -89,6 +106,8 @@ def write_instances(suite: Suite, out_dir: Path, solve: bool = True,
                            else f"solver UNSAT below the completeness bound (k={k})")
             else:
                 row["evidence"] = f"solver status {run.status}"
+        if first is None:
+            firsts[comp.gbd_hash] = {"row": row, "key": key, "run": run}
         rows.append(row)
     buf = io.StringIO()
     writer = csv.DictWriter(buf, fieldnames=CSV_FIELDS)

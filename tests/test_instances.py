@@ -52,3 +52,42 @@ def test_instance_family(tmp_path: Path) -> None:
     assert expected[("corridor-5", "ml-layered-k2")] == "unknown"
     readme = (out / "README.md").read_text()
     assert "inst-test" in readme and all(f in readme for f in df.file)
+
+
+DUP_SUITE = """
+name: dup-test
+limits: {time_s: 30}
+instances:
+  - model: %(root)s/examples/paper-m2.yaml
+  - model: %(root)s/examples/paper-m1.yaml
+configurations:
+  - {name: rank, solver: kissat, encoding: rank}
+  - {name: layered-k8, solver: minisat, encoding: layered, k: 8}
+"""
+
+
+def test_identical_cnfs_are_kept_once_and_flagged(tmp_path: Path) -> None:
+    """M2 compiles to one CNF under rank and under layered k = 8: one file, the second row flagged."""
+    suite = tmp_path / "suite.yaml"
+    suite.write_text(DUP_SUITE % {"root": ROOT})
+    out = tmp_path / "family"
+    proc = subprocess.run([sys.executable, "-m", "pomsat", "instances", str(suite), "-o", str(out), "-q"],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    df = pd.read_csv(out / "instances.csv", keep_default_na=False)
+    assert len(df) == 4
+    files = sorted(p.name for p in out.glob("*.cnf.xz"))
+    assert len(files) == df.gbd_hash.nunique() == len(set(df.file))  # one file per hash
+    for row in df.itertuples():
+        assert gbd_tools_hash(out / row.file) == row.gbd_hash
+        assert (out / row.map).exists()
+    m2 = df[df.instance == "paper-m2"].set_index("config")
+    assert m2.loc["rank", "gbd_hash"] == m2.loc["layered-k8", "gbd_hash"]
+    assert m2.loc["rank", "duplicate_of"] == ""
+    assert m2.loc["layered-k8", "duplicate_of"] == "paper-m2__rank"
+    assert m2.loc["layered-k8", "file"] == "paper-m2__rank.cnf.xz"
+    assert not (out / "paper-m2__layered-k8.cnf.xz").exists()
+    assert (m2.expected == "UNSAT").all()
+    firsts = df[df.duplicate_of == ""]
+    assert set(firsts.file) == set(files)
+    assert "in 3 files (1 the same CNF as another" in proc.stdout
