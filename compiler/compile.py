@@ -17,6 +17,7 @@ from pomsat.compiler.encodings import NO_PREPROCESS, EncodingInfo, make_encoding
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.preprocess import Preprocessed, preprocess
 from pomsat.compiler.strategy import StrategyClass
+from pomsat.compiler.text import token
 from pomsat.compiler.symbols import SymbolMap, build_map, map_path_for, write_map
 
 
@@ -59,15 +60,15 @@ def compile_to_file(
     info = enc.info()
     comments = [
         f"pomsat {__version__}: almost-sure reachability with a small strategy",
-        f"model {pomdp.name} fingerprint {pomdp.fingerprint()} states {pomdp.num_states} "
+        f"model {token(pomdp.name)} fingerprint {pomdp.fingerprint()} states {pomdp.num_states} "
         f"actions {pomdp.num_actions} observations {pomdp.num_obs}",
         f"class {cls.label()} ({', '.join(f'{k_}={v}' for k_, v in cls.as_dict().items())})",
         f"encoding {encoding} k {k if k is not None else '-'} complete {str(info.complete).lower()} "
         f"preprocess {str(pre.enabled).lower()} symmetry {str(symmetry).lower()}",
     ]
     if command_line:
-        comments.append("command " + " ".join(command_line))
-    comments.append(f"symbols {map_path_for(out).name}")
+        comments.append("command " + " ".join(token(a) for a in command_line))
+    comments.append(f"symbols {token(map_path_for(out).name)}")
     # V is the largest variable that occurs (ids a family reserved but no clause uses are left
     # out of the count, so solvers see no header mismatch); the map keeps the families' ranges
     info.num_vars = counter.max_var

@@ -20,6 +20,8 @@ from typing import IO, Iterable, Protocol, Sequence
 
 import numpy as np
 
+from pomsat.compiler.text import one_line
+
 #: rows formatted per string-formatting call: bounds the memory of one chunk of text
 _CHUNK_ROWS = 65536
 
@@ -79,7 +81,8 @@ class DimacsWriter:
         self._md5 = hashlib.md5()
         self._started = False
         self._out = open_output(self.path)
-        head = "".join(f"c {line}\n" if line else "c\n" for line in comments)
+        # a comment is one line whatever it holds: a newline in a name must not start a clause
+        head = "".join(f"c {one_line(line, ascii=True)}\n" if line else "c\n" for line in comments)
         self._out.write(head.encode() + f"p cnf {num_vars} {num_clauses}\n".encode())
 
     def _emit(self, text: bytes) -> None:

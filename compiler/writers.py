@@ -43,6 +43,7 @@ from typing import IO, Any, Iterable, Iterator, Mapping
 
 from pomsat.compiler.errors import UsageError
 from pomsat.compiler.model import Pomdp, Prob
+from pomsat.compiler.text import one_line, token
 
 NATIVE_EXTENSIONS = (".yaml", ".yml", ".json")
 
@@ -164,6 +165,14 @@ def _drn_label(name: str) -> str:
     return name if name and all(c.isalnum() or c == "_" for c in name) else _q(name)
 
 
+def _drn_action(name: str) -> str:
+    """An action name as DRN's ``action NAME`` line takes it: one word, or refused (no quoting)."""
+    if not name or name[0] == "[" or any(c.isspace() or not c.isprintable() for c in name):
+        raise UsageError(f"action {one_line(token(name))} cannot be written to DRN "
+                         "(an action name there is one word of printable characters)")
+    return name
+
+
 @contextmanager
 def _opened(target: str | os.PathLike[str] | IO[str]) -> Iterator[IO[str]]:
     if hasattr(target, "write"):
@@ -201,10 +210,11 @@ def write_drn(
     obs_enabled = pomdp.obs_enabled()
     loops = {z: acts or (0,) for z, acts in enumerate(obs_enabled)}
     choices = sum(len(pomdp.trans[s]) or len(loops[pomdp.obs[s]]) for s in range(n)) + (1 if extra_init else 0)
-    an = pomdp.action_names
+    an = [_drn_action(name) for name in pomdp.action_names]  # refused before the file is opened
+    _drn_action(init_action)
     with _opened(path_or_stream) as out:
         out.write("// Exported by pomsat\n")
-        out.write(f"// Model: {pomdp.name}\n")
+        out.write(f"// Model: {one_line(pomdp.name)}\n")
         out.write("@type: POMDP\n@parameters\n\n@reward_models\n\n")
         out.write(f"@nr_states\n{n + (1 if extra_init else 0)}\n@nr_choices\n{choices}\n@model\n")
         for s in range(n):

@@ -14,6 +14,7 @@ from typing import Sequence
 
 from pomsat.compiler import __version__
 from pomsat.compiler.errors import PomsatError
+from pomsat.compiler.text import one_line
 
 COMMANDS = (
     "solve", "explicit", "compile", "run", "decode", "verify", "generate", "solvers",
@@ -48,7 +49,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         code = args.func(args)
     except PomsatError as exc:
-        print(f"pomsat: error: {exc}", file=sys.stderr)
+        print(f"pomsat: error: {one_line(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("pomsat: interrupted", file=sys.stderr)

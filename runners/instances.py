@@ -32,6 +32,7 @@ from pomsat.compiler.decode import decode
 from pomsat.compiler.encodings import NEEDS_K
 from pomsat.compiler.load import load_model
 from pomsat.compiler.strategy import StrategyClass
+from pomsat.compiler.text import one_line
 from pomsat.compiler.verify import verify
 from pomsat.runners.executor import Limits
 from pomsat.runners.records import write_atomic
@@ -121,6 +122,7 @@ def write_instances(suite: Suite, out_dir: Path, solve: bool = True,
 def render_description(suite: Suite, rows: list[dict[str, Any]]) -> str:
     env = jinja2.Environment(loader=jinja2.PackageLoader("pomsat.runners", "templates"), autoescape=False,
                              trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True)
+    env.filters["line"] = one_line
     return env.get_template("instances.md.j2").render(
         suite=suite, rows=rows, version=__version__, date=time.strftime("%Y-%m-%d"),
         machine=f"{platform.machine()}, Python {platform.python_version()}")

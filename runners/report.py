@@ -30,6 +30,7 @@ import jinja2
 
 from pomsat.compiler.encodings import NEEDS_K
 from pomsat.compiler.errors import UsageError
+from pomsat.compiler.text import one_line
 from pomsat.runners.records import load_records
 from pomsat.runners.tasks import DECIDED
 
@@ -271,11 +272,13 @@ _TEX_SPECIAL = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "$": r"\$", "
 
 
 def tex_escape(text: Any) -> str:
-    return "".join(_TEX_SPECIAL.get(ch, ch) for ch in str(text))
+    """LaTeX-safe text on one line (a newline in a name must not end a ``%`` comment)."""
+    return "".join(_TEX_SPECIAL.get(ch, ch) for ch in one_line(text))
 
 
 def md_escape(text: Any) -> str:
-    return str(text).replace("|", "\\|")
+    """Markdown-table-safe text on one line: no cell separator, no raw HTML."""
+    return one_line(text).replace("|", "\\|").replace("<", "&lt;")
 
 
 def fmt_time(seconds: float | None) -> str:
@@ -311,7 +314,7 @@ def _environment() -> jinja2.Environment:
     env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(TEMPLATES)), autoescape=False,
                              undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True,
                              keep_trailing_newline=True)
-    env.filters.update(tex=tex_escape, md=md_escape, time=fmt_time)
+    env.filters.update(tex=tex_escape, md=md_escape, line=one_line, time=fmt_time)
     env.globals.update(md_cells=md_cells, tex_cells=tex_cells)
     return env
 

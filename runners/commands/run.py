@@ -13,6 +13,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+from pomsat.compiler.text import one_line
 from pomsat.runners.executor import Limits
 from pomsat.runners.registry import load_registry
 from pomsat.runners.solver_run import SolverResult, run_solver
@@ -44,11 +45,12 @@ def register(subparsers: Any) -> None:
 
 def print_competition(result: SolverResult) -> None:
     """The result as a solver would print it, with pomsat's figures as comments."""
-    print(f"c pomsat run: solver {result.solver} {result.version or ''}".rstrip())
+    # every c line stays one line: a solver's message or version must not add an s or v line
+    print(f"c pomsat run: solver {one_line(result.solver)} {one_line(result.version or '')}".rstrip())
     print(f"c status {result.status}  wall {result.wall_s:.3f} s  cpu {result.cpu_s:.3f} s  "
           f"peak {result.peak_rss_mb:.1f} MB")
     if result.message:
-        print(f"c {result.message}")
+        print(f"c {one_line(result.message)}")
     if result.status == "SAT":
         print(f"c model checked: {'yes' if result.model_checked else 'no'}")
     print(f"s {_S_LINE.get(result.status, 'UNKNOWN')}")
