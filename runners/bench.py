@@ -28,6 +28,7 @@ from typing import Any, Callable, Iterator, Sequence
 
 import psutil
 
+from pomsat.compiler.result import WRONG
 from pomsat.runners.records import (JSONL_NAME, RecordExists, append_jsonl, read_record, record_path,
                              regenerate_jsonl, remove_tmp_of, write_record)
 from pomsat.runners.suite import Suite, Task, expand
@@ -188,7 +189,7 @@ def _run_pool(todo: list[Task], results: Path, force: bool, summary: BenchSummar
             summary.ran += 1
             summary.statuses[str(record.get("status"))] += 1
             summary.verdicts[str(record.get("verdict"))] += 1
-            if record.get("verdict") == "wrong":
+            if record.get("verdict") == WRONG:
                 summary.wrong.append(str(record["task"]))
             if written:
                 append_jsonl(suite_dir, [record])
@@ -218,7 +219,7 @@ def _run_pool(todo: list[Task], results: Path, force: bool, summary: BenchSummar
 
 def _counts(summary: BenchSummary) -> str:
     parts = [f"{k} {v}" for k, v in sorted(summary.statuses.items())]
-    if summary.verdicts.get("wrong"):
+    if summary.verdicts.get(WRONG):
         parts.append(f"WRONG {summary.verdicts['wrong']}")
     return ", ".join(parts)
 

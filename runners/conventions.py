@@ -22,10 +22,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 from pomsat.compiler.errors import UsageError
-
-SAT = "SAT"
-UNSAT = "UNSAT"
-UNKNOWN = "UNKNOWN"
+from pomsat.compiler.result import SAT, UNKNOWN, UNSAT
 
 _EXIT_FOR = {SAT: 10, UNSAT: 20}
 _ANSWER_FOR_EXIT = {10: SAT, 20: UNSAT}

@@ -31,6 +31,7 @@ from pomsat.compiler.compile import compile_to_file, preprocess_for
 from pomsat.compiler.decode import decode
 from pomsat.compiler.encodings import NEEDS_K
 from pomsat.compiler.load import load_model
+from pomsat.compiler.result import INSTANCE_UNKNOWN, SAT, UNSAT
 from pomsat.compiler.strategy import StrategyClass
 from pomsat.compiler.text import one_line
 from pomsat.compiler.verify import verify
@@ -84,7 +85,7 @@ def write_instances(suite: Suite, out_dir: Path, solve: bool = True,
                "states": pomdp.num_states, "config": c["name"], "strategy": cls.kind, "memory": cls.memory,
                "controller": cls.controller, "deterministic": cls.deterministic, "encoding": c["encoding"],
                "k": "" if k is None else k, "complete": comp.info.complete, "variables": comp.num_vars,
-               "clauses": comp.num_clauses, "expected": "unknown", "evidence": "not solved", "solver": "",
+               "clauses": comp.num_clauses, "expected": INSTANCE_UNKNOWN, "evidence": "not solved", "solver": "",
                "solve_s": "", "compile_s": round(comp.compile_s, 3)}
         run = None if first is None else first["run"]
         if solve:
@@ -96,13 +97,13 @@ def write_instances(suite: Suite, out_dir: Path, solve: bool = True,
                 row.update(solver=f"{entry.name} {run.version or ''}".strip(), solve_s=round(run.wall_s, 3))
             else:
                 row.update(solver=first["row"]["solver"], solve_s=first["row"]["solve_s"])
-            if run.status == "SAT":
+            if run.status == SAT:
                 verdict = verify(pomdp, decode(comp.symmap, pomdp, run.assignment or ()))
-                row.update(expected="SAT" if verdict.ok else "unknown",
+                row.update(expected=SAT if verdict.ok else INSTANCE_UNKNOWN,
                            evidence="model checked, strategy verified" if verdict.ok
                            else f"decoded strategy failed verification: {verdict.reason}")
-            elif run.status == "UNSAT":
-                row.update(expected="UNSAT" if comp.info.complete else "unknown",
+            elif run.status == UNSAT:
+                row.update(expected=UNSAT if comp.info.complete else INSTANCE_UNKNOWN,
                            evidence="solver UNSAT, instance complete" if comp.info.complete
                            else f"solver UNSAT below the completeness bound (k={k})")
             else:

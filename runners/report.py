@@ -32,7 +32,8 @@ from pomsat.compiler.encodings import NEEDS_K
 from pomsat.compiler.errors import UsageError
 from pomsat.compiler.text import one_line
 from pomsat.runners.records import load_records
-from pomsat.runners.tasks import DECIDED
+from pomsat.compiler.result import (ANSWER_UNKNOWN, DECIDED, EXPLICIT, RIGHT, UNVERIFIED, VERDICT_UNKNOWN, VERDICTS,
+                                    WINNING, WRONG)
 
 TEMPLATES = Path(__file__).resolve().parent / "templates"
 TIME_KEY = "solve_s"
@@ -82,19 +83,19 @@ class Cell:
     @staticmethod
     def of(records: list[Mapping[str, Any]]) -> "Cell":
         cell = Cell(records)
-        answers = sorted({str(r.get("answer") or "unknown") for r in records})
+        answers = sorted({str(r.get("answer") or ANSWER_UNKNOWN) for r in records})
         cell.answer = "/".join(answers)
         cell.time_s = statistics.median(record_time(r) for r in records)
-        cell.wrong = any(r.get("verdict") == "wrong" for r in records)
+        cell.wrong = any(r.get("verdict") == WRONG for r in records)
         cell.expected = next((r.get("expected") for r in records if r.get("expected")), None)
         cell.solved = all(r.get("answer") in DECIDED for r in records) and not cell.wrong
         cell.statuses = "/".join(sorted({str(r.get("status")) for r in records}))
         if len(answers) == 1 and answers[0] in DECIDED:
-            if all(r.get("status") == "EXPLICIT" for r in records):
+            if all(r.get("status") == EXPLICIT for r in records):
                 cell.cert = "explicit"
-            elif answers[0] == "winning" and all(r.get("verified") for r in records):
+            elif answers[0] == WINNING and all(r.get("verified") for r in records):
                 cell.cert = "verified"
-            elif answers[0] != "winning" and all(r.get("complete") for r in records):
+            elif answers[0] != WINNING and all(r.get("complete") for r in records):
                 cell.cert = "complete"
         return cell
 
@@ -171,10 +172,7 @@ def config_summary(table: Table) -> list[dict[str, Any]]:
         rows.append({
             "config": conf, "label": table.config_labels.get(conf, ""), "tasks": len(records),
             "instances": len(cells), "solved": len(solved_times),
-            "right": sum(r.get("verdict") == "right" for r in records),
-            "wrong": sum(r.get("verdict") == "wrong" for r in records),
-            "unverified": sum(r.get("verdict") == "unverified" for r in records),
-            "unknown": sum(r.get("verdict") == "unknown" for r in records),
+            **{v: sum(r.get("verdict") == v for r in records) for v in VERDICTS},
             "time_solved_s": sum(solved_times),
             "statuses": ", ".join(f"{k} {v}" for k, v in sorted(statuses.items())),
         })
@@ -182,7 +180,7 @@ def config_summary(table: Table) -> list[dict[str, Any]]:
 
 
 def wrong_records(records: Iterable[Mapping[str, Any]]) -> list[Mapping[str, Any]]:
-    return sorted((r for r in records if r.get("verdict") == "wrong"), key=lambda r: str(r["task"]))
+    return sorted((r for r in records if r.get("verdict") == WRONG), key=lambda r: str(r["task"]))
 
 
 @dataclass

@@ -27,6 +27,8 @@ from pomsat.compiler.decode import decode
 from pomsat.compiler.encodings import NEEDS_K
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.preprocess import preprocess
+from pomsat.compiler.result import (ANSWER_UNKNOWN, ERROR, NO_STRATEGY, PREPROCESS, SAT, TRIVIAL, UNSAT,
+                                    WINNING)
 from pomsat.compiler.shrink import shrink
 from pomsat.compiler.strategy import StrategyClass
 from pomsat.compiler.verify import verify
@@ -94,7 +96,7 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
     times = {"compile_s": 0.0, "solve_s": 0.0, "verify_s": 0.0}
     attempts: list[dict[str, Any]] = []
     result: dict[str, Any] = {
-        "answer": "unknown", "complete": False, "class": req.cls_for(req.memories[0]).as_dict(),
+        "answer": ANSWER_UNKNOWN, "complete": False, "class": req.cls_for(req.memories[0]).as_dict(),
         "k": None, "encoding": req.encoding,
         "solver": {"name": entry.name, "version": None}, "verified": False,
         "cnf": {"variables": 0, "clauses": 0}, "times": times, "strategy": None,
@@ -108,7 +110,7 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
     times["compile_s"] += time.perf_counter() - t0
     if pre.enabled and pre.initial_losing:
         names = ", ".join(pomdp.state_names[s] for s in pre.initial_losing)
-        result.update(answer="no-strategy", complete=True, status="PREPROCESS",
+        result.update(answer=NO_STRATEGY, complete=True, status=PREPROCESS,
                       reason=f"initial state(s) {names} cannot win even with full observation "
                              "(outside the MDP almost-sure winning region): no strategy of any class")
         return result
@@ -117,8 +119,8 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
         cls0 = req.cls_for(req.memories[0])
         strat = _trivial_strategy(pomdp, cls0)
         verdict = verify(pomdp, strat)
-        result.update(answer="winning" if verdict.ok else "unknown", complete=verdict.ok, verified=verdict.ok,
-                      status="TRIVIAL", reason="every initial state is a target", strategy=strat.to_named(pomdp))
+        result.update(answer=WINNING if verdict.ok else ANSWER_UNKNOWN, complete=verdict.ok, verified=verdict.ok,
+                      status=TRIVIAL, reason="every initial state is a target", strategy=strat.to_named(pomdp))
         return result
     # first k of the --k auto schedule: the initial states' distance (outside W: no shorter k helps)
     k0 = min(max(init_dist), max(1, sum(schedule_pre.kept)))
@@ -131,7 +133,7 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
         for mu in req.memories:
             cls = req.cls_for(mu)
             result["class"] = cls.as_dict()
-            outcome = "unknown"
+            outcome = ANSWER_UNKNOWN
             for k in k_schedule(req.k, req.encoding, k0, pre.complete_k(mu)):
                 left = clock.remaining()
                 if left is not None and left <= 0:
@@ -157,7 +159,7 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
                            "compile_s": round(comp.compile_s, 4), "solve_s": round(run.wall_s, 4),
                            "cpu_s": run.cpu_s, "peak_rss_mb": run.peak_rss_mb}
                 attempts.append(attempt)
-                if run.status == "SAT":
+                if run.status == SAT:
                     t1 = time.perf_counter()
                     strat = decode(comp.symmap, pomdp, run.assignment or ())
                     verdict = verify(pomdp, strat)
@@ -167,39 +169,39 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
                     times["verify_s"] += time.perf_counter() - t1
                     attempt["verified"] = verdict.ok
                     if verdict.ok:
-                        outcome = "winning"
+                        outcome = WINNING
                         result["strategy"] = strat.to_named(pomdp)
                         result["verified"] = True
                         result["reason"] = verdict.reason
                     else:
                         outcome = "error"
                         unknown_reason = f"internal error: decoded strategy failed verification: {verdict.reason}"
-                        result["status"] = "ERROR"
+                        result["status"] = ERROR
                     break
-                if run.status == "UNSAT":
+                if run.status == UNSAT:
                     if comp.info.complete:
-                        outcome = "no-strategy"
+                        outcome = NO_STRATEGY
                         break
                     continue
                 unknown_reason = f"solver status {run.status}" + (f": {run.message}" if run.message else "")
                 break
-            if outcome == "winning":
-                result.update(answer="winning", complete=True)
+            if outcome == WINNING:
+                result.update(answer=WINNING, complete=True)
                 # "smallest" only means something when the search started at one memory state
                 result["memory_minimal"] = proven_below if req.memories[0] == 1 else None
                 return result
-            if outcome != "no-strategy":
+            if outcome != NO_STRATEGY:
                 proven_below = False
                 if outcome == "error":
                     break
                 if clock.remaining() is not None and clock.remaining() <= 0:
                     break
         if proven_below:
-            result.update(answer="no-strategy", complete=True,
+            result.update(answer=NO_STRATEGY, complete=True,
                           reason=f"UNSAT at the completeness bound for memory {', '.join(map(str, req.memories))}")
         else:
             last_k = attempts[-1]["k"] if attempts else None
-            result.update(answer="unknown", complete=False,
+            result.update(answer=ANSWER_UNKNOWN, complete=False,
                           reason=unknown_reason or f"UNSAT only up to k={last_k}, below the completeness bound")
         return result
 

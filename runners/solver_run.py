@@ -19,17 +19,11 @@ from typing import Any
 
 from pomsat.compiler.cnfcheck import check_model_detail, open_cnf
 from pomsat.compiler.errors import UsageError
-from pomsat.runners.conventions import SAT, UNKNOWN, UNSAT, parse
+from pomsat.compiler.result import (CRASH, ERROR, SAT, SOLVER_ANSWERS, UNKNOWN, UNSAT, solver_verdict,
+                                    status_for_limit)
+from pomsat.runners.conventions import parse
 from pomsat.runners.executor import Limits, ProcessOutcome, execute
 from pomsat.runners.registry import SolverEntry
-
-TIMEOUT = "TIMEOUT"
-MEMOUT = "MEMOUT"
-CRASH = "CRASH"
-ERROR = "ERROR"
-STATUSES = (SAT, UNSAT, UNKNOWN, TIMEOUT, MEMOUT, CRASH, ERROR)
-
-_LIMIT_STATUS = {"time": TIMEOUT, "cpu": TIMEOUT, "memory": MEMOUT}
 
 
 @dataclass
@@ -55,22 +49,11 @@ class SolverResult:
     @property
     def answer(self) -> str | None:
         """SAT or UNSAT if the run counts as deciding the formula, else None."""
-        return self.status if self.status in (SAT, UNSAT) else None
+        return self.status if self.status in SOLVER_ANSWERS else None
 
     def verdict(self, expected: str | None = None) -> str:
-        """"right", "wrong", "unverified" or "none" (no answer to judge).
-
-        With ``expected`` ("SAT"/"UNSAT") the answer is compared with it; without, a SAT answer
-        whose model was checked is right (the model proves it) and anything else unverified.
-        """
-        if self.answer is None:
-            return "none"
-        if expected is not None:
-            want = expected.upper()
-            if want not in (SAT, UNSAT):
-                raise ValueError(f"expected answer must be SAT or UNSAT, not {expected!r}")
-            return "right" if self.answer == want else "wrong"
-        return "right" if self.answer == SAT and self.model_checked else "unverified"
+        """The answer judged by :func:`pomsat.compiler.result.solver_verdict` (``unknown``: no answer)."""
+        return solver_verdict(self.answer, expected, self.model_checked)
 
     def as_dict(self) -> dict[str, Any]:
         data = asdict(self)
@@ -157,9 +140,9 @@ def run_solver(entry: SolverEntry, cnf_path: str | os.PathLike[str], limits: Lim
             check_text = "" if detail.ok else detail.describe()
 
     if outcome.limit is not None:
-        result.status = _LIMIT_STATUS[outcome.limit]
+        result.status = status_for_limit(outcome.limit)
         result.message = _limit_message(outcome, limits)
-        if parsed.answer in (SAT, UNSAT) and parsed.error is None:
+        if parsed.answer in SOLVER_ANSWERS and parsed.error is None:
             result.late_answer = parsed.answer
             result.message += f"; answered {parsed.answer} too late (not counted)"
             if check_text:
@@ -168,7 +151,7 @@ def run_solver(entry: SolverEntry, cnf_path: str | os.PathLike[str], limits: Lim
     if outcome.signal is not None:
         result.status = CRASH
         result.message = f"killed by {_signal_name(outcome.signal)}"
-        if parsed.answer in (SAT, UNSAT):
+        if parsed.answer in SOLVER_ANSWERS:
             result.message += f" after printing {parsed.answer}"
         stderr = _tail(outcome.stderr_path)
         if stderr:

@@ -41,6 +41,7 @@ from typing import Any, Mapping, Sequence
 
 from pomsat.compiler.errors import PomsatError, UsageError
 from pomsat.compiler.readers.native import load_text
+from pomsat.compiler.result import EXPECTABLE
 from pomsat.runners.options import ENCODINGS, class_for, k_from_args, memory_candidates, parse_int_or_auto
 
 SUITE_KEYS = ("name", "description", "solvers", "limits", "repetitions", "instances", "configurations")
@@ -49,8 +50,6 @@ LIMIT_KEYS = ("time_s", "mem_mb")
 SAT_KEYS = ("solver", "encoding", "controller", "strategy", "memory", "max_memory", "k",
             "deterministic", "preprocess", "symmetry")
 CONFIG_KEYS = ("name", "explicit", "only", *SAT_KEYS)
-#: answers an ``expected`` may name; ``losing`` (explicit) and ``no-strategy`` (SAT) both say no
-ANSWERS = ("winning", "no-strategy", "losing")
 DEFAULT_LIMITS = {"time_s": 60.0, "mem_mb": None}
 
 _NAME = re.compile(r"^[A-Za-z0-9](?:[A-Za-z0-9.-]|_(?!_))*$")  # filename-safe, no "__" (id separator)
@@ -428,13 +427,13 @@ def _expected(where: _Where, kp: list[str | int], value: Any, config_names: Sequ
     if isinstance(value, str):
         value = {"*": value}
     if not isinstance(value, dict):
-        raise where.error(kp, f"expected an answer ({', '.join(ANSWERS)}) or a mapping configuration -> answer")
+        raise where.error(kp, f"expected an answer ({', '.join(EXPECTABLE)}) or a mapping configuration -> answer")
     for key, answer in value.items():
         if key != "*" and key not in config_names:
             raise where.error([*kp, key], f"no configuration named {key!r} (known: {', '.join(config_names)}, or '*')")
-        if answer not in ANSWERS:
+        if answer not in EXPECTABLE:
             raise where.error([*kp, key] if len(value) > 1 or key != "*" else kp,
-                              f"unknown answer {answer!r} (expected one of: {', '.join(ANSWERS)})")
+                              f"unknown answer {answer!r} (expected one of: {', '.join(EXPECTABLE)})")
     return dict(value)
 
 

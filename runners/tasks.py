@@ -29,6 +29,8 @@ from pomsat.compiler import __version__
 from pomsat.compiler.errors import PomsatError
 from pomsat.compiler.load import load_model
 from pomsat.compiler.model import Pomdp
+from pomsat.compiler.result import (ANSWER_UNKNOWN, CRASH, DECIDED, ERROR, EXPLICIT, UNKNOWN, VERDICT_UNKNOWN,
+                                    status_for_limit, verdict)
 from pomsat.runners.records import (RECORD_SCHEMA, RecordExists, load_records, read_record, record_path,
                              write_record)
 from pomsat.runners.search import SolveRequest, solve
@@ -36,21 +38,6 @@ from pomsat.runners.suite import Task
 
 __all__ = ["run_task", "verdict", "record_path", "write_record", "load_records", "read_record",
            "RecordExists", "DECIDED"]
-
-#: answers that decide the question (``losing`` is the explicit algorithm's "no strategy at all")
-DECIDED = ("winning", "no-strategy", "losing")
-_SAME = {"losing": "no-strategy"}
-_LIMIT_STATUS = {"time": "TIMEOUT", "cpu": "TIMEOUT", "memory": "MEMOUT"}
-
-
-def verdict(answer: str | None, expected: str | None) -> str:
-    """right / wrong against ``expected``; unverified if nothing is expected; unknown if undecided."""
-    if answer not in DECIDED:
-        return "unknown"
-    if expected is None:
-        return "unverified"
-    return "right" if _SAME.get(answer, answer) == _SAME.get(expected, expected) else "wrong"
-
 
 def _now() -> str:
     return datetime.now(timezone.utc).isoformat(timespec="milliseconds")
@@ -67,8 +54,8 @@ def _base_record(task: Task) -> dict[str, Any]:
         "solver": ({"name": "explicit", "version": __version__} if task.config.get("explicit")
                    else {"name": task.config.get("solver"), "version": None}),
         "limits": task.limits.as_dict(),
-        "status": None, "answer": "unknown", "complete": False, "verified": False,
-        "expected": task.expected, "verdict": "unknown", "reason": "",
+        "status": None, "answer": ANSWER_UNKNOWN, "complete": False, "verified": False,
+        "expected": task.expected, "verdict": VERDICT_UNKNOWN, "reason": "",
         "times": {"load_s": 0.0, "compile_s": 0.0, "solve_s": 0.0, "verify_s": 0.0, "total_s": 0.0},
         "cpu_s": 0.0, "peak_rss_mb": 0.0, "cnf": {"variables": 0, "clauses": 0},
         "attempts": [], "memory_minimal": None, "strategy": None,
@@ -89,9 +76,9 @@ def run_task(task: Task, workdir: Path | None = None) -> dict[str, Any]:
     try:
         pomdp = load_model(task.instance, targets=task.targets, avoid=task.avoid)
     except (PomsatError, OSError) as exc:
-        return _finish(record, t0, status="ERROR", reason=f"cannot load the model: {exc}")
+        return _finish(record, t0, status=ERROR, reason=f"cannot load the model: {exc}")
     except Exception as exc:  # a reader bug must not stop the suite; the record says what happened
-        return _finish(record, t0, status="ERROR", reason=f"internal error loading the model: {exc!r}",
+        return _finish(record, t0, status=ERROR, reason=f"internal error loading the model: {exc!r}",
                        traceback=traceback.format_exc())
     record["times"]["load_s"] = time.perf_counter() - t0
     record["instance"].update(model=pomdp.name, states=pomdp.num_states, fingerprint=pomdp.fingerprint())
@@ -101,17 +88,17 @@ def run_task(task: Task, workdir: Path | None = None) -> dict[str, Any]:
         else:
             _run_sat(task, pomdp, record, workdir)
     except (PomsatError, OSError) as exc:
-        return _finish(record, t0, status="ERROR", reason=str(exc))
+        return _finish(record, t0, status=ERROR, reason=str(exc))
     except Exception as exc:
-        return _finish(record, t0, status="ERROR", reason=f"internal error: {exc!r}",
+        return _finish(record, t0, status=ERROR, reason=f"internal error: {exc!r}",
                        traceback=traceback.format_exc())
     return _finish(record, t0)
 
 
 def _finish(record: dict[str, Any], t0: float, **updates: Any) -> dict[str, Any]:
     record.update(updates)
-    if record["status"] == "ERROR" and record["answer"] in DECIDED:
-        record["answer"] = "unknown"
+    if record["status"] == ERROR and record["answer"] in DECIDED:
+        record["answer"] = ANSWER_UNKNOWN
     record["verdict"] = verdict(record["answer"], record["expected"])
     record["times"]["total_s"] = time.perf_counter() - t0
     record["times"] = {k: round(v, 6) for k, v in record["times"].items()}
@@ -135,7 +122,7 @@ def _run_sat(task: Task, pomdp: Pomdp, record: dict[str, Any], workdir: Path | N
         {key: result.get(key) for key in ("class", "k", "encoding", "solver", "status", "answer", "complete",
                                           "verified", "reason", "cnf", "attempts", "memory_minimal", "strategy")}
     )
-    record["status"] = record["status"] or "UNKNOWN"  # no solver call was made
+    record["status"] = record["status"] or UNKNOWN  # no solver call was made
     record["times"].update({k: float(v) for k, v in result["times"].items()})
     record["cpu_s"] = round(sum(float(a.get("cpu_s") or 0.0) for a in attempts), 6)
     record["peak_rss_mb"] = round(max([float(a.get("peak_rss_mb") or 0.0) for a in attempts], default=0.0), 3)
@@ -160,20 +147,20 @@ def _run_explicit(task: Task, record: dict[str, Any], workdir: Path | None) -> N
     if out.limit is not None:
         what = (f"memory limit {task.limits.mem_mb} MB (peak {out.peak_rss_mb:.1f} MB)" if out.limit == "memory"
                 else f"{'CPU-time' if out.limit == 'cpu' else 'wall-clock'} limit {task.limits.time_s:g} s")
-        record.update(status=_LIMIT_STATUS[out.limit], reason=f"explicit algorithm stopped at the {what}")
+        record.update(status=status_for_limit(out.limit), reason=f"explicit algorithm stopped at the {what}")
         return
     if out.signal is not None:
-        record.update(status="CRASH", reason=f"explicit process killed by signal {out.signal}")
+        record.update(status=CRASH, reason=f"explicit process killed by signal {out.signal}")
         return
     last_err = stderr.strip().splitlines()[-1] if stderr.strip() else ""
     if out.returncode != 0:
-        record.update(status="ERROR", reason=f"explicit exited {out.returncode}: {last_err}")
+        record.update(status=ERROR, reason=f"explicit exited {out.returncode}: {last_err}")
         return
     try:
         data = json.loads(stdout)
     except json.JSONDecodeError:
-        record.update(status="ERROR", reason=f"explicit printed no JSON: {stdout[:200]!r} {last_err}")
+        record.update(status=ERROR, reason=f"explicit printed no JSON: {stdout[:200]!r} {last_err}")
         return
-    record.update(status="EXPLICIT", answer=data["answer"], complete=True, reason=data.get("reason", ""),
+    record.update(status=EXPLICIT, answer=data["answer"], complete=True, reason=data.get("reason", ""),
                   explicit={"supports": data.get("supports"), "pairs": data.get("pairs")})
     record["times"]["solve_s"] = float(data.get("time_s", out.wall_s))

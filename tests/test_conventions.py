@@ -5,7 +5,8 @@ from __future__ import annotations
 import pytest
 
 from pomsat.compiler.errors import UsageError
-from pomsat.runners.conventions import PARSERS, SAT, UNKNOWN, UNSAT, Parsed, parse
+from pomsat.compiler.result import SAT, UNKNOWN, UNSAT
+from pomsat.runners.conventions import PARSERS, Parsed, parse
 
 
 def comp(stdout: str, rc: int) -> Parsed:

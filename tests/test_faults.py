@@ -11,11 +11,11 @@ from pathlib import Path
 
 import pytest
 
+from pomsat.compiler.result import CRASH, ERROR, MEMOUT, SAT, TIMEOUT, UNKNOWN, UNSAT
 from pomsat.runners.cli import main
-from pomsat.runners.conventions import SAT, UNKNOWN, UNSAT
 from pomsat.runners.executor import Limits
 from pomsat.runners.registry import load_registry
-from pomsat.runners.solver_run import CRASH, ERROR, MEMOUT, TIMEOUT, SolverResult, run_solver
+from pomsat.runners.solver_run import SolverResult, run_solver
 
 from fakes import fake_entry, new_marker, pigeonhole, small_sat, survivors, write_cnf, write_registry
 
@@ -59,7 +59,7 @@ class TestFaults:
         result, marker, _ = run_fake(tmp_path, sat_cnf, "crash.py")
         assert result.status == CRASH and result.signal == signal.SIGSEGV
         assert "SIGSEGV" in result.message
-        assert result.verdict("SAT") == "none"
+        assert result.verdict("SAT") == "unknown"
         assert_gone(marker)
 
     def test_hang_with_children_is_gone_within_3_s_of_a_2_s_limit(self, tmp_path: Path, sat_cnf: Path) -> None:
@@ -120,7 +120,7 @@ class TestFaults:
         result, marker, _ = run_fake(tmp_path, sat_cnf, "late.py", "--delay", "1.3",
                                      limits=Limits.of(1.0, grace_s=2.0))
         assert result.status == TIMEOUT and result.late_answer == SAT
-        assert result.answer is None and result.verdict("SAT") == "none"
+        assert result.answer is None and result.verdict("SAT") == "unknown"
         assert "too late" in result.message
         assert_gone(marker)
 

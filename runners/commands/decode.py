@@ -16,6 +16,7 @@ import yaml
 from pomsat.compiler.cnfcheck import check_model
 from pomsat.compiler.decode import decode
 from pomsat.compiler.errors import ModelError, UsageError
+from pomsat.compiler.result import SAT
 from pomsat.compiler.symbols import read_map
 from pomsat.compiler.verify import verify
 from pomsat.runners.conventions import parse
@@ -43,7 +44,7 @@ def read_assignment(path: Path) -> list[int]:
     parsed = parse(convention, "" if convention == "minisat" else text, text if convention == "minisat" else None, 0)
     if parsed.error:
         raise ModelError(f"not a usable solver output: {parsed.error}", str(path))
-    if parsed.answer != "SAT" or parsed.assignment is None:
+    if parsed.answer != SAT or parsed.assignment is None:
         raise ModelError(f"the output says {parsed.answer or 'nothing'}, not SAT with a model", str(path))
     return parsed.assignment
 

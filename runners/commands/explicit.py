@@ -13,6 +13,7 @@ import time
 from typing import Any
 
 from pomsat.compiler.explicit import explicit
+from pomsat.compiler.result import explicit_answer
 from pomsat.runners.options import add_model_options, model_from_args
 
 
@@ -33,7 +34,7 @@ def run(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     result = explicit(pomdp)
     elapsed = time.perf_counter() - start
-    answer = "winning" if result.winning else "losing"
+    answer = explicit_answer(result.winning)
     if args.json:
         print(json.dumps({
             "answer": answer,

@@ -13,12 +13,13 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+from pomsat.compiler.result import SAT, UNSAT
 from pomsat.compiler.text import one_line
 from pomsat.runners.executor import Limits
 from pomsat.runners.registry import load_registry
 from pomsat.runners.solver_run import SolverResult, run_solver
 
-_S_LINE = {"SAT": "SATISFIABLE", "UNSAT": "UNSATISFIABLE"}
+_S_LINE = {SAT: "SATISFIABLE", UNSAT: "UNSATISFIABLE"}
 
 
 def register(subparsers: Any) -> None:
@@ -51,10 +52,10 @@ def print_competition(result: SolverResult) -> None:
           f"peak {result.peak_rss_mb:.1f} MB")
     if result.message:
         print(f"c {one_line(result.message)}")
-    if result.status == "SAT":
+    if result.status == SAT:
         print(f"c model checked: {'yes' if result.model_checked else 'no'}")
     print(f"s {_S_LINE.get(result.status, 'UNKNOWN')}")
-    if result.status == "SAT" and result.assignment is not None:
+    if result.status == SAT and result.assignment is not None:
         line = ["v"]
         width = 1
         for lit in result.assignment:

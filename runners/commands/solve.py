@@ -10,6 +10,7 @@ from pathlib import Path
 import yaml
 
 from pomsat.compiler.errors import UsageError
+from pomsat.compiler.result import NO_STRATEGY, WINNING
 from pomsat.runners.options import (add_class_options, add_model_options, class_for, k_from_args,
                              memory_candidates, model_from_args)
 from pomsat.runners.search import SolveRequest, solve
@@ -67,9 +68,9 @@ def render_text(result: dict) -> str:
     label = "memoryless" if cls["kind"] == "memoryless" else f"fsc, {cls['memory']} memory states, {cls['controller']} controller"
     if cls.get("deterministic"):
         label += ", deterministic"
-    lines = [f"answer: {result['answer']}" + (" (complete)" if result["complete"] and result["answer"] == "no-strategy" else ""),
+    lines = [f"answer: {result['answer']}" + (" (complete)" if result["complete"] and result["answer"] == NO_STRATEGY else ""),
              f"class: {label}"]
-    if result["answer"] == "winning":
+    if result["answer"] == WINNING:
         lines.append("verified: yes (independent product-chain check)")
         if result.get("memory_minimal") is not None and cls["kind"] == "fsc":
             lines.append(f"smallest memory: {'proven' if result['memory_minimal'] else 'not proven'}")
