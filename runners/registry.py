@@ -191,7 +191,12 @@ class SolverEntry:
     def argv(self, cnf: str | os.PathLike[str], model_file: str | os.PathLike[str],
              proof: str | os.PathLike[str] | None = None, time_limit: float | None = None,
              seed: int = 0) -> list[str]:
-        """The command line for one run (the binary must be found)."""
+        """The command line for one run (the binary must be found).
+
+        A proof asked of a solver that writes none is refused first, installed or not.
+        """
+        if proof is not None and self.proof == "none":
+            raise UsageError(f"solver {self.name!r} writes no proofs (proof: none in {self.source})")
         values = {"cnf": os.fspath(cnf), "model_file": os.fspath(model_file)}
         optional: list[str] = []
         if time_limit is not None and self.time_limit_args:
@@ -202,8 +207,6 @@ class SolverEntry:
             optional += [_render(t, values) for t in self.seed_args]
         out = [self.require(), *optional, *(_render(t, values) for t in self.args)]
         if proof is not None:
-            if self.proof == "none":
-                raise UsageError(f"solver {self.name!r} writes no proofs (proof: none in {self.source})")
             values["proof"] = os.fspath(proof)
             out += [_render(t, values) for t in self.proof_args]
         return out

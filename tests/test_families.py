@@ -26,12 +26,11 @@ from pomsat.compiler.writers import to_native, write_drn, write_native
 from pomsat.runners.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
-TABLES = Path("/work/shared/paper/tables.csv")
-if not TABLES.is_file():
-    TABLES = ROOT.parent / "shared" / "paper" / "tables.csv"
+#: the paper's tables (benchmarks/data/README.md)
+TABLES = ROOT / "benchmarks" / "data" / "paper-tables.csv"
 
 #: The paper's state counts for the Hallway instances (its Table 1); cross-checked with
-#: tables.csv below when that file is present.
+#: benchmarks/data/paper-tables.csv below.
 PAPER_K = {"HW1": 14, "HW2": 16, "HW3": 18, "HW4": 22, "HW5": 30, "HW6": 35, "HW7": 40, "HW8": 45, "HW9": 50}
 PAPER_HALLWAY = {"HW1": 3573, "HW2": 4189, "HW3": 4981, "HW4": 9341, "HW5": 15245,
                  "HW6": 22721, "HW7": 31733, "HW8": 39273, "HW9": 47581}
@@ -110,8 +109,6 @@ def test_comb_has_the_papers_state_count(preset: str) -> None:
 
 
 def test_paper_counts_are_those_of_tables_csv() -> None:
-    if not TABLES.is_file():
-        pytest.skip(f"{TABLES} is not on this machine")
     with TABLES.open() as f:
         rows = {row["name"]: int(row["states"]) for row in csv.DictReader(f)}
     ks = {row["name"]: row["sat_k"] for row in csv.DictReader(TABLES.open())}

@@ -18,15 +18,8 @@ from pomsat.compiler.targets import StateSpec, parse_spec
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
-MODELS = ROOT.parent / "shared" / "models"  # CI lays shared/ beside the clone
-if not MODELS.is_dir():
-    MODELS = Path("/work/shared/models")
-
-
-def need(path: Path) -> Path:
-    if not path.exists():
-        pytest.skip(f"{path} is not on this machine")
-    return path
+#: real model files (Storm's and Cassandra's), copied into the repository: tests/data/README.md
+MODELS = ROOT / "tests" / "data"
 
 
 def names(p: Pomdp, ids) -> set[str]:
@@ -141,7 +134,7 @@ def test_native_labels_and_specs_replace_model_sets(tmp_path: Path) -> None:
 
 # -- DRN --------------------------------------------------------------------------------------
 def test_maze_drn() -> None:
-    path = need(MODELS / "maze.drn")
+    path = MODELS / "maze.drn"
     p = load_model(str(path), targets=["label:goal"])
     text = path.read_text()
     header = text.split("@model")[0].split()
@@ -243,7 +236,7 @@ def _start_support(path: Path) -> int:
 
 
 def test_mini_hall2() -> None:
-    path = need(MODELS / "mini-hall2.POMDP")
+    path = MODELS / "mini-hall2.POMDP"
     p = load_model(str(path), targets=["states:12"])  # reward 1 on entering state 12
     # deterministic observations: one copy per state, plus the start copies
     assert p.num_states == 13 + _start_support(path)
@@ -259,7 +252,7 @@ def test_mini_hall2() -> None:
 def test_hallways(name: str, goal_obs: str, goals: range) -> None:
     # goals: the files' comments say the goal states are their own observation; R: gives reward
     # 1 on entering them
-    path = need(MODELS / f"{name}.POMDP")
+    path = MODELS / f"{name}.POMDP"
     p = load_model(str(path), targets=[f"obs:{goal_obs}"])
     assert names(p, p.targets) == {f"{g}|{goal_obs}" for g in goals}
     by_state = load_model(str(path), targets=["states:" + ",".join(str(g) for g in goals)])
@@ -354,7 +347,7 @@ O: *
 def test_prism_via_stormpy() -> None:
     stormpy = pytest.importorskip("stormpy")
     examples = Path(stormpy.__file__).parent / "examples" / "files" / "pomdp"
-    path = need(examples / "3x3grid.prism")
+    path = examples / "3x3grid.prism"
     p = load_model(str(path), targets=["label:goal"])
     # 3x3 grid plus the initial state o=0, target (2,0) entered with o=2
     assert p.num_states == 10

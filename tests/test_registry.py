@@ -155,9 +155,17 @@ class TestArgv:
         assert argv == ["/bin/true", "--time=3", "-s", "7", "-q", "--in", "f.cnf", "m.txt", "--proof", "p'q.drat"]
         assert entry.argv("f.cnf", "m.txt", seed=0, time_limit=0.1)[1:3] == ["--time=1", "-q"]
 
-    def test_no_proof_support(self) -> None:
+    @pytest.mark.parametrize("installed", [False, True])
+    def test_no_proof_support(self, installed: bool, tmp_path: Path,
+                              monkeypatch: pytest.MonkeyPatch) -> None:
+        """Refused because picosat writes no proofs, whether or not picosat is on this machine."""
+        if installed:
+            tool(tmp_path / "picosat")
+        monkeypatch.setenv("PATH", str(tmp_path))
+        picosat = load_registry().get("picosat")
+        assert (picosat.resolve() is not None) == installed
         with pytest.raises(UsageError, match="writes no proofs"):
-            load_registry().get("picosat").argv("f.cnf", "m", proof="p")
+            picosat.argv("f.cnf", "m", proof="p")
 
     def test_unfound_binary(self, tmp_path: Path) -> None:
         path = write_registry(tmp_path / "u.yaml", {"ghost": minimal(binary=["no-such-solver-xyz", "./nothere"])})
