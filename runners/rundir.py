@@ -7,8 +7,10 @@ reads it and ``pomsat array RUN_DIR --resubmit`` appends to it::
     RUN_DIR/suite.yaml       a copy of the suite file, for the record
     RUN_DIR/job_<n>.sbatch   one script per array (several when the suite exceeds MaxArraySize;
                              resubmissions add job_<n>.sbatch with the next free n)
-    RUN_DIR/array.json       submission options (partition, account, max parallel, interpreter)
-    RUN_DIR/jobs.json        every submission: job id, script, manifest indices, time (append only)
+    RUN_DIR/array.json       submission options (partition, account, max parallel, interpreter,
+                             tasks per element, passed-through sbatch options)
+    RUN_DIR/jobs.json        every submission: job id, script, manifest indices, time (append only);
+                             packed arrays also list each element's manifest indices
     RUN_DIR/logs/            %A_%a.out / %A_%a.err of each element
     RUN_DIR/records/         <task id>.json, one record per task, written atomically
 """
@@ -151,6 +153,11 @@ class RunDir:
         """``{manifest index: (job id, array index)}`` of each task's latest submission."""
         latest: dict[int, tuple[str, int]] = {}
         for job in self.read_jobs():
+            if "elements" in job:  # packed: element i runs the manifest lines elements[i]
+                for element, indices in enumerate(job["elements"]):
+                    for index in indices:
+                        latest[int(index)] = (str(job["job_id"]), element)
+                continue
             offset = int(job.get("offset", 0))
             for index in job.get("indices", []):
                 latest[int(index)] = (str(job["job_id"]), int(index) - offset)

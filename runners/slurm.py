@@ -15,6 +15,16 @@ SLURM, reports TIMEOUT/MEMOUT and writes the record):
   and decodes the model file next to the solver tree the limit applies to), rounded up to MB.
 
 A limit that is absent (None) in every task leaves the directive out (the cluster's default).
+
+Packed elements (``pomsat array --tasks-per-element N``): one array element runs N manifest
+lines one after another, each a task of its own with its own limits and record. Its ``--time``
+is the largest *sum* of ``time_s`` over an element's tasks × 1.25 + 300 s, its ``--mem`` the
+largest single ``mem_mb`` × 1.25 + 512 MB (the tasks run in turn, never together). The script
+lists each element's manifest lines in a bash array indexed by ``SLURM_ARRAY_TASK_ID``.
+
+Every user string that reaches the script (run folder, interpreter, job name, partition, account,
+passed-through options) is refused if it holds a control or line-separator character (it would
+start a new, executable line) and shell-quoted otherwise.
 """
 
 from __future__ import annotations
@@ -22,6 +32,7 @@ from __future__ import annotations
 import math
 import re
 import shlex
+import unicodedata
 from dataclasses import dataclass
 from importlib import resources
 from typing import Iterable, Mapping, Sequence
@@ -41,14 +52,26 @@ MEM_EXTRA_MB = 512
 
 @dataclass(frozen=True)
 class ArrayPart:
-    """One sbatch array: manifest lines ``offset + i`` for each array index ``i``."""
+    """One sbatch array: manifest lines ``offset + i`` for each array index ``i``.
+
+    A packed array (``elements`` given) instead runs the manifest lines ``elements[i]`` in array
+    element ``i``; its ``indices`` are then ``0 .. len(elements) - 1`` and ``offset`` is 0.
+    """
 
     offset: int
     indices: tuple[int, ...]
+    elements: tuple[tuple[int, ...], ...] | None = None
 
     @property
     def manifest_indices(self) -> tuple[int, ...]:
+        if self.elements is not None:
+            return tuple(i for element in self.elements for i in element)
         return tuple(self.offset + i for i in self.indices)
+
+    @property
+    def element_specs(self) -> tuple[str, ...]:
+        """Each element's manifest lines as a SLURM-style list (``3,7-9``); () when unpacked."""
+        return tuple(compress_indices(e) for e in self.elements) if self.elements else ()
 
 
 @dataclass(frozen=True)
@@ -66,6 +89,13 @@ class SbatchContext:
     partition: str | None = None
     account: str | None = None
     cpus: int = 1
+    #: further ``--name[=value]`` options, each checked by :func:`parse_sbatch_arg`
+    extra: tuple[str, ...] = ()
+
+    @property
+    def extra_directives(self) -> tuple[str, ...]:
+        """The passed-through options as they appear after ``#SBATCH`` (values quoted)."""
+        return tuple(_quoted_option(parse_sbatch_arg(text)) for text in self.extra)
 
     @property
     def array_spec(self) -> str:
@@ -74,10 +104,31 @@ class SbatchContext:
 
 
 def job_limits(limits: Iterable[Mapping[str, object]]) -> tuple[int | None, int | None]:
-    """The (``--time`` seconds, ``--mem`` MB) of an array whose tasks have these limits."""
-    rows = list(limits)
-    times = [float(row["time_s"]) for row in rows if row.get("time_s") is not None]  # type: ignore[arg-type]
-    mems = [float(row["mem_mb"]) for row in rows if row.get("mem_mb") is not None]  # type: ignore[arg-type]
+    """The (``--time`` seconds, ``--mem`` MB) of an array whose tasks have these limits.
+
+    >>> job_limits([{"time_s": 60, "mem_mb": 1000}])
+    (420, 1762)
+    """
+    return packed_limits([row] for row in limits)
+
+
+def packed_limits(elements: Iterable[Iterable[Mapping[str, object]]]
+                  ) -> tuple[int | None, int | None]:
+    """(``--time`` s, ``--mem`` MB) of an array whose elements each run these tasks in turn.
+
+    An element needs the sum of its tasks' times and the largest of their memory limits.
+
+    >>> packed_limits([[{"time_s": 60, "mem_mb": 1000}, {"time_s": 60, "mem_mb": 500}]])
+    (480, 1762)
+    """
+    times: list[float] = []
+    mems: list[float] = []
+    for element in elements:
+        rows = list(element)
+        known = [float(row["time_s"]) for row in rows if row.get("time_s") is not None]  # type: ignore[arg-type]
+        if known:
+            times.append(sum(known))
+        mems += [float(row["mem_mb"]) for row in rows if row.get("mem_mb") is not None]  # type: ignore[arg-type]
     time_s = None
     if times:
         time_s = math.ceil((max(times) * TIME_FACTOR + TIME_EXTRA_S) / 60) * 60
@@ -130,10 +181,125 @@ def split_indices(indices: Sequence[int], max_array_size: int) -> list[ArrayPart
     return [ArrayPart(offset, tuple(local)) for offset, local in sorted(groups.items())]
 
 
-def check_run_dir(path: str) -> None:
+def control_character(text: str) -> str | None:
+    """The first control or line-separator character of ``text`` (``repr`` form), or None.
+
+    Such a character would end an ``#SBATCH`` line or the comment it sits in and start a new
+    line of the script, which bash would run; quoting cannot help there, so they are refused.
+
+    >>> control_character("short") is None
+    True
+    >>> control_character("gpu\\ntouch x #")
+    "'\\\\n'"
+    """
+    for char in text:
+        if unicodedata.category(char) in ("Cc", "Zl", "Zp"):
+            return repr(char)
+    return None
+
+
+def check_script_value(option: str, value: str) -> str:
+    """``value`` unchanged if it can go into an sbatch script; a UsageError naming ``option``.
+
+    >>> check_script_value("--partition", "short")
+    'short'
+    """
+    bad = control_character(value)
+    if bad is not None:
+        raise UsageError(f"{option} {value!r}: control character {bad} is not allowed "
+                         "(it would start a new line of the job script)")
+    return value
+
+
+def pack_indices(indices: Sequence[int], per_element: int,
+                 max_array_size: int) -> list[ArrayPart]:
+    """Manifest indices in elements of ``per_element`` (in order), as arrays of packed elements.
+
+    Each array has at most ``max_array_size`` elements, numbered from 0.
+
+    >>> [p.element_specs for p in pack_indices([0, 1, 2, 3, 4, 9], 2, 2)]
+    [('0-1', '2-3'), ('4,9',)]
+    """
+    if per_element < 1:
+        raise UsageError(f"--tasks-per-element must be at least 1, not {per_element}")
+    if max_array_size < 1:
+        raise UsageError(f"MaxArraySize must be at least 1, not {max_array_size}")
+    values = sorted(set(indices))
+    if any(index < 0 for index in values):
+        raise UsageError(f"negative task index {values[0]}")
+    groups = [tuple(values[i:i + per_element]) for i in range(0, len(values), per_element)]
+    parts = []
+    for start in range(0, len(groups), max_array_size):
+        chunk = tuple(groups[start:start + max_array_size])
+        parts.append(ArrayPart(0, tuple(range(len(chunk))), chunk))
+    return parts
+
+
+def parse_index_list(text: str) -> list[int]:
+    """The indices of a SLURM-style list (``5``, ``0-9``, ``3,7-9``); a UsageError otherwise.
+
+    >>> parse_index_list("3,7-9")
+    [3, 7, 8, 9]
+    """
+    if not re.fullmatch(r"[0-9]+(-[0-9]+)?(,[0-9]+(-[0-9]+)?)*", text):
+        raise UsageError(f"INDEX must be a whole number or a list such as 3,7-9, not {text!r}")
+    out: list[int] = []
+    for piece in text.split(","):
+        lo, _, hi = piece.partition("-")
+        if hi and int(hi) < int(lo):
+            raise UsageError(f"INDEX range {piece!r} runs backwards")
+        out.extend(range(int(lo), int(hi or lo) + 1))
+    return out
+
+
+#: options pomsat writes itself (or that would break its bookkeeping), with what to use instead
+RESERVED_OPTIONS = {
+    "array": "the suite decides the array", "output": "logs go to RUN_DIR/logs/",
+    "error": "logs go to RUN_DIR/logs/", "job-name": "pomsat names the job after the suite",
+    "time": "the suite's time limits decide it", "mem": "the suite's memory limits decide it",
+    "mem-per-cpu": "the suite's memory limits decide it",
+    "cpus-per-task": "pomsat asks for what a task uses", "partition": "use --partition",
+    "account": "use --account", "wrap": "pomsat writes the script", "parsable": "pomsat adds it",
+    "chdir": "tasks use absolute paths", "open-mode": "pomsat reads the logs",
+}
+
+_OPTION = re.compile(r"--([a-z][a-z0-9]*(?:-[a-z0-9]+)*)(?:=(.+))?", re.DOTALL)
+
+
+def parse_sbatch_arg(text: str) -> tuple[str, str | None]:
+    """``(name, value)`` of one ``--name=value`` or ``--name`` sbatch option to pass through.
+
+    Refused (UsageError): control characters, anything that is not exactly one long option
+    (short forms, spaces in the name, several options in one string, an empty value) and the
+    options pomsat sets itself.
+
+    >>> parse_sbatch_arg("--qos=long")
+    ('qos', 'long')
+    >>> parse_sbatch_arg("--exclusive")
+    ('exclusive', None)
+    """
+    check_script_value("--sbatch-arg", text)
+    match = _OPTION.fullmatch(text)
+    if not match:
+        raise UsageError(f"--sbatch-arg {text!r}: give one sbatch option as --name=value or "
+                         "--name (e.g. --sbatch-arg=--qos=long)")
+    name, value = match.group(1), match.group(2)
+    if name in RESERVED_OPTIONS:
+        raise UsageError(f"--sbatch-arg {text!r}: pomsat sets --{name} itself "
+                         f"({RESERVED_OPTIONS[name]})")
+    return name, value
+
+
+def _quoted_option(option: tuple[str, str | None]) -> str:
+    name, value = option
+    return f"--{name}" if value is None else f"--{name}={shlex.quote(value)}"
+
+
+def check_run_dir(path: str, option: str = "run folder") -> None:
     """Reject run folders SLURM cannot name safely: ``%`` is a filename pattern in ``--output``."""
-    if "%" in path or "\n" in path or "\r" in path:
-        raise UsageError(f"run folder {path!r}: SLURM log paths cannot contain '%' or newlines")
+    check_script_value(option, path)
+    if "%" in path:
+        raise UsageError(f"{option} {path!r}: SLURM log paths cannot contain '%'")
 
 
 def _environment() -> jinja2.Environment:
@@ -147,6 +313,12 @@ def _environment() -> jinja2.Environment:
 def render_sbatch(ctx: SbatchContext) -> str:
     """The text of one sbatch script for ``ctx`` (see the module docstring for the limits)."""
     check_run_dir(ctx.run_dir)
+    for option, value in (("--job-name", ctx.job_name), ("interpreter", ctx.python),
+                          ("--partition", ctx.partition), ("--account", ctx.account)):
+        if value is not None:
+            check_script_value(option, value)
+    for text in ctx.extra:
+        parse_sbatch_arg(text)
     if ctx.max_parallel is not None and ctx.max_parallel < 1:
         raise UsageError(f"--max-parallel must be at least 1, not {ctx.max_parallel}")
     source = resources.files("pomsat.runners").joinpath("templates").joinpath(TEMPLATE).read_text()

@@ -41,6 +41,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--account", metavar="A", help="sbatch --account")
     p.add_argument("--max-parallel", metavar="N", type=int,
                    help="at most N elements of an array run at once (--array=...%%N)")
+    p.add_argument("--tasks-per-element", metavar="N", type=int, default=None,
+                   help="run N tasks one after another in each array element (default 1); each "
+                        "keeps its own limits and record, the element asks for their summed time")
+    p.add_argument("--sbatch-arg", metavar="--NAME[=VALUE]", action="append", default=None,
+                   dest="sbatch_args",
+                   help="one more sbatch option for the scripts, e.g. --sbatch-arg=--qos=long "
+                        "(repeatable; one long option each)")
     p.add_argument("--resubmit", action="store_true",
                    help="RUN_DIR is a run folder: submit its failed and missing tasks "
                         "(not those with a record, queued or running)")
@@ -48,9 +55,26 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def run(args: argparse.Namespace) -> int:
+def check_options(args: argparse.Namespace) -> None:
+    """Refuse bad submission options before anything is written (one line, exit 2)."""
     if args.max_parallel is not None and args.max_parallel < 1:
         raise UsageError(f"--max-parallel must be at least 1, not {args.max_parallel}")
+    if args.tasks_per_element is not None and args.tasks_per_element < 1:
+        raise UsageError(f"--tasks-per-element must be at least 1, not {args.tasks_per_element}")
+    for option in ("partition", "account"):
+        value = getattr(args, option)
+        if value is not None:
+            slurm.check_script_value(f"--{option}", value)
+            if not value:
+                raise UsageError(f"--{option} must not be empty")
+    for text in args.sbatch_args or ():
+        slurm.parse_sbatch_arg(text)
+    if args.out is not None:
+        slurm.check_run_dir(str(args.out), "--out")
+
+
+def run(args: argparse.Namespace) -> int:
+    check_options(args)
     if not args.dry_run and not slurm_io.have_sbatch():
         raise UsageError("sbatch not found: run on a SLURM login node, or use --dry-run")
     if args.resubmit:
@@ -66,7 +90,9 @@ def run(args: argparse.Namespace) -> int:
     run_dir.write_manifest(tasks)
     shutil.copyfile(suite.path, run_dir.suite_copy)
     options = {"suite": suite.name, "partition": args.partition, "account": args.account,
-               "max_parallel": args.max_parallel, "python": sys.executable}
+               "max_parallel": args.max_parallel, "python": sys.executable,
+               "tasks_per_element": args.tasks_per_element or 1,
+               "sbatch_args": list(args.sbatch_args or ())}
     run_dir.write_options(options)
     submitted = _submit(run_dir, tasks, list(range(len(tasks))), options, args.dry_run)
     _say(run_dir, len(tasks), submitted, args.dry_run)
@@ -92,7 +118,7 @@ def _create(run_dir: RunDir) -> None:
 def _options(run_dir: RunDir, args: argparse.Namespace) -> dict[str, Any]:
     """The run's submission options, with the ones given on this command line overriding."""
     options = run_dir.read_options()
-    for key in ("partition", "account", "max_parallel"):
+    for key in ("partition", "account", "max_parallel", "tasks_per_element", "sbatch_args"):
         if getattr(args, key) is not None:
             options[key] = getattr(args, key)
     options["python"] = sys.executable
@@ -127,17 +153,23 @@ def _submit(run_dir: RunDir, tasks: Sequence[Task], indices: Sequence[int],
 
     Returns each script with its job id (None in a dry run).
     """
-    parts = slurm.split_indices(indices, slurm_io.max_array_size())
+    per_element = int(options.get("tasks_per_element") or 1)
+    if per_element > 1:
+        parts = slurm.pack_indices(indices, per_element, slurm_io.max_array_size())
+    else:
+        parts = slurm.split_indices(indices, slurm_io.max_array_size())
     first = run_dir.next_script_number()
     job_name = slurm.sanitize_job_name(f"pomsat-{options.get('suite') or tasks[0].suite}")
     submitted: list[tuple[Path, str | None]] = []
     for number, part in enumerate(parts, start=first):
-        time_s, mem_mb = slurm.job_limits(tasks[i].limits.as_dict()
-                                          for i in part.manifest_indices)
+        groups = part.elements or tuple((i,) for i in part.manifest_indices)
+        time_s, mem_mb = slurm.packed_limits([tasks[i].limits.as_dict() for i in group]
+                                             for group in groups)
         ctx = slurm.SbatchContext(
             run_dir=str(run_dir.path), python=str(options["python"]), job_name=job_name,
             part=number, array=part, max_parallel=options.get("max_parallel"), time_s=time_s,
-            mem_mb=mem_mb, partition=options.get("partition"), account=options.get("account"))
+            mem_mb=mem_mb, partition=options.get("partition"), account=options.get("account"),
+            extra=tuple(options.get("sbatch_args") or ()))
         script = run_dir.script(number)
         write_atomic(script, slurm.render_sbatch(ctx), force=True)
         if dry_run:
@@ -145,11 +177,14 @@ def _submit(run_dir: RunDir, tasks: Sequence[Task], indices: Sequence[int],
             continue
         job_id = slurm_io.submit(script)
         submitted.append((script, job_id))
-        run_dir.append_job({
+        entry: dict[str, Any] = {
             "job_id": job_id, "script": script.name, "offset": part.offset,
             "indices": list(part.manifest_indices), "array": ctx.array_spec,
             "submitted": dt.datetime.now().astimezone().isoformat(timespec="seconds"),
-        })
+        }
+        if part.elements is not None:
+            entry["elements"] = [list(element) for element in part.elements]
+        run_dir.append_job(entry)
     return submitted
 
 

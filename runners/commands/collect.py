@@ -5,12 +5,17 @@ squeue's view where squeue answers). The records of the done tasks are copied in
 ``RESULTS/<suite>/<task id>.json``, the layout of ``pomsat bench``, so ``pomsat report`` reads
 both alike. A record already there is left alone: identical ones count as merged before, different
 ones are reported as conflicts (run ``pomsat bench --force`` or delete them to choose).
+
+The text summary stays a few lines long whatever the run's size: per state a count and the
+manifest index ranges (``3,7-9``), and the commonest reasons with one example each; ``--json``
+lists every task.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,10 +25,15 @@ from pomsat.runners import runstate, slurm_io
 from pomsat.runners.records import (RecordExists, read_record, record_path, regenerate_jsonl,
                              write_record)
 from pomsat.runners.rundir import RunDir
+from pomsat.runners.slurm import compress_indices
 from pomsat.runners.suite import Task
 
-#: at most this many unfinished tasks are listed one per line in the text summary
+#: at most this many conflicts are listed one per line in the text summary
 LISTED = 20
+#: index ranges shown per state, and distinct reasons shown per state, in the text summary
+RANGES = 12
+REASONS = 3
+REASON_WIDTH = 100
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -87,11 +97,61 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps({
             "run_dir": str(run_dir.path), "suite": tasks[0].suite if tasks else None,
             "total": len(tasks), "counts": tally, "squeue": queue is not None,
-            "merged": merged.as_dict(), "tasks": [entry.as_dict() for entry in states],
+            "merged": merged.as_dict(),
+            "ranges": {state: compress_indices(indices) for state, indices in
+                       _indices_by_state(states).items()},
+            "tasks": [entry.as_dict() for entry in states],
         }, indent=1))
         return 0
     _print_summary(run_dir, states, tally, merged, queue is not None)
     return 0
+
+
+def _indices_by_state(states: Sequence[runstate.TaskState]) -> dict[str, list[int]]:
+    out: dict[str, list[int]] = {}
+    for entry in states:
+        out.setdefault(entry.state, []).append(entry.index)
+    return out
+
+
+def short_ranges(indices: Sequence[int], pieces: int = RANGES) -> str:
+    """Indices as ``3,7-9,12``, cut after ``pieces`` ranges (the rest counted, not listed).
+
+    >>> short_ranges([1, 2, 3, 7, 9, 10, 20], pieces=2)
+    '1-3,7 (+2 more ranges)'
+    """
+    runs = compress_indices(indices).split(",")
+    text = ",".join(runs[:pieces])
+    return text + (f" (+{len(runs) - pieces} more ranges)" if len(runs) > pieces else "")
+
+
+def unfinished_lines(states: Sequence[runstate.TaskState]) -> list[str]:
+    """One line per unfinished state (count and manifest index ranges), a few reasons each.
+
+    Bounded whatever the size of the run: a 10,000-task suite gets the same few lines.
+    """
+    lines: list[str] = []
+    for state in runstate.STATES[1:]:
+        entries = [entry for entry in states if entry.state == state]
+        if not entries:
+            continue
+        lines.append(f"  {state:8} {len(entries):6}: {short_ranges([e.index for e in entries])}")
+        reasons: dict[str, list[runstate.TaskState]] = {}
+        for entry in entries:
+            reasons.setdefault(_reason_kind(entry.reason), []).append(entry)
+        for kind, group in sorted(reasons.items(), key=lambda item: -len(item[1]))[:REASONS]:
+            example = group[0]
+            where = f" [{example.element}]" if example.element else ""
+            lines.append(f"    {len(group):6} {kind[:REASON_WIDTH]}  (e.g. {example.index} "
+                         f"{example.task.id}{where})")
+        if len(reasons) > REASONS:
+            lines.append(f"    ... {len(reasons) - REASONS} other reasons (--json lists all)")
+    return lines
+
+
+def _reason_kind(reason: str) -> str:
+    """A reason with job ids, times and other numbers blanked, so alike failures group."""
+    return re.sub(r"\d+", "#", reason).strip() or "no reason given"
 
 
 def _print_summary(run_dir: RunDir, states: Sequence[runstate.TaskState], tally: dict[str, int],
@@ -100,16 +160,15 @@ def _print_summary(run_dir: RunDir, states: Sequence[runstate.TaskState], tally:
     print(f"{run_dir.path}: {len(states)} tasks: {parts}")
     if not squeue:
         print("  (squeue unavailable: queued and running tasks are counted as missing)")
-    unfinished = [entry for entry in states if entry.state != "done"]
-    for entry in unfinished[:LISTED]:
-        where = f" [{entry.element}]" if entry.element else ""
-        print(f"  {entry.state:8} {entry.index:5} {entry.task.id}{where} {entry.reason}".rstrip())
-    if len(unfinished) > LISTED:
-        print(f"  ... and {len(unfinished) - LISTED} more (--json lists all)")
+    for line in unfinished_lines(states):
+        print(line)
     print(f"merged into {merged.folder}: {len(merged.added)} new, "
           f"{len(merged.present)} already there, {len(merged.conflicts)} conflicts")
     for task_id in merged.conflicts[:LISTED]:
         print(f"  conflict: {task_id}: a different record exists already, left as it was",
+              file=sys.stderr)
+    if len(merged.conflicts) > LISTED:
+        print(f"  ... and {len(merged.conflicts) - LISTED} more conflicts (--json lists all)",
               file=sys.stderr)
     if tally["failed"] or tally["missing"]:
         print(f"resubmit the failed and missing ones with: pomsat array {run_dir.path} --resubmit")
