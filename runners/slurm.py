@@ -32,7 +32,6 @@ from __future__ import annotations
 import math
 import re
 import shlex
-import unicodedata
 from dataclasses import dataclass
 from importlib import resources
 from typing import Iterable, Mapping, Sequence
@@ -40,6 +39,7 @@ from typing import Iterable, Mapping, Sequence
 import jinja2
 
 from pomsat.compiler.errors import UsageError
+from pomsat.compiler.text import one_line
 
 DEFAULT_MAX_ARRAY_SIZE = 1001
 TEMPLATE = "job.sbatch.j2"
@@ -182,7 +182,7 @@ def split_indices(indices: Sequence[int], max_array_size: int) -> list[ArrayPart
 
 
 def control_character(text: str) -> str | None:
-    """The first control or line-separator character of ``text`` (``repr`` form), or None.
+    """The first control, format or line-separator character of ``text`` (``repr``), or None.
 
     Such a character would end an ``#SBATCH`` line or the comment it sits in and start a new
     line of the script, which bash would run; quoting cannot help there, so they are refused.
@@ -193,7 +193,7 @@ def control_character(text: str) -> str | None:
     "'\\\\n'"
     """
     for char in text:
-        if unicodedata.category(char) in ("Cc", "Zl", "Zp"):
+        if one_line(char) != char:  # the characters every line-oriented writer escapes
             return repr(char)
     return None
 
@@ -206,8 +206,9 @@ def check_script_value(option: str, value: str) -> str:
     """
     bad = control_character(value)
     if bad is not None:
-        raise UsageError(f"{option} {value!r}: control character {bad} is not allowed "
-                         "(it would start a new line of the job script)")
+        raise UsageError(f"{option} {value!r}: control character {bad} is not allowed in a job "
+                         "script (control, format and line-separator characters can end or hide "
+                         "a line)")
     return value
 
 

@@ -149,7 +149,8 @@ from pomsat.runners.slurm import (RESERVED_OPTIONS, check_script_value, pack_ind
 
 GOLDEN_PACKED = Path(__file__).resolve().parent / "golden" / "job_packed.sbatch"
 #: characters that end a line for bash, for sbatch's directive parser or for a text reader
-LINE_BREAKERS = ("\n", "\r", "\x0b", "\x0c", "\x00", "\x1b", "\x85", "\u2028", "\u2029")
+LINE_BREAKERS = ("\n", "\r", "\x0b", "\x0c", "\x00", "\x1b", "\x85", "\u2028", "\u2029",
+                 "\u202e", "\xad")
 
 
 def packed_context() -> SbatchContext:
@@ -214,7 +215,8 @@ def test_control_characters_in_passed_through_options_are_refused(breaker: str) 
                                     array=ArrayPart(0, (0,)), extra=(f"--qos=a{breaker}b",)))
 
 
-SAFE_TEXT = st.text(st.characters(blacklist_categories=("Cc", "Cs", "Zl", "Zp")), min_size=1,
+SAFE_TEXT = st.text(st.characters(blacklist_categories=("Cc", "Cf", "Cs", "Co", "Cn", "Zl", "Zp")),
+                    min_size=1,
                     max_size=30)
 
 
