@@ -15,16 +15,21 @@ from test_array_local import no_slurm_env, pomsat
 REPO = Path(__file__).resolve().parent.parent
 
 
-@pytest.fixture
-def suite(tmp_path: Path) -> Path:
-    path = tmp_path / "small.yaml"
+def suite_file(folder: Path, name: str, instances: list[str], repetitions: int = 1) -> Path:
+    """A suite of these instances under kissat layered (kl) and paper (kp), 20 s and 512 MB."""
+    path = folder / f"{name}.yaml"
     path.write_text(
-        "name: small\nlimits: {time_s: 20, mem_mb: 512}\n"
-        f"instances:\n  - {REPO}/examples/paper-m1.yaml\n  - {REPO}/examples/paper-m2.yaml\n"
-        "  - escape:Escape3\n"
-        "configurations:\n  - {name: kl, solver: kissat, encoding: layered}\n"
+        f"name: {name}\nlimits: {{time_s: 20, mem_mb: 512}}\nrepetitions: {repetitions}\n"
+        "instances:\n" + "".join(f"  - {source}\n" for source in instances)
+        + "configurations:\n  - {name: kl, solver: kissat, encoding: layered}\n"
         "  - {name: kp, solver: kissat, encoding: paper}\n")
     return path
+
+
+@pytest.fixture
+def suite(tmp_path: Path) -> Path:
+    return suite_file(tmp_path, "small", [f"{REPO}/examples/paper-m1.yaml",
+                                          f"{REPO}/examples/paper-m2.yaml", "escape:Escape3"])
 
 
 @pytest.mark.parametrize("option, value", [
@@ -87,8 +92,7 @@ def test_packed_run_folder_and_resubmission(tmp_path: Path, suite: Path) -> None
     assert element.returncode == 0, element.stderr
     assert element.stdout.count("pomsat task ") == 2
     records = sorted(p.name for p in (run_path / "records").iterdir())
-    assert records == ["escape-Escape3__kl__r1.json", "escape-Escape3__kp__r1.json"] or \
-        len(records) == 2, records
+    assert len(records) == 2 and all(name.startswith("escape") for name in records), records
     for path in (run_path / "records").iterdir():
         record = json.loads(path.read_text())
         assert record["limits"]["time_s"] == 20 and record["status"] != "ERROR", record
@@ -130,12 +134,7 @@ def test_packed_element_tasks_are_classified_per_task(tmp_path: Path, suite: Pat
 
 
 def test_collect_summarises_ten_thousand_tasks_in_a_few_lines(tmp_path: Path) -> None:
-    suite = tmp_path / "big.yaml"
-    suite.write_text(
-        "name: big\nlimits: {time_s: 20, mem_mb: 512}\nrepetitions: 5000\n"
-        f"instances:\n  - {REPO}/examples/paper-m1.yaml\n"
-        "configurations:\n  - {name: kl, solver: kissat, encoding: layered}\n"
-        "  - {name: kp, solver: kissat, encoding: paper}\n")
+    suite = suite_file(tmp_path, "big", [f"{REPO}/examples/paper-m1.yaml"], repetitions=5000)
     env = no_slurm_env(tmp_path)
     run_path = tmp_path / "run"
     assert pomsat("array", str(suite), "--dry-run", "--out", str(run_path),
