@@ -29,11 +29,21 @@ def _readers() -> dict[str, Reader]:
     }
 
 
-def load_model(source: str, targets: Sequence[str] = (), avoid: Sequence[str] = ()) -> Pomdp:
-    """Read a model file or generate a family instance, applying target/avoid specs."""
+def load_model(source: str, targets: Sequence[str] = (), avoid: Sequence[str] = (), *,
+               constants: str | None = None, prop: str | None = None) -> Pomdp:
+    """Read a model file or generate a family instance, applying target/avoid specs.
+
+    ``constants`` (``"N=6,RADIUS=2"``) and ``prop`` (``'Pmax=? [F "goal"]'``) are PRISM's: the
+    undefined constants of the file and the property whose sets are the target and avoid states.
+
+    >>> load_model("corridor:5").num_states > 0
+    True
+    """
     source = str(source)
+    ext = os.path.splitext(source)[1].lower()
+    if (constants or prop is not None) and ext not in (".prism", ".nm"):
+        raise UsageError(f"{source}: --const and --prop apply to PRISM models (.prism, .nm) only")
     if os.path.exists(source):
-        ext = os.path.splitext(source)[1].lower()
         reader = _readers().get(ext)
         if reader is None:
             raise ModelError(
@@ -41,6 +51,10 @@ def load_model(source: str, targets: Sequence[str] = (), avoid: Sequence[str] = 
                 + ", ".join(sorted(_readers())),
                 source,
             )
+        if ext in (".prism", ".nm"):
+            from pomsat.compiler.readers import prism
+
+            return prism.read(source, targets, avoid, constants=constants, prop=prop)
         return reader(source, targets, avoid)
     family, sep, preset = source.partition(":")
     if sep:

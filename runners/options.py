@@ -21,10 +21,16 @@ def add_model_options(p: argparse.ArgumentParser) -> None:
                    help="target states: label:NAME, !label:NAME, obs:NAME or states:a,b (repeatable; replaces the model's own)")
     p.add_argument("--avoid", action="append", default=None, metavar="SPEC",
                    help="avoid (losing, absorbing) states, same forms as --target")
+    p.add_argument("--const", default=None, metavar="N=6,R=2",
+                   help="PRISM: values of the constants the file leaves undefined")
+    p.add_argument("--prop", default=None, metavar="PROPERTY",
+                   help="PRISM: target and avoid states from a property, as Storm takes it: "
+                        "'Pmax=? [!\"bad\" U \"goal\"]', 'P>=1 [F goal]' or 'F \"goal\"'")
 
 
 def model_from_args(args: argparse.Namespace) -> Pomdp:
-    return load_model(args.model, targets=args.target or (), avoid=args.avoid or ())
+    return load_model(args.model, targets=args.target or (), avoid=args.avoid or (),
+                      constants=getattr(args, "const", None), prop=getattr(args, "prop", None))
 
 
 def add_class_options(p: argparse.ArgumentParser, *, allow_auto: bool = True) -> None:
