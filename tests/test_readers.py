@@ -4,6 +4,8 @@ PRISM via stormpy; target/avoid specs. Facts checked are those of the input file
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 import time
 from fractions import Fraction
 from pathlib import Path
@@ -240,12 +242,12 @@ def test_mini_hall2() -> None:
     p = load_model(str(path), targets=["states:12"])  # reward 1 on entering state 12
     # deterministic observations: one copy per state, plus the start copies
     assert p.num_states == 13 + _start_support(path)
-    assert set(p.obs_names) == {str(z) for z in range(9)} | {"__start__"}
+    assert set(p.obs_names) == {str(z) for z in range(9)} | {"start"}
     assert names(p, p.targets) == {"12|8"}
     assert load_model(str(path), targets=["obs:8"]).targets == p.targets
-    assert names(p, p.initial_support()) == {f"{s}|__start__" for s in range(12)}
+    assert names(p, p.initial_support()) == {f"{s}|start" for s in range(12)}
     # the start copy of s behaves like s: T: 0 : 10 : 12 -> the only copy of 12
-    assert succ_names(p, "10|__start__", "0") == succ_names(p, "10|4", "0") == {"12|8": 1.0}
+    assert succ_names(p, "10|start", "0") == succ_names(p, "10|4", "0") == {"12|8": 1.0}
 
 
 @pytest.mark.parametrize("name, goal_obs, goals", [("hallway", "20", range(56, 60)), ("hallway2", "16", range(68, 72))])
@@ -302,17 +304,34 @@ def test_cassandra_splitting_and_overrides(tmp_path: Path) -> None:
     path.write_text(SPLIT)
     p = load_model(str(path), targets=["states:goal"])
     # s1 is seen dark (both actions) or light (left only); goal dark or light (right: uniform)
-    assert set(p.state_names) == {"s0|dark", "s1|dark", "s1|light", "goal|dark", "goal|light", "s0|__start__"}
+    assert set(p.state_names) == {"s0|dark", "s1|dark", "s1|light", "goal|dark", "goal|light", "s0|start"}
     assert names(p, p.targets) == {"goal|dark", "goal|light"}
-    assert names(p, p.initial_support()) == {"s0|__start__"}
+    assert names(p, p.initial_support()) == {"s0|start"}
     # left from s0 goes to s1 with 1.0, observed dark 1/4, light 3/4
-    assert succ_names(p, "s0|__start__", "left") == {"s1|dark": 0.25, "s1|light": 0.75}
+    assert succ_names(p, "s0|start", "left") == {"s1|dark": 0.25, "s1|light": 0.75}
     # the later row entry overrides the earlier cell entries: right: s1 1/2, goal 1/2 (uniform O)
     assert succ_names(p, "s0|dark", "right") == {"s1|dark": 0.5, "goal|dark": 0.25, "goal|light": 0.25}
     assert succ_names(p, "s1|light", "left") == {"goal|dark": 1.0}
-    assert p.obs_names[p.obs[p.state_names.index("s0|__start__")]] == "__start__"
+    assert p.obs_names[p.obs[p.state_names.index("s0|start")]] == "start"
     q = load_model(str(path), targets=["obs:light"])
     assert names(q, q.targets) == {"s1|light", "goal|light"}
+
+
+def test_cassandra_start_observation_reads_in_the_models_terms(tmp_path: Path) -> None:
+    """The synthetic observation before the first one is ``start`` in printed strategies (the
+    format's own word), ``(start)`` when the file already has an observation called start."""
+    path = tmp_path / "split.pomdp"
+    path.write_text(SPLIT)
+    proc = subprocess.run([sys.executable, "-m", "pomsat", "solve", str(path), "--target", "states:goal", "-q"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert "answer: winning" in proc.stdout and "      start:" in proc.stdout
+    assert "__" not in proc.stdout
+    clash = tmp_path / "clash.pomdp"
+    clash.write_text(SPLIT.replace("dark", "start"))
+    p = load_model(str(clash), targets=["states:goal"])
+    assert "(start)" in p.obs_names and "start" in p.obs_names
+    assert names(p, p.initial_support()) == {"s0|(start)"}
 
 
 def test_cassandra_matrix_identity_and_start_forms(tmp_path: Path) -> None:
@@ -334,11 +353,11 @@ O: *
     path = tmp_path / "m.pomdp"
     path.write_text(text)
     p = load_model(str(path), targets=["obs:2"])
-    assert names(p, p.initial_support()) == {"2|__start__"}
+    assert names(p, p.initial_support()) == {"2|start"}
     assert succ_names(p, "0|0", "0") == {"0|0": 1} and succ_names(p, "0|0", "1") == {"1|1": 1.0}
     path.write_text(text.replace("start: 2", "start exclude: 2"))
     q = load_model(str(path), targets=["obs:2"])
-    assert names(q, q.initial_support()) == {"0|__start__", "1|__start__"}
+    assert names(q, q.initial_support()) == {"0|start", "1|start"}
     path.write_text(text.replace("start: 2", "start: uniform"))
     assert len(load_model(str(path), targets=["obs:2"]).initial) == 3
 

@@ -16,9 +16,11 @@ with probability ``T(a, s, s') * O(a, s', z)``. Almost-sure reachability is pres
 of ``s`` behave like ``s`` and the agent sees exactly what pomdp-solve's agent sees.
 
 **The start.** The agent of pomdp-solve starts with no observation (only the belief). So each
-state ``s`` of the start support gets one more copy ``s|__start__`` observed as the special
-observation ``__start__``, with the same outgoing transitions as every other copy of ``s``; the
-initial distribution is the start vector over these copies.
+state ``s`` of the start support gets one more copy ``s|start`` observed as ``start`` (named
+after the format's ``start:`` line; ``(start)``, which no Cassandra name can spell, if the file
+has an observation called ``start``), with the same outgoing transitions as every other copy of
+``s``; the initial distribution is the start vector over these copies. A strategy's entry for
+``start`` is what the agent plays before its first observation.
 
 **Targets.** The format has none: ``--target states:NAME`` selects every copy of the original
 state NAME (a number or a mnemonic), ``--target obs:NAME`` the copies observed as NAME;
@@ -35,7 +37,9 @@ from pomsat.compiler.errors import ModelError
 from pomsat.compiler.model import Pomdp, PomdpBuilder, Prob, parse_probability, sums_to_one
 from pomsat.compiler.targets import apply_specs
 
-START_OBS = "__start__"
+#: the observation of the start copies, and its spelling when the file itself has an observation "start"
+START_OBS = "start"
+START_OBS_CLASH = "(start)"
 KEYWORDS = ("discount", "values", "states", "actions", "observations", "start", "T", "O", "R")
 
 Row = dict[int, Prob]
@@ -420,8 +424,7 @@ def _normalizer(row: Row) -> Prob:
 def _split(t: _Tables, path: str | None, targets: Sequence[str], avoid: Sequence[str]) -> Pomdp:
     n, na = len(t.states), len(t.actions)
     stem = os.path.splitext(os.path.basename(path))[0] if path else "model"
-    if START_OBS in t.obs:
-        raise ModelError(f"an observation is named {START_OBS!r}, which pomsat reserves for the start", path)
+    start_obs = START_OBS_CLASH if START_OBS in t.obs else START_OBS
 
     obs_sets: list[set[int]] = [set() for _ in range(n)]
     for a in range(na):
@@ -433,9 +436,9 @@ def _split(t: _Tables, path: str | None, targets: Sequence[str], avoid: Sequence
     for s in range(n):
         for z in sorted(obs_sets[s]):
             copies[s].append((f"{t.states[s]}|{t.obs[z]}", t.obs[z]))
-    start_copy = {s: f"{t.states[s]}|{START_OBS}" for s in sorted(t.start)}
+    start_copy = {s: f"{t.states[s]}|{start_obs}" for s in sorted(t.start)}
     for s, name in start_copy.items():
-        copies[s].append((name, START_OBS))
+        copies[s].append((name, start_obs))
 
     b = PomdpBuilder(path, stem)
     obs_of: dict[str, str] = {}
