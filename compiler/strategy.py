@@ -9,13 +9,38 @@ the same set for every observation ``z`` (its action key is the memory state alo
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Literal, Mapping
+from typing import Any, Callable, Literal, Mapping
 
 from pomsat.compiler.errors import ModelError, UsageError
 from pomsat.compiler.model import Pomdp
 
 Kind = Literal["memoryless", "fsc"]
 Controller = Literal["obs", "paper"]
+KINDS = ("memoryless", "fsc")
+CONTROLLERS = ("obs", "paper")
+
+
+def int_or_auto(value: str | int | None, what: str) -> int | str | None:
+    """A whole number >= 0, ``"auto"`` or None, from an option's text; else a :class:`UsageError`.
+
+    >>> int_or_auto("3", "memory"), int_or_auto("auto", "k"), int_or_auto(None, "k")
+    (3, 'auto', None)
+    >>> int_or_auto("two", "memory")
+    Traceback (most recent call last):
+    ...
+    pomsat.compiler.errors.UsageError: memory must be a whole number or 'auto', got 'two'
+    """
+    if value is None or value == "auto":
+        return value
+    if isinstance(value, bool):
+        raise UsageError(f"{what} must be a whole number or 'auto', got {value!r}")
+    try:
+        number = int(value)
+    except (TypeError, ValueError):
+        raise UsageError(f"{what} must be a whole number or 'auto', got {value!r}") from None
+    if number < 0:
+        raise UsageError(f"{what} must not be negative, got {number}")
+    return number
 
 
 @dataclass(frozen=True)
@@ -46,6 +71,51 @@ class StrategyClass:
             "controller": self.controller,
             "deterministic": self.deterministic,
         }
+
+    @classmethod
+    def from_options(cls, strategy: str | None = None, memory: str | int | None = None,
+                     controller: str = "obs", deterministic: bool = False, *, max_memory: int = 4,
+                     spell: Callable[[str], str] = str) -> "tuple[StrategyClass, ...]":
+        """The classes loose options ask for, smallest memory first (the one parser of class options).
+
+        ``strategy``: memoryless or fsc (default: fsc when ``memory`` is given, else memoryless);
+        ``memory``: a number, ``"auto"`` (1..``max_memory``, searched in order) or None (1).
+        ``spell`` turns an option's name (``memory``, ``max_memory``, ...) into the caller's spelling
+        for error messages (the command line says ``--max-memory``, a suite file ``max_memory``).
+
+        >>> StrategyClass.from_options(memory=2)
+        (StrategyClass(kind='fsc', memory=2, controller='obs', deterministic=False),)
+        >>> [c.label() for c in StrategyClass.from_options("fsc", "auto", "paper", max_memory=3)]
+        ['fsc-paper-mu1', 'fsc-paper-mu2', 'fsc-paper-mu3']
+        >>> StrategyClass.from_options(controller="paper")
+        Traceback (most recent call last):
+        ...
+        pomsat.compiler.errors.UsageError: controller paper needs strategy fsc (its mu=1 is a blind strategy, not memoryless)
+        """
+        if strategy is not None and strategy not in KINDS:
+            raise UsageError(f"unknown {spell('strategy')} {strategy!r} (expected memoryless or fsc)")
+        if controller not in CONTROLLERS:
+            raise UsageError(f"unknown {spell('controller')} {controller!r} (expected obs or paper)")
+        count = int_or_auto(memory, spell("memory"))
+        kind = strategy or ("fsc" if memory is not None else "memoryless")
+        if kind == "memoryless":
+            if count not in (None, 1):
+                raise UsageError(f"{spell('strategy')} memoryless takes no {spell('memory')} other than 1")
+            if controller == "paper":
+                raise UsageError(f"{spell('controller')} paper needs {spell('strategy')} fsc "
+                                 "(its mu=1 is a blind strategy, not memoryless)")
+            return (cls("memoryless", 1, "obs", bool(deterministic)),)
+        if count == "auto":
+            if isinstance(max_memory, bool) or not isinstance(max_memory, int) or max_memory < 1:
+                raise UsageError(f"{spell('max_memory')} must be at least 1")
+            sizes = list(range(1, max_memory + 1))
+        elif count is None:
+            sizes = [1]
+        elif int(count) < 1:
+            raise UsageError(f"{spell('memory')} must be at least 1")
+        else:
+            sizes = [int(count)]
+        return tuple(cls("fsc", m, controller, bool(deterministic)) for m in sizes)  # type: ignore[arg-type]
 
     @staticmethod
     def from_dict(d: Mapping[str, Any]) -> "StrategyClass":

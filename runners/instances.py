@@ -22,23 +22,21 @@ import platform
 import tempfile
 import time
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Mapping
 
 import jinja2
 
 from pomsat.compiler import __version__
-from pomsat.compiler.compile import compile_to_file, preprocess_for
-from pomsat.compiler.decode import decode
-from pomsat.compiler.encodings import NEEDS_K
+from pomsat.compiler.compile import preprocess_for
+from pomsat.compiler.errors import UsageError
 from pomsat.compiler.load import load_model
 from pomsat.compiler.result import INSTANCE_UNKNOWN, SAT, UNSAT
 from pomsat.compiler.strategy import StrategyClass
 from pomsat.compiler.text import one_line
-from pomsat.compiler.verify import verify
+from pomsat.runners.attempt import attempt, fixed_k
 from pomsat.runners.executor import Limits
 from pomsat.runners.records import write_atomic
 from pomsat.runners.registry import load_registry
-from pomsat.runners.solver_run import run_solver
 from pomsat.runners.suite import Suite, expand
 
 CSV_FIELDS = ("file", "map", "duplicate_of", "gbd_hash", "instance", "model", "states", "config", "strategy", "memory", "controller",
@@ -60,21 +58,15 @@ def write_instances(suite: Suite, out_dir: Path, solve: bool = True,
             continue  # repetitions and explicit configurations produce no instance
         seen.add(key)
         c = task.config
-        if c["memory"] == "auto":
-            raise ValueError(f"configuration {c['name']!r}: an instance needs one memory size, not 'auto'")
-        cls = StrategyClass("memoryless") if c["strategy"] == "memoryless" else StrategyClass(
-            "fsc", int(c["memory"]), c["controller"], bool(c["deterministic"]))
-        if bool(c["deterministic"]) and cls.kind == "memoryless":
-            cls = StrategyClass("memoryless", deterministic=True)
+        cls = _one_class(suite, c)
         pomdp = load_model(task.instance, targets=task.targets, avoid=task.avoid)
         pre = preprocess_for(pomdp, c["encoding"], bool(c["preprocess"]))
-        k = None
-        if c["encoding"] in NEEDS_K:
-            k = pre.complete_k(cls.memory) if c["k"] == "auto" else int(c["k"])
+        k = fixed_k(c["k"], c["encoding"], pre, cls.memory)
         path = out_dir / f"{key}.cnf.xz"
         say(f"compiling {path.name}")
-        comp = compile_to_file(pomdp, cls, c["encoding"], k, path, pre=pre, symmetry=bool(c["symmetry"]),
-                               command_line=["pomsat", "instances", str(suite.path), key])
+        step = attempt(pomdp, cls, c["encoding"], k, path, pre=pre, symmetry=bool(c["symmetry"]),
+                       command_line=["pomsat", "instances", str(suite.path), key])
+        comp = step.compiled
         first = firsts.get(comp.gbd_hash)
         if first is not None:
             path.unlink()  # the same CNF is already in the set: one file per hash
@@ -93,12 +85,14 @@ def write_instances(suite: Suite, out_dir: Path, solve: bool = True,
                 entry = registry.get(c["solver"])
                 say(f"solving {path.name} with {entry.name}")
                 with tempfile.TemporaryDirectory(prefix="pomsat-inst-") as tmp:
-                    run = run_solver(entry, path, Limits.of(suite.limits.time_s, suite.limits.mem_mb), Path(tmp))
+                    run = step.solve(entry, Limits.of(suite.limits.time_s, suite.limits.mem_mb), Path(tmp))
                 row.update(solver=f"{entry.name} {run.version or ''}".strip(), solve_s=round(run.wall_s, 3))
             else:
                 row.update(solver=first["row"]["solver"], solve_s=first["row"]["solve_s"])
+            step.check(pomdp, run)
             if run.status == SAT:
-                verdict = verify(pomdp, decode(comp.symmap, pomdp, run.assignment or ()))
+                verdict = step.verdict
+                assert verdict is not None
                 row.update(expected=SAT if verdict.ok else INSTANCE_UNKNOWN,
                            evidence="model checked, strategy verified" if verdict.ok
                            else f"decoded strategy failed verification: {verdict.reason}")
@@ -118,6 +112,16 @@ def write_instances(suite: Suite, out_dir: Path, solve: bool = True,
     write_atomic(out_dir / "instances.csv", buf.getvalue(), force=True)
     write_atomic(out_dir / "README.md", render_description(suite, rows), force=True)
     return rows
+
+
+def _one_class(suite: Suite, config: Mapping[str, Any]) -> StrategyClass:
+    """The one strategy class of an instance (a configuration with ``memory: auto`` names several)."""
+    classes = StrategyClass.from_options(config["strategy"], config["memory"], config["controller"],
+                                         bool(config["deterministic"]), max_memory=int(config["max_memory"]))
+    if len(classes) != 1:
+        raise UsageError(f"{suite.path}: configuration {config['name']!r}: an instance needs one memory size, "
+                         "not 'auto' (give memory: N)")
+    return classes[0]
 
 
 def render_description(suite: Suite, rows: list[dict[str, Any]]) -> str:

@@ -7,10 +7,9 @@ from __future__ import annotations
 
 import argparse
 
-from pomsat.compiler.errors import UsageError
 from pomsat.compiler.load import load_model
 from pomsat.compiler.model import Pomdp
-from pomsat.compiler.strategy import StrategyClass
+from pomsat.compiler.strategy import StrategyClass, int_or_auto
 
 ENCODINGS = ("layered", "paper", "rank")
 
@@ -51,45 +50,17 @@ def add_class_options(p: argparse.ArgumentParser, *, allow_auto: bool = True) ->
                    help="no symmetry breaking between interchangeable memory states")
 
 
-def parse_int_or_auto(text: str | int | None, what: str) -> int | str | None:
-    if text is None or text == "auto":
-        return text
-    try:
-        value = int(text)
-    except (TypeError, ValueError):
-        raise UsageError(f"{what} must be a whole number or 'auto', got {text!r}") from None
-    if value < 0:
-        raise UsageError(f"{what} must not be negative, got {value}")
-    return value
+def flag(name: str) -> str:
+    """An option's name as the command line spells it (``max_memory`` -> ``--max-memory``)."""
+    return "--" + name.replace("_", "-")
 
 
-def memory_candidates(args: argparse.Namespace) -> list[int]:
-    """The memory sizes to try, in order (one for a fixed --memory, 1..max for auto)."""
-    memory = parse_int_or_auto(args.memory, "--memory")
-    if args.strategy == "memoryless":
-        if memory not in (None, 1):
-            raise UsageError("--strategy memoryless takes no --memory other than 1")
-        return [1]
-    if memory is None:
-        return [1]
-    if memory == "auto":
-        if args.max_memory < 1:
-            raise UsageError("--max-memory must be at least 1")
-        return list(range(1, args.max_memory + 1))
-    if memory < 1:
-        raise UsageError("--memory must be at least 1")
-    return [int(memory)]
-
-
-def class_for(args: argparse.Namespace, memory: int) -> StrategyClass:
-    kind = args.strategy or ("fsc" if args.memory is not None else "memoryless")
-    if kind == "memoryless":
-        if args.controller == "paper":
-            raise UsageError("--controller paper needs --strategy fsc (its mu=1 is a blind strategy, not memoryless)")
-        return StrategyClass("memoryless", 1, "obs", args.deterministic)
-    return StrategyClass("fsc", memory, args.controller, args.deterministic)
+def classes_from_args(args: argparse.Namespace) -> tuple[StrategyClass, ...]:
+    """The classes the class options ask for, smallest memory first (one, or 1..max for auto)."""
+    return StrategyClass.from_options(args.strategy, args.memory, args.controller, args.deterministic,
+                                      max_memory=args.max_memory, spell=flag)
 
 
 def k_from_args(args: argparse.Namespace) -> int | str:
-    k = parse_int_or_auto(args.k, "--k")
+    k = int_or_auto(args.k, "--k")
     return "auto" if k is None else k

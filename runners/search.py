@@ -2,8 +2,8 @@
 
 For each memory size μ (one, or 1..max for ``--memory auto``) and each k of the schedule
 (one fixed k; or for ``--k auto`` doubling from the initial states' distance up to the
-completeness bound; the rank encoding needs no k) the instance is compiled, solved by the named
-solver under the remaining time, and
+completeness bound; the rank encoding needs no k) one :func:`~pomsat.runners.attempt.attempt`
+compiles the instance, solves it with the named solver under the remaining time, and
 
 * SAT: the model is checked against the CNF (by the solver runner), decoded, verified by the
   independent verifier, shrunk, verified again → ``winning``;
@@ -11,38 +11,36 @@ solver under the remaining time, and
   otherwise the next k;
 * anything else: ``unknown`` for this μ, with the solver's status as the reason.
 
-Nothing is printed here; the result is the JSON object of docs/interfaces.md (plus ``attempts``).
+Nothing is printed here; the result is a :class:`SolveResult`, whose :meth:`SolveResult.to_json`
+is what ``pomsat solve --json`` prints (the result object of the record schema, plus ``attempts``).
 """
 
 from __future__ import annotations
 
+import json
 import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
-from pomsat.compiler.compile import compile_to_file, preprocess_for
-from pomsat.compiler.decode import decode
+from pomsat.compiler.compile import preprocess_for
 from pomsat.compiler.encodings import NEEDS_K
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.preprocess import preprocess
-from pomsat.compiler.result import (ANSWER_UNKNOWN, ERROR, NO_STRATEGY, PREPROCESS, SAT, TRIVIAL, UNSAT,
-                                    WINNING)
-from pomsat.compiler.shrink import shrink
-from pomsat.compiler.strategy import StrategyClass
+from pomsat.compiler.result import ANSWER_UNKNOWN, ERROR, NO_STRATEGY, PREPROCESS, TRIVIAL, UNSAT, WINNING
+from pomsat.compiler.strategy import Strategy, StrategyClass
 from pomsat.compiler.verify import verify
+from pomsat.runners.attempt import attempt
 from pomsat.runners.executor import Limits
 from pomsat.runners.registry import Registry, load_registry
-from pomsat.runners.solver_run import run_solver
 
 
 @dataclass
 class SolveRequest:
-    kind: str = "memoryless"
-    memories: list[int] = field(default_factory=lambda: [1])
-    controller: str = "obs"
-    deterministic: bool = False
+    """What to search for and how: the classes (smallest memory first), encoding, k, solver, limits."""
+
+    classes: tuple[StrategyClass, ...] = (StrategyClass(),)
     k: int | str = "auto"
     encoding: str = "layered"
     solver: str = "kissat"
@@ -55,14 +53,69 @@ class SolveRequest:
     solvers_file: str | None = None
     command_line: list[str] = field(default_factory=list)
 
-    def cls_for(self, memory: int) -> StrategyClass:
-        if self.kind == "memoryless":
-            return StrategyClass("memoryless", 1, "obs", self.deterministic)
-        return StrategyClass("fsc", memory, self.controller, self.deterministic)  # type: ignore[arg-type]
+    def __post_init__(self) -> None:
+        if not self.classes:
+            raise ValueError("a solve request needs at least one strategy class")
+
+
+@dataclass
+class SolveResult:
+    """The outcome of :func:`solve`: the answer, how it was earned, the strategy, the figures.
+
+    ``answer``: winning, no-strategy or unknown (:mod:`pomsat.compiler.result`); ``complete``: the
+    answer is a proof (a verified strategy, or UNSAT at the completeness bound); ``status``: the last
+    solver run's status, or PREPROCESS / TRIVIAL when no solver was needed; ``strategy``: the
+    verified (shrunk) strategy of a winning answer; ``attempts``: one entry per solver call;
+    ``memory_minimal``: for a winning search that started at one memory state, whether every
+    smaller memory size was proven to have no strategy.
+    """
+
+    pomdp: Pomdp = field(repr=False, compare=False)
+    strategy_class: StrategyClass
+    encoding: str
+    solver: dict[str, Any]
+    answer: str = ANSWER_UNKNOWN
+    complete: bool = False
+    k: int | None = None
+    verified: bool = False
+    cnf: dict[str, Any] = field(default_factory=lambda: {"variables": 0, "clauses": 0})
+    times: dict[str, float] = field(default_factory=lambda: {"compile_s": 0.0, "solve_s": 0.0, "verify_s": 0.0})
+    strategy: Strategy | None = None
+    status: str | None = None
+    reason: str = ""
+    attempts: list[dict[str, Any]] = field(default_factory=list)
+    memory_minimal: bool | None = None
+
+    def as_dict(self) -> dict[str, Any]:
+        """The result object as JSON holds it (strategy with the model's names).
+
+        ``memory_minimal`` is there only for a winning answer a search found (not a trivial one).
+        """
+        out: dict[str, Any] = {
+            "answer": self.answer, "complete": self.complete, "class": self.strategy_class.as_dict(),
+            "k": self.k, "encoding": self.encoding, "solver": dict(self.solver), "verified": self.verified,
+            "cnf": dict(self.cnf), "times": dict(self.times),
+            "strategy": self.strategy.to_named(self.pomdp) if self.strategy is not None else None,
+            "status": self.status, "reason": self.reason,
+            "model": {"name": self.pomdp.name, "states": self.pomdp.num_states,
+                      "fingerprint": self.pomdp.fingerprint()},
+            "attempts": [dict(a) for a in self.attempts],
+        }
+        if self.answer == WINNING and self.status != TRIVIAL:
+            out["memory_minimal"] = self.memory_minimal
+        return out
+
+    def to_json(self, indent: int | None = 2) -> str:
+        """Exactly what ``pomsat solve --json`` prints."""
+        return json.dumps(self.as_dict(), indent=indent)
 
 
 def k_schedule(k: int | str, encoding: str, k0: int, k_complete: int) -> list[int | None]:
-    """The path bounds to try, in order."""
+    """The path bounds to try, in order.
+
+    >>> k_schedule("auto", "layered", 3, 20), k_schedule(5, "layered", 3, 20), k_schedule("auto", "rank", 3, 20)
+    ([3, 6, 12, 20], [5], [None])
+    """
     if encoding not in NEEDS_K:
         return [None]
     if k != "auto":
@@ -88,39 +141,32 @@ class _Clock:
 
 
 def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
-          progress: Callable[[str], None] | None = None) -> dict[str, Any]:
+          progress: Callable[[str], None] | None = None) -> SolveResult:
+    """Search ``req``'s classes in order for a verified winning strategy (see the module's text)."""
     registry = registry or load_registry(req.solvers_file)
     entry = registry.get(req.solver)
     say = progress or (lambda _msg: None)
     clock = _Clock(req.time_limit)
-    times = {"compile_s": 0.0, "solve_s": 0.0, "verify_s": 0.0}
-    attempts: list[dict[str, Any]] = []
-    result: dict[str, Any] = {
-        "answer": ANSWER_UNKNOWN, "complete": False, "class": req.cls_for(req.memories[0]).as_dict(),
-        "k": None, "encoding": req.encoding,
-        "solver": {"name": entry.name, "version": None}, "verified": False,
-        "cnf": {"variables": 0, "clauses": 0}, "times": times, "strategy": None,
-        "status": None, "reason": "", "model": {"name": pomdp.name, "states": pomdp.num_states,
-                                                "fingerprint": pomdp.fingerprint()},
-        "attempts": attempts,
-    }
+    result = SolveResult(pomdp=pomdp, strategy_class=req.classes[0], encoding=req.encoding,
+                         solver={"name": entry.name, "version": None})
+    times = result.times
     t0 = time.perf_counter()
     pre = preprocess_for(pomdp, req.encoding, req.preprocess)
     schedule_pre = pre if pre.enabled else preprocess(pomdp, enabled=True)
     times["compile_s"] += time.perf_counter() - t0
     if pre.enabled and pre.initial_losing:
         names = ", ".join(pomdp.state_names[s] for s in pre.initial_losing)
-        result.update(answer=NO_STRATEGY, complete=True, status=PREPROCESS,
-                      reason=f"initial state(s) {names} cannot win even with full observation "
-                             "(outside the MDP almost-sure winning region): no strategy of any class")
+        result.answer, result.complete, result.status = NO_STRATEGY, True, PREPROCESS
+        result.reason = (f"initial state(s) {names} cannot win even with full observation "
+                         "(outside the MDP almost-sure winning region): no strategy of any class")
         return result
     init_dist = [schedule_pre.dist[s] for s in pomdp.initial_support() if s not in pomdp.targets]
     if not init_dist:
-        cls0 = req.cls_for(req.memories[0])
-        strat = _trivial_strategy(pomdp, cls0)
+        strat = _trivial_strategy(pomdp, req.classes[0])
         verdict = verify(pomdp, strat)
-        result.update(answer=WINNING if verdict.ok else ANSWER_UNKNOWN, complete=verdict.ok, verified=verdict.ok,
-                      status=TRIVIAL, reason="every initial state is a target", strategy=strat.to_named(pomdp))
+        result.answer = WINNING if verdict.ok else ANSWER_UNKNOWN
+        result.complete = result.verified = verdict.ok
+        result.status, result.reason, result.strategy = TRIVIAL, "every initial state is a target", strat
         return result
     # first k of the --k auto schedule: the initial states' distance (outside W: no shorter k helps)
     k0 = min(max(init_dist), max(1, sum(schedule_pre.kept)))
@@ -130,79 +176,68 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
         workdir.mkdir(parents=True, exist_ok=True)
         proven_below = True  # every smaller memory size was proven to have no strategy
         unknown_reason = ""
-        for mu in req.memories:
-            cls = req.cls_for(mu)
-            result["class"] = cls.as_dict()
+        for cls in req.classes:
+            result.strategy_class = cls
             outcome = ANSWER_UNKNOWN
-            for k in k_schedule(req.k, req.encoding, k0, pre.complete_k(mu)):
+            for k in k_schedule(req.k, req.encoding, k0, pre.complete_k(cls.memory)):
                 left = clock.remaining()
                 if left is not None and left <= 0:
                     unknown_reason = "time limit reached"
                     break
                 stem = f"{pomdp.name}-{cls.label()}-{req.encoding}" + (f"-k{k}" if k is not None else "")
-                cnf = workdir / (_safe(stem) + ".cnf")
                 say(f"compiling {cls.label()} {req.encoding} k={k}")
-                comp = compile_to_file(pomdp, cls, req.encoding, k, cnf, pre=pre, symmetry=req.symmetry,
-                                       command_line=req.command_line)
+                step = attempt(pomdp, cls, req.encoding, k, workdir / (_safe(stem) + ".cnf"), pre=pre,
+                               symmetry=req.symmetry, command_line=req.command_line)
+                comp = step.compiled
                 times["compile_s"] += comp.compile_s
-                result["cnf"] = {"variables": comp.num_vars, "clauses": comp.num_clauses, "gbd_hash": comp.gbd_hash}
-                result["k"] = k
+                result.cnf = {"variables": comp.num_vars, "clauses": comp.num_clauses, "gbd_hash": comp.gbd_hash}
+                result.k = k
                 say(f"solving {comp.num_vars} variables, {comp.num_clauses} clauses with {entry.name}")
-                limits = Limits(time_s=left, mem_mb=req.mem_limit_mb)
-                run = run_solver(entry, cnf, limits, workdir)
+                run = step.solve(entry, Limits(time_s=left, mem_mb=req.mem_limit_mb), workdir)
+                step.check(pomdp, shrink_strategy=req.shrink)
                 times["solve_s"] += run.wall_s
-                result["solver"]["version"] = run.version
-                result["status"] = run.status
-                attempt = {"memory": mu, "k": k, "encoding": req.encoding, "status": run.status,
-                           "complete": comp.info.complete, "variables": comp.num_vars,
-                           "clauses": comp.num_clauses, "gbd_hash": comp.gbd_hash,
-                           "compile_s": round(comp.compile_s, 4), "solve_s": round(run.wall_s, 4),
-                           "cpu_s": run.cpu_s, "peak_rss_mb": run.peak_rss_mb}
-                attempts.append(attempt)
-                if run.status == SAT:
-                    t1 = time.perf_counter()
-                    strat = decode(comp.symmap, pomdp, run.assignment or ())
-                    verdict = verify(pomdp, strat)
-                    if verdict.ok and req.shrink:
-                        strat = shrink(pomdp, strat)
-                        verdict = verify(pomdp, strat)
-                    times["verify_s"] += time.perf_counter() - t1
-                    attempt["verified"] = verdict.ok
-                    if verdict.ok:
-                        outcome = WINNING
-                        result["strategy"] = strat.to_named(pomdp)
-                        result["verified"] = True
-                        result["reason"] = verdict.reason
-                    else:
-                        outcome = "error"
-                        unknown_reason = f"internal error: decoded strategy failed verification: {verdict.reason}"
-                        result["status"] = ERROR
+                times["verify_s"] += step.verify_s
+                result.solver["version"] = run.version
+                result.status = run.status
+                result.attempts.append(step.as_dict())
+                if step.verified:
+                    outcome = WINNING
+                    result.strategy, result.verified = step.strategy, True
+                    result.reason = step.verdict.reason if step.verdict else ""
+                    break
+                if step.unverifiable:
+                    outcome = ERROR
+                    reason = step.verdict.reason if step.verdict else ""
+                    unknown_reason = f"internal error: decoded strategy failed verification: {reason}"
+                    result.status = ERROR
                     break
                 if run.status == UNSAT:
-                    if comp.info.complete:
+                    if step.complete:
                         outcome = NO_STRATEGY
                         break
                     continue
                 unknown_reason = f"solver status {run.status}" + (f": {run.message}" if run.message else "")
                 break
             if outcome == WINNING:
-                result.update(answer=WINNING, complete=True)
+                result.answer, result.complete = WINNING, True
                 # "smallest" only means something when the search started at one memory state
-                result["memory_minimal"] = proven_below if req.memories[0] == 1 else None
+                result.memory_minimal = proven_below if req.classes[0].memory == 1 else None
                 return result
             if outcome != NO_STRATEGY:
                 proven_below = False
-                if outcome == "error":
+                if outcome == ERROR:
                     break
-                if clock.remaining() is not None and clock.remaining() <= 0:
+                remaining = clock.remaining()
+                if remaining is not None and remaining <= 0:
                     break
         if proven_below:
-            result.update(answer=NO_STRATEGY, complete=True,
-                          reason=f"UNSAT at the completeness bound for memory {', '.join(map(str, req.memories))}")
+            memories = ", ".join(str(c.memory) for c in req.classes)
+            result.answer, result.complete = NO_STRATEGY, True
+            result.reason = f"UNSAT at the completeness bound for memory {memories}"
         else:
-            last_k = attempts[-1]["k"] if attempts else None
-            result.update(answer=ANSWER_UNKNOWN, complete=False,
-                          reason=unknown_reason or f"UNSAT only up to k={last_k}, below the completeness bound")
+            last_k = result.attempts[-1]["k"] if result.attempts else None
+            result.answer, result.complete = ANSWER_UNKNOWN, False
+            result.reason = unknown_reason or f"UNSAT only up to k={last_k}, below the completeness bound"
         return result
 
 
@@ -210,9 +245,7 @@ def _safe(name: str) -> str:
     return "".join(c if c.isalnum() or c in "-_." else "_" for c in name)
 
 
-def _trivial_strategy(pomdp: Pomdp, cls: StrategyClass):
-    from pomsat.compiler.strategy import Strategy
-
+def _trivial_strategy(pomdp: Pomdp, cls: StrategyClass) -> Strategy:
     every = frozenset(range(pomdp.num_actions))
     acts = {(m, z): (every if cls.paper_controller else frozenset(a[:1]))
             for m in range(cls.memory) for z, a in enumerate(pomdp.obs_enabled()) if a}

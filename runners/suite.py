@@ -30,7 +30,6 @@ Configuration keys and defaults mean what the command-line class options mean
 
 from __future__ import annotations
 
-import argparse
 import fnmatch
 import glob
 import os
@@ -42,7 +41,8 @@ from typing import Any, Mapping, Sequence
 from pomsat.compiler.errors import PomsatError, UsageError
 from pomsat.compiler.readers.native import load_text
 from pomsat.compiler.result import EXPECTABLE
-from pomsat.runners.options import ENCODINGS, class_for, k_from_args, memory_candidates, parse_int_or_auto
+from pomsat.compiler.strategy import StrategyClass, int_or_auto
+from pomsat.runners.options import ENCODINGS
 
 SUITE_KEYS = ("name", "description", "solvers", "limits", "repetitions", "instances", "configurations")
 INSTANCE_KEYS = ("model", "name", "target", "avoid", "expected", "params")
@@ -345,23 +345,20 @@ def _normalise_configuration(where: _Where, kp: list[str | int], entry: Mapping[
         if key == "k" and k_ref is not None:
             continue  # bound per instance by expand()
         try:
-            parse_int_or_auto(entry.get(key), key)
+            int_or_auto(entry.get(key), key)
         except UsageError as exc:
             raise where.error([*kp, key], str(exc)) from None
     flags = {key: _as_bool(where, [*kp, key], entry.get(key, default))
              for key, default in (("deterministic", False), ("preprocess", True), ("symmetry", True))}
     memory = entry.get("memory")
-    args = argparse.Namespace(strategy=strategy, memory=None if memory is None else str(memory),
-                              max_memory=max_memory, controller=conf["controller"],
-                              deterministic=flags["deterministic"], k="auto" if k_ref else str(entry.get("k", "auto")))
     try:
-        memories = memory_candidates(args)
-        cls = class_for(args, memories[0])
-        k = k_from_args(args)
-    except UsageError as exc:  # the options' words, in the suite file's spelling
-        raise where.error(kp, str(exc).replace("--max-memory", "max_memory").replace("--", "")) from None
+        cls = StrategyClass.from_options(strategy, memory, conf["controller"], flags["deterministic"],
+                                         max_memory=max_memory)[0]
+    except UsageError as exc:
+        raise where.error(kp, str(exc)) from None
+    k = "auto" if k_ref or entry.get("k") is None else int_or_auto(entry.get("k"), "k")
     conf.update(
-        strategy=cls.kind, memory="auto" if memory == "auto" else memories[0], max_memory=max_memory,
+        strategy=cls.kind, memory="auto" if memory == "auto" else cls.memory, max_memory=max_memory,
         k=k_ref or k, **flags, solvers_file=solvers_file,
     )
     if cls.kind == "memoryless":

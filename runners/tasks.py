@@ -29,6 +29,7 @@ from pomsat.compiler import __version__
 from pomsat.compiler.errors import PomsatError
 from pomsat.compiler.load import load_model
 from pomsat.compiler.model import Pomdp
+from pomsat.compiler.strategy import StrategyClass
 from pomsat.compiler.result import (ANSWER_UNKNOWN, CRASH, DECIDED, ERROR, EXPLICIT, UNKNOWN, VERDICT_UNKNOWN,
                                     status_for_limit, verdict)
 from pomsat.runners.records import (RECORD_SCHEMA, RecordExists, load_records, read_record, record_path,
@@ -108,15 +109,15 @@ def _finish(record: dict[str, Any], t0: float, **updates: Any) -> dict[str, Any]
 
 def _run_sat(task: Task, pomdp: Pomdp, record: dict[str, Any], workdir: Path | None) -> None:
     c = task.config
-    memories = list(range(1, int(c["max_memory"]) + 1)) if c["memory"] == "auto" else [int(c["memory"])]
+    classes = StrategyClass.from_options(c["strategy"], c["memory"], c["controller"], bool(c["deterministic"]),
+                                         max_memory=int(c["max_memory"]))
     req = SolveRequest(
-        kind=c["strategy"], memories=memories, controller=c["controller"],
-        deterministic=bool(c["deterministic"]), k=c["k"], encoding=c["encoding"], solver=c["solver"],
+        classes=classes, k=c["k"], encoding=c["encoding"], solver=c["solver"],
         time_limit=task.limits.time_s, mem_limit_mb=task.limits.mem_mb, preprocess=bool(c["preprocess"]),
         symmetry=bool(c["symmetry"]), workdir=workdir, shrink=True, solvers_file=c.get("solvers_file"),
         command_line=["pomsat", "task", task.suite, task.id],
     )
-    result = solve(pomdp, req)
+    result = solve(pomdp, req).as_dict()
     attempts = result.get("attempts") or []
     record.update(
         {key: result.get(key) for key in ("class", "k", "encoding", "solver", "status", "answer", "complete",

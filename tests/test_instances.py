@@ -91,3 +91,17 @@ def test_identical_cnfs_are_kept_once_and_flagged(tmp_path: Path) -> None:
     firsts = df[df.duplicate_of == ""]
     assert set(firsts.file) == set(files)
     assert "in 3 files (1 the same CNF as another" in proc.stdout
+
+
+def test_memory_auto_is_a_usage_error_naming_the_suite(tmp_path: Path) -> None:
+    """An instance is one CNF: a configuration searching memory sizes cannot be one (exit 2, one line)."""
+    suite = tmp_path / "auto.yaml"
+    suite.write_text(f"instances: [{ROOT}/examples/paper-m1.yaml]\n"
+                     "configurations:\n  - {name: fsc-auto, strategy: fsc, memory: auto, max_memory: 2}\n")
+    proc = subprocess.run([sys.executable, "-m", "pomsat", "instances", str(suite), "-o", str(tmp_path / "out"), "-q"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2, proc.stderr
+    assert "Traceback" not in proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and str(suite) in lines[0] and "fsc-auto" in lines[0] and "auto" in lines[0], lines
+    assert not list((tmp_path / "out").glob("*.cnf.xz"))

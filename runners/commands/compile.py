@@ -8,10 +8,10 @@ import sys
 import time
 from pathlib import Path
 
-from pomsat.compiler.compile import compile_to_file, preprocess_for
-from pomsat.compiler.encodings import NEEDS_K
+from pomsat.compiler.compile import preprocess_for
 from pomsat.compiler.errors import UsageError
-from pomsat.runners.options import add_class_options, add_model_options, class_for, k_from_args, memory_candidates, model_from_args
+from pomsat.runners.attempt import attempt, fixed_k
+from pomsat.runners.options import add_class_options, add_model_options, classes_from_args, k_from_args, model_from_args
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -25,23 +25,19 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    memories = memory_candidates(args)
-    if len(memories) != 1:
+    classes = classes_from_args(args)
+    if len(classes) != 1:
         raise UsageError("compile takes one memory size, not 'auto'")
-    cls = class_for(args, memories[0])
+    cls = classes[0]
     t0 = time.perf_counter()
     pomdp = model_from_args(args)
     load_s = time.perf_counter() - t0
     pre = preprocess_for(pomdp, args.encoding, args.preprocess)
-    k = k_from_args(args)
-    if args.encoding in NEEDS_K:
-        k = pre.complete_k(cls.memory) if k == "auto" else k
-    else:
-        k = None
+    k = fixed_k(k_from_args(args), args.encoding, pre, cls.memory)
     if pre.initial_losing:
         print("pomsat: note: an initial state is outside the MDP winning region; the CNF is unsatisfiable", file=sys.stderr)
-    comp = compile_to_file(pomdp, cls, args.encoding, k, Path(args.output), pre=pre, symmetry=args.symmetry,
-                           command_line=["pomsat", *sys.argv[1:]])
+    comp = attempt(pomdp, cls, args.encoding, k, Path(args.output), pre=pre, symmetry=args.symmetry,
+                   command_line=["pomsat", *sys.argv[1:]]).compiled
     summary = {
         "cnf": str(comp.cnf_path), "map": str(comp.map_path), "variables": comp.num_vars,
         "clauses": comp.num_clauses, "gbd_hash": comp.gbd_hash, "k": k, "encoding": args.encoding,

@@ -11,8 +11,7 @@ import yaml
 
 from pomsat.compiler.errors import UsageError
 from pomsat.compiler.result import NO_STRATEGY, WINNING
-from pomsat.runners.options import (add_class_options, add_model_options, class_for, k_from_args,
-                             memory_candidates, model_from_args)
+from pomsat.runners.options import add_class_options, add_model_options, classes_from_args, k_from_args, model_from_args
 from pomsat.runners.search import SolveRequest, solve
 
 
@@ -34,13 +33,11 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def request_from_args(args: argparse.Namespace) -> SolveRequest:
-    memories = memory_candidates(args)
-    cls = class_for(args, memories[0])
+    classes = classes_from_args(args)
     if args.time_limit is not None and args.time_limit <= 0:
         raise UsageError("--time-limit must be positive")
     return SolveRequest(
-        kind=cls.kind, memories=memories, controller=cls.controller, deterministic=cls.deterministic,
-        k=k_from_args(args), encoding=args.encoding, solver=args.solver, time_limit=args.time_limit,
+        classes=classes, k=k_from_args(args), encoding=args.encoding, solver=args.solver, time_limit=args.time_limit,
         mem_limit_mb=args.mem_limit, preprocess=args.preprocess, symmetry=args.symmetry,
         workdir=Path(args.workdir) if args.workdir else None, shrink=args.shrink,
         solvers_file=args.solvers, command_line=["pomsat", *sys.argv[1:]],
@@ -51,13 +48,14 @@ def run(args: argparse.Namespace) -> int:
     pomdp = model_from_args(args)
     req = request_from_args(args)
     progress = None if (args.quiet or args.json) else (lambda msg: print(f"pomsat: {msg}", file=sys.stderr))
-    result = solve(pomdp, req, progress=progress)
+    outcome = solve(pomdp, req, progress=progress)
+    result = outcome.as_dict()
     if args.strategy_out and result.get("strategy"):
         out = Path(args.strategy_out)
         text = json.dumps(result["strategy"], indent=2) if out.suffix == ".json" else yaml.safe_dump(result["strategy"], sort_keys=False)
         out.write_text(text)
     if args.json:
-        print(json.dumps(result, indent=2))
+        print(outcome.to_json())
     else:
         print(render_text(result))
     return 0
