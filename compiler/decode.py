@@ -59,10 +59,14 @@ def decode(symmap: SymbolMap, pomdp: Pomdp, true_literals: Iterable[int]) -> Str
     fam_m = symmap.family("M")
     if fam_m is not None and cls.memory > 1:
         mu = cls.memory
+        # only the keys the clauses define: a key no clause mentions can hold anything (kissat
+        # sets such variables true), which would give a deterministic strategy two successors
+        keys = symmap.update_keys
+        if keys is None:
+            keys = [(z, a) for z in range(pomdp.num_obs) for a in range(pomdp.num_actions)]
         for m in range(mu):
-            for z in range(pomdp.num_obs):
-                for a in range(pomdp.num_actions):
-                    nxt = frozenset(m2 for m2 in range(mu) if value[fam_m.id(m, z, a, m2)])
-                    if nxt:
-                        update[(m, z, a)] = nxt
+            for z, a in keys:
+                nxt = frozenset(m2 for m2 in range(mu) if value[fam_m.id(m, z, a, m2)])
+                if nxt:
+                    update[(m, z, a)] = nxt
     return Strategy(cls=cls, actions=actions, update=update, initial_memory=0)

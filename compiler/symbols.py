@@ -44,6 +44,15 @@ class SymbolMap:
     def num_vars(self) -> int:
         return int(self.data["cnf"]["variables"])
 
+    @property
+    def update_keys(self) -> list[tuple[int, int]] | None:
+        """The (observation, action) keys whose memory update the CNF defines; None if the map
+        does not say (maps written before it did: every key is read)."""
+        flat = self.data.get("update_keys")
+        if flat is None:
+            return None
+        return [(int(flat[i]), int(flat[i + 1])) for i in range(0, len(flat), 2)]
+
     def family(self, name: str) -> Family | None:
         for f in self.data["families"]:
             if f["name"] == name:
@@ -60,7 +69,7 @@ class SymbolMap:
 
 
 def build_map(pomdp: Pomdp, info: EncodingInfo, num_clauses: int, gbd_hash: str) -> SymbolMap:
-    return SymbolMap({
+    data = {
         "format": FORMAT,
         "pomsat": __version__,
         "model": {
@@ -77,7 +86,12 @@ def build_map(pomdp: Pomdp, info: EncodingInfo, num_clauses: int, gbd_hash: str)
         "cnf": {"variables": info.num_vars, "clauses": num_clauses, "gbd_hash": gbd_hash},
         "families": [f.as_json() for f in info.families],
         "extra": info.extra,
-    })
+    }
+    if info.update_keys is not None:
+        # flat [z0, a0, z1, a1, ...]: the update keys the clauses define (every other key of the
+        # M family is unconstrained, so its values in a solver's model mean nothing)
+        data["update_keys"] = [x for key in info.update_keys for x in key]
+    return SymbolMap(data)
 
 
 def write_map(path: Path, symmap: SymbolMap) -> None:

@@ -21,8 +21,13 @@ from pomsat.compiler.verify import verify
 
 
 def sat_answer(pomdp: Pomdp, cls: StrategyClass, encoding: str, tmp: Path, *, k: int | None = None,
-               preprocess: bool = True, symmetry: bool = True) -> tuple[bool, bool, Strategy | None]:
-    """(satisfiable, complete, decoded strategy) at ``k`` (default: the completeness bound)."""
+               preprocess: bool = True, symmetry: bool = True,
+               phase: bool = False) -> tuple[bool, bool, Strategy | None]:
+    """(satisfiable, complete, decoded strategy) at ``k`` (default: the completeness bound).
+
+    ``phase=True`` makes the solver try every variable true first, as kissat does by default: a
+    variable no clause constrains then comes out true (minisat's default makes it false), which is
+    how a decoder that reads unconstrained variables gets caught."""
     pre = preprocess_for(pomdp, encoding, preprocess)
     if pre.initial_losing:
         return False, True, None
@@ -33,6 +38,8 @@ def sat_answer(pomdp: Pomdp, cls: StrategyClass, encoding: str, tmp: Path, *, k:
     nvars, nclauses = strict_check(cnf)
     assert (nvars, nclauses) == (comp.num_vars, comp.num_clauses)
     with Minisat22(bootstrap_with=[list(c) for c in iter_clauses(cnf)]) as solver:
+        if phase:
+            solver.set_phases(list(range(1, nvars + 1)))
         if not solver.solve():
             return False, comp.info.complete, None
         model = solver.get_model()

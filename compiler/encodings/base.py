@@ -118,6 +118,9 @@ class EncodingInfo:
     families: list[Family]
     num_vars: int
     extra: dict[str, Any] = field(default_factory=dict)
+    #: the (observation, action) update keys whose memory successors the clauses define (None
+    #: without memory): the decoder reads exactly these, so encoder and decoder agree on them
+    update_keys: list[tuple[int, int]] | None = None
 
 
 class Encoding:
@@ -169,7 +172,7 @@ class Encoding:
 
     def info(self) -> EncodingInfo:
         return EncodingInfo(self.name, self.cls, self.k, self.complete(), list(self.pool), self.pool.top,
-                            self.info_extra())
+                            self.info_extra(), list(self.update_keys) if self.M is not None else None)
 
     def complete(self) -> bool:
         raise NotImplementedError
