@@ -89,7 +89,7 @@ class SolveResult:
     def as_dict(self) -> dict[str, Any]:
         """The result object as JSON holds it (strategy with the model's names).
 
-        ``memory_minimal`` is there only for a winning answer a search found (not a trivial one).
+        ``memory_minimal`` is there for every winning answer (a trivial one is minimal at μ = 1).
         """
         out: dict[str, Any] = {
             "answer": self.answer, "complete": self.complete, "class": self.strategy_class.as_dict(),
@@ -101,7 +101,7 @@ class SolveResult:
                       "fingerprint": self.pomdp.fingerprint()},
             "attempts": [dict(a) for a in self.attempts],
         }
-        if self.answer == WINNING and self.status != TRIVIAL:
+        if self.answer == WINNING:
             out["memory_minimal"] = self.memory_minimal
         return out
 
@@ -167,6 +167,8 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
         result.answer = WINNING if verdict.ok else ANSWER_UNKNOWN
         result.complete = result.verified = verdict.ok
         result.status, result.reason, result.strategy = TRIVIAL, "every initial state is a target", strat
+        if verdict.ok:  # one memory state already wins: minimal when the search started there
+            result.memory_minimal = True if req.classes[0].memory == 1 else None
         return result
     # first k of the --k auto schedule: the initial states' distance (outside W: no shorter k helps)
     k0 = min(max(init_dist), max(1, sum(schedule_pre.kept)))
@@ -247,7 +249,9 @@ def _safe(name: str) -> str:
 
 def _trivial_strategy(pomdp: Pomdp, cls: StrategyClass) -> Strategy:
     every = frozenset(range(pomdp.num_actions))
-    acts = {(m, z): (every if cls.paper_controller else frozenset(a[:1]))
+    # the paper controller plays one set everywhere: every action, or one action if deterministic
+    paper_set = frozenset((0,)) if cls.deterministic else every
+    acts = {(m, z): (paper_set if cls.paper_controller else frozenset(a[:1]))
             for m in range(cls.memory) for z, a in enumerate(pomdp.obs_enabled()) if a}
     upd = {(m, z, a): frozenset({0}) for m in range(cls.memory) for z in range(pomdp.num_obs)
            for a in range(pomdp.num_actions)} if cls.memory > 1 else {}
