@@ -24,6 +24,7 @@ from pomsat.compiler.explicit import explicit, explicit_witness
 from pomsat.compiler.model import Pomdp, PomdpBuilder
 from pomsat.compiler.strategy import StrategyClass
 from pomsat.compiler.verify import verify
+from explicit_reference import reference_winning
 from oracle import (
     leaky_target,
     ORACLE_CLASSES,
@@ -58,8 +59,18 @@ def by_initial_observation(p: Pomdp) -> list[Pomdp]:
 
 
 def check_explicit_answer(p: Pomdp) -> bool:
-    """explicit(p), with its winning answer certified by verified witnesses."""
+    """explicit(p), with its winning answer certified by verified witnesses, and the same answer
+    without the MDP-region pruning and from the plain reference implementation."""
     result = explicit(p)
+    assert result.winning == explicit(p, prune=False).winning == reference_winning(p), p
+    if result.winning:
+        if result.strategy is not None:
+            verdict = verify(p, result.strategy)
+            assert verdict.ok, verdict.reason
+        else:  # only a fixed initial memory over several initial observations can prevent it
+            assert len({p.obs[s] for s in p.initial_support()}) > 1 and result.witness_note
+    else:
+        assert result.strategy is None
     parts = by_initial_observation(p)
     answers = [explicit(q).winning for q in parts]
     assert result.winning == all(answers)
@@ -123,7 +134,10 @@ def test_m2_is_losing_fully_observed_and_with_the_sink_aliased() -> None:
         r = explicit(paper_m2(shared))
         assert not r.winning, shared
         assert r.reason == "initial support {s0} is not almost-sure winning"
-        assert r.iterations >= 2  # one round would keep s0: it can reach G
+        # the MDP winning region already excludes s0; without it, the nested fixpoint needs a
+        # second round (one round would keep s0: it can reach G)
+        unpruned = explicit(paper_m2(shared), prune=False)
+        assert not unpruned.winning and unpruned.iterations >= 2
         for cls in ORACLE_CLASSES:
             assert exists_winning(paper_m2(shared), cls) is None, cls.label()
 
@@ -282,7 +296,11 @@ def test_cli_json_on_the_examples(name: str, answer: str) -> None:
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout)
     assert out["answer"] == answer
-    assert out["supports"] >= 2 and out["states"] >= 2 and out["time_s"] >= 0
+    assert out["supports"] >= 1 and out["states"] >= 2 and out["time_s"] >= 0
+    if answer == "winning":  # with its witness, checked by the verifier
+        assert out["verified"] is True and out["strategy"]["class"]["kind"] in ("memoryless", "fsc")
+    else:
+        assert out["strategy"] is None and out["verified"] is False
 
 
 def test_cli_text_and_target_options() -> None:
@@ -394,3 +412,22 @@ def test_oracle_search_is_small_on_random_models() -> None:
             _found, nodes = search_nodes(p, cls)
             worst = max(worst, nodes)
     assert worst < 5000, worst
+
+
+def test_lazy_widening_agrees_with_the_reference_on_larger_models() -> None:
+    """Larger seeded models (up to 9 states, 4 actions, 2 observations) where supports must widen
+    beyond their first action: both answers after several rounds occur, with and without the MDP
+    pruning, and every answer is the reference implementation's; winning ones verify."""
+    rng = random.Random("pomsat-explicit-wide")
+    widened = {True: 0, False: 0}
+    for _ in range(400):
+        p = random_pomdp(rng, min_states=5, max_states=9, max_actions=4, max_obs=2)
+        expected = reference_winning(p)
+        for prune in (True, False):
+            r = explicit(p, prune=prune)
+            assert r.winning == expected, (prune, p)
+            if r.strategy is not None:
+                assert r.winning and verify(p, r.strategy).ok
+            if r.rounds > 1:
+                widened[r.winning] += 1
+    assert widened[True] >= 5 and widened[False] >= 3, widened
