@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from pomsat.compiler.errors import PomsatError, UsageError
-from pomsat.compiler.gridview import DELTA, GridPicture, grid_picture
+from pomsat.compiler.gridview import DELTA, GridPicture, grid_picture, read_places
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.strategy import Strategy
 from pomsat.compiler.strategy_graph import (ControllerGraph, controller_dot, controller_graph,
@@ -121,7 +121,7 @@ def _controller_matplotlib(graph: ControllerGraph, path: Path) -> None:
                                     / (2 * math.sin(math.pi / n)))
     centres = [(radius * math.cos(math.pi / 2 - 2 * math.pi * m / n),
                 radius * math.sin(math.pi / 2 - 2 * math.pi * m / n)) for m in range(n)]
-    half_x = radius + box_w / 2 + label_w + 0.8
+    half_x = radius + box_w / 2 + label_w + 1.3
     half_y = radius + box_h / 2 + 0.8
     fig, ax = plt.subplots(figsize=(2 * half_x, 2 * half_y))
     ax.set_position((0, 0, 1, 1))
@@ -238,9 +238,11 @@ def draw_grid(pomdp: Pomdp, strategy: Strategy, path: Path) -> GridPicture:
         ax.set_yticks([])
     handles = [Line2D([0], [0], color=colours[a], lw=2, label=a) for a in picture.actions
                if a in used]
-    handles += [Patch(facecolor=face, edgecolor="grey", label=label) for face, label in
-                (("#444444", "wall"), ("#8fd18f", "target"), ("#f28b82", "trap / avoid"),
-                 ("#cfe3ff", "start"))]
+    shown = {(r, c) for r in picture.rows for c in picture.cols}
+    handles += [Patch(facecolor=face, edgecolor="grey", label=label) for face, label, cells in
+                (("#444444", "wall", picture.walls), ("#8fd18f", "target", picture.targets),
+                 ("#f28b82", "trap / avoid", picture.traps), ("#cfe3ff", "start", picture.starts))
+                if cells & shown]
     if picture.rocks:
         handles.append(Patch(facecolor="white", edgecolor="#8c564b", lw=2, label="rock"))
     if picture.slots == "heading":
@@ -280,3 +282,50 @@ def _anchor(cell: tuple[int, int], slot: str | None, slots: str | None) -> tuple
     if slot == "bad":
         return c + 0.22, float(r)
     return float(c), float(r)
+
+
+# ---- the command-line options (solve, verify) ----------------------------------------------------
+
+def add_draw_options(p: Any) -> None:
+    """``--draw FILE`` and ``--draw-grid FILE`` on a command that ends with a strategy."""
+    p.add_argument("--draw", default=None, metavar="FILE.png|.svg|.dot",
+                   help="draw the controller: memory states with the actions they play on each "
+                        "observation, updates as edges (graphviz's dot if installed, else "
+                        "matplotlib; .dot writes the graph text)")
+    p.add_argument("--draw-grid", default=None, metavar="FILE.png|.svg",
+                   help="draw the strategy on the grid of a grid family (hallway, comb, escape, "
+                        "rocksample, corridor): cells, walls, targets, actions as arrows")
+
+
+def check_draw_args(args: Any, pomdp: Pomdp) -> None:
+    """Refuse a drawing this command cannot make (file name, a model without a grid) before
+    any solving is done."""
+    if getattr(args, "draw", None):
+        check_path(args.draw, "--draw", GRAPH_SUFFIXES)
+    if getattr(args, "draw_grid", None):
+        check_path(args.draw_grid, "--draw-grid", GRID_SUFFIXES)
+        if read_places(pomdp) is None:
+            raise UsageError(f"--draw-grid: {getattr(args, 'model', pomdp.name)} is not laid out "
+                             "on a grid (its state names are not those of hallway, comb, escape, "
+                             "rocksample or corridor); --draw draws its controller")
+
+
+def draw_from_args(args: Any, pomdp: Pomdp, strategy: Strategy | None) -> list[str]:
+    """Write the drawings asked for; one message line per file (or why there is none)."""
+    asked = [(option, value) for option, value in (("--draw", getattr(args, "draw", None)),
+                                                   ("--draw-grid", getattr(args, "draw_grid", None)))
+             if value]
+    if not asked:
+        return []
+    if strategy is None:
+        return [f"{option}: no strategy to draw, {value} not written" for option, value in asked]
+    lines = []
+    for option, value in asked:
+        if option == "--draw":
+            engine = draw_controller(pomdp, strategy, Path(value))
+            lines.append(f"controller drawn to {value} ({engine})")
+        else:
+            picture = draw_grid(pomdp, strategy, Path(value))
+            lines.append(f"strategy drawn on the {picture.family} grid to {value} "
+                         f"({len(picture.panels)} panels)")
+    return lines

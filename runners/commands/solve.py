@@ -11,6 +11,7 @@ import yaml
 
 from pomsat.compiler.errors import UsageError
 from pomsat.compiler.result import NO_STRATEGY, WINNING
+from pomsat.runners.draw import add_draw_options, check_draw_args, draw_from_args
 from pomsat.runners.options import add_class_options, add_model_options, classes_from_args, k_from_args, model_from_args
 from pomsat.runners.search import SolveRequest, solve
 
@@ -29,6 +30,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--workdir", default=None, metavar="DIR", help="keep the CNF files and solver outputs here")
     p.add_argument("--no-shrink", dest="shrink", action="store_false", help="report the strategy as decoded")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress lines on stderr")
+    add_draw_options(p)
     p.set_defaults(func=run)
 
 
@@ -46,6 +48,7 @@ def request_from_args(args: argparse.Namespace) -> SolveRequest:
 
 def run(args: argparse.Namespace) -> int:
     pomdp = model_from_args(args)
+    check_draw_args(args, pomdp)
     req = request_from_args(args)
     progress = None if (args.quiet or args.json) else (lambda msg: print(f"pomsat: {msg}", file=sys.stderr))
     outcome = solve(pomdp, req, progress=progress)
@@ -54,6 +57,8 @@ def run(args: argparse.Namespace) -> int:
         out = Path(args.strategy_out)
         text = json.dumps(result["strategy"], indent=2) if out.suffix == ".json" else yaml.safe_dump(result["strategy"], sort_keys=False)
         out.write_text(text)
+    for line in draw_from_args(args, pomdp, outcome.strategy):
+        print(f"pomsat: {line}", file=sys.stderr)
     if args.json:
         print(outcome.to_json())
     else:

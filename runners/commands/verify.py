@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 import time
 from typing import Any
 
@@ -19,6 +20,7 @@ import yaml
 from pomsat.compiler.errors import ModelError
 from pomsat.compiler.strategy import Strategy
 from pomsat.compiler.verify import verify
+from pomsat.runners.draw import add_draw_options, check_draw_args, draw_from_args
 from pomsat.runners.options import add_model_options, model_from_args
 
 
@@ -32,6 +34,7 @@ def register(subparsers: Any) -> None:
     add_model_options(p)
     p.add_argument("strategy_file", metavar="STRATEGY", help="strategy file (.yaml/.yml/.json)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    add_draw_options(p)
     p.set_defaults(func=run)
 
 
@@ -60,10 +63,13 @@ def load_strategy_file(path: str, pomdp: Any) -> Strategy:
 
 def run(args: argparse.Namespace) -> int:
     pomdp = model_from_args(args)
+    check_draw_args(args, pomdp)
     strategy = load_strategy_file(args.strategy_file, pomdp)
     start = time.perf_counter()
     verdict = verify(pomdp, strategy)
     elapsed = time.perf_counter() - start
+    for line in draw_from_args(args, pomdp, strategy):  # a losing strategy is drawn too
+        print(f"pomsat: {line}", file=sys.stderr)
     if args.json:
         print(json.dumps({
             "verified": verdict.ok,
