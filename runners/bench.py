@@ -29,8 +29,8 @@ from typing import Any, Callable, Iterator, Sequence
 import psutil
 
 from pomsat.compiler.result import WRONG
-from pomsat.runners.records import (JSONL_NAME, RecordExists, append_jsonl, read_record, record_path,
-                             regenerate_jsonl, remove_tmp_of, write_record)
+from pomsat.runners.records import (JSONL_NAME, RECORDS_DIR, RecordExists, append_jsonl, existing_record, read_record,
+                             record_path, regenerate_jsonl, remove_tmp_of, write_record)
 from pomsat.runners.suite import Suite, Task, expand
 from pomsat.runners.tasks import run_task
 
@@ -78,7 +78,7 @@ def pending_tasks(tasks: Sequence[Task], results: Path, force: bool) -> tuple[li
     """The tasks to run (those without a record, or all with ``force``) and how many are skipped."""
     if force:
         return list(tasks), 0
-    todo = [t for t in tasks if not record_path(results, t).exists()]
+    todo = [t for t in tasks if existing_record(results, t) is None]
     return todo, len(tasks) - len(todo)
 
 
@@ -255,4 +255,4 @@ def summary_lines(summary: BenchSummary) -> Iterator[str]:
         yield f"WRONG answer: {task}"
     for note in summary.notes:
         yield f"note: {note}"
-    yield f"records: {summary.results}/ (merged view {summary.results / JSONL_NAME})"
+    yield f"records: {summary.results / RECORDS_DIR}/ (merged view {summary.results / JSONL_NAME})"

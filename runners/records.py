@@ -1,5 +1,10 @@
 """Run records on disk: one JSON file per task, written atomically, plus a merged JSONL view.
 
+Layout (docs/records.md): ``<results>/<suite>/records/<task id>.json`` is the raw data;
+``<results>/<suite>/records.jsonl`` and the report's files are generated beside it. Folders of the
+older flat layout (``<results>/<suite>/<task id>.json``) are still read; where a task has a record
+in both places, the one in ``records/`` counts.
+
 Concurrent writers (pool workers, SLURM array elements) never corrupt each other: a record is
 written to a hidden temporary file in the same folder, fsynced, and then linked into place (which
 fails if the record exists, so nothing is overwritten unless asked) or renamed over it (``force``).
@@ -18,6 +23,8 @@ from pomsat.compiler.errors import UsageError
 
 #: the merged view of a suite's records, regenerated from the per-task files
 JSONL_NAME = "records.jsonl"
+#: the folder of a suite's raw records
+RECORDS_DIR = "records"
 RECORD_SCHEMA = 1
 
 
@@ -26,8 +33,26 @@ class RecordExists(FileExistsError):
 
 
 def record_path(results_dir: str | os.PathLike[str], task: Any) -> Path:
-    """``<results_dir>/<suite>/<task id>.json``."""
+    """Where a task's record is written: ``<results_dir>/<suite>/records/<task id>.json``.
+
+    >>> from types import SimpleNamespace
+    >>> record_path("results", SimpleNamespace(suite="smoke", id="m3__kissat__r1")).as_posix()
+    'results/smoke/records/m3__kissat__r1.json'
+    """
+    return Path(results_dir) / task.suite / RECORDS_DIR / f"{task.id}.json"
+
+
+def legacy_record_path(results_dir: str | os.PathLike[str], task: Any) -> Path:
+    """Where the older flat layout kept it: ``<results_dir>/<suite>/<task id>.json``."""
     return Path(results_dir) / task.suite / f"{task.id}.json"
+
+
+def existing_record(results_dir: str | os.PathLike[str], task: Any) -> Path | None:
+    """The task's record file in either layout (``records/`` first), or None if it has none."""
+    for path in (record_path(results_dir, task), legacy_record_path(results_dir, task)):
+        if path.is_file():
+            return path
+    return None
 
 
 def _tmp_path(path: Path) -> Path:
@@ -103,7 +128,17 @@ def load_records(results_dir: str | os.PathLike[str]) -> list[dict[str, Any]]:
     """All records under ``results_dir`` (a suite's folder, a folder of suites, or a run folder),
     sorted by suite and task id. Other JSON files (a run folder's job list) are passed over; a
     file that is not JSON at all is an error."""
-    records = [d for d in (_read_json(p) for p in record_files(results_dir)) if _is_record(d)]
+    chosen: dict[tuple[str, str, str], tuple[bool, dict[str, Any]]] = {}
+    for path in record_files(results_dir):
+        data = _read_json(path)
+        if not _is_record(data):
+            continue
+        in_records_dir = path.parent.name == RECORDS_DIR
+        folder = path.parent.parent if in_records_dir else path.parent
+        key = (str(folder), str(data.get("suite")), str(data["task"]))
+        if key not in chosen or (in_records_dir and not chosen[key][0]):
+            chosen[key] = (in_records_dir, data)  # records/ wins over the old flat layout
+    records = [data for _, data in chosen.values()]
     return sorted(records, key=lambda r: (str(r.get("suite")), str(r["task"])))
 
 
@@ -132,7 +167,7 @@ def remove_tmp_of(suite_dir: Path, pids: Iterable[int]) -> int:
     """
     removed = 0
     for pid in set(pids):
-        for tmp in suite_dir.glob(f".*.{pid}.tmp"):
+        for tmp in [*suite_dir.glob(f".*.{pid}.tmp"), *(suite_dir / RECORDS_DIR).glob(f".*.{pid}.tmp")]:
             try:
                 tmp.unlink()
                 removed += 1

@@ -118,7 +118,7 @@ def test_collect_classifies_and_merges(tmp_path: Path, suite: Path) -> None:
     summary = json.loads(out.stdout)
     assert summary["counts"] == {"done": 1, "running": 0, "pending": 0, "failed": 1, "missing": 2}
     assert summary["squeue"] is False
-    merged = results / "small" / "paper-m1__kl__r1.json"
+    merged = results / "small" / "records" / "paper-m1__kl__r1.json"
     assert json.loads(merged.read_text()) == json.loads(
         (run_path / "records" / "paper-m1__kl__r1.json").read_text())
     assert (results / "small" / "records.jsonl").is_file()

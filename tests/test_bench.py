@@ -107,7 +107,7 @@ def assert_whole_records(folder: Path) -> list[Path]:
     for path in files:
         rec = read_record(path)  # raises on a partial file
         assert rec["finished"] and rec["task"] == path.stem, path
-    assert not list(folder.glob(".*.tmp")), "temporary files left behind"
+    assert not list(folder.glob(".*.tmp")) and not list(folder.glob("records/.*.tmp")), "temporary files left behind"
     return files
 
 

@@ -30,7 +30,7 @@ def test_smallest_instance_of_each_family(tmp_path: Path) -> None:
                            "--results", str(results)], capture_output=True, text=True, timeout=1200, cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr[-3000:]
     records = {json.loads(p.read_text())["task"]: json.loads(p.read_text())
-               for p in (results / "paper-smallest").glob("*.json")}
+               for p in (results / "paper-smallest" / "records").glob("*.json")}
     by = {k.split("__r")[0]: r for k, r in records.items()}
     # explicit: winning for general strategies (on HW1 it needs minutes, as in the paper: 129 s)
     for name in ("escape-Escape3", "rocksample-RS4"):

@@ -83,7 +83,7 @@ def collect(cluster: SlurmCluster, run_dir: Path, results: Path) -> dict:
 
 def records_by_id(folder: Path) -> dict[str, dict]:
     records = {}
-    for path in sorted(folder.glob("*.json")):
+    for path in sorted(folder.glob("records/*.json")):
         record = json.loads(path.read_text())
         records[record["task"]] = record
     return records

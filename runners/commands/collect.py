@@ -2,7 +2,7 @@
 
 Each manifest task is done, running, pending, failed or missing (:mod:`runners.runstate`, with
 squeue's view where squeue answers). The records of the done tasks are copied into
-``RESULTS/<suite>/<task id>.json``, the layout of ``pomsat bench``, so ``pomsat report`` reads
+``RESULTS/<suite>/records/<task id>.json``, the layout of ``pomsat bench``, so ``pomsat report`` reads
 both alike. A record already there is left alone: identical ones count as merged before, different
 ones are reported as conflicts (run ``pomsat bench --force`` or delete them to choose).
 
@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from pomsat.runners import runstate, slurm_io
-from pomsat.runners.records import (RecordExists, read_record, record_path, regenerate_jsonl,
+from pomsat.runners.records import (RecordExists, existing_record, read_record, record_path, regenerate_jsonl,
                              write_record)
 from pomsat.runners.rundir import RunDir
 from pomsat.runners.slurm import compress_indices
@@ -65,7 +65,7 @@ def _same(a: dict[str, Any], b: dict[str, Any]) -> bool:
 
 
 def merge(run_dir: RunDir, states: Sequence[runstate.TaskState], results: Path) -> Merge:
-    """Copy the done tasks' records to ``results/<suite>/``, never replacing a different one."""
+    """Copy the done tasks' records to ``results/<suite>/records/``, never replacing a different one."""
     suites = {entry.task.suite for entry in states}
     folder = results / (suites.pop() if len(suites) == 1 else "")
     outcome = Merge(folder=folder)
@@ -73,13 +73,17 @@ def merge(run_dir: RunDir, states: Sequence[runstate.TaskState], results: Path) 
         if entry.state != "done":
             continue
         record = read_record(run_dir.record(entry.task))
-        target = record_path(results, entry.task)
-        try:
-            write_record(target, record)
-            outcome.added.append(entry.task.id)
-        except RecordExists:
-            bucket = outcome.present if _same(read_record(target), record) else outcome.conflicts
-            bucket.append(entry.task.id)
+        there = existing_record(results, entry.task)  # either layout: never a second record
+        if there is None:
+            target = record_path(results, entry.task)
+            try:
+                write_record(target, record)
+                outcome.added.append(entry.task.id)
+                continue
+            except RecordExists:  # written meanwhile
+                there = target
+        bucket = outcome.present if _same(read_record(there), record) else outcome.conflicts
+        bucket.append(entry.task.id)
     if outcome.added:
         for suite in {entry.task.suite for entry in states}:
             regenerate_jsonl(results / suite)
