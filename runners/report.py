@@ -4,9 +4,15 @@ Everything is computed from the JSON records under a results folder; nothing is 
 suite file is not needed. Layout follows the paper's tables: one row per instance with its number
 of states, then per configuration the answer, the time and how the answer is certified (a winning
 strategy *verified* by the independent checker, a *complete* no-strategy proof, or the *explicit*
-algorithm). Repetitions are summarised by their median time. The time is the solver's (the sum of
-its runs' wall times; the algorithm's own time for the explicit configuration), as in the paper;
-the CSV has every time.
+algorithm). Repetitions are summarised by their median time. Every table, plot and ratio uses one
+measure for every configuration, the explicit algorithm included: the whole task's wall-clock time
+(``times.total_s``: load + compile + solve + verify); the CSV has every time.
+
+Configurations are shown in the suite's order (the records' ``config.order``, or a suite file's
+order, else by name). Speed-ups are medians over the questions both configurations decided with
+the same answer, each time floored at :data:`RESOLUTION_S`. Configurations whose answers
+contradict each other on one instance — a winning answer for a class contained in a class another
+configuration (or the explicit algorithm) proved hopeless — are flagged (:func:`contradictions`).
 
 A wrong answer (verdict ``wrong``: the answer contradicts the suite's ``expected``) is shown in red
 with a WRONG marker in every table, and listed again below the tables: it is never hidden.
@@ -14,7 +20,8 @@ with a WRONG marker in every table, and listed again below the tables: it is nev
 Outputs in ``out``: ``report.md``, ``report.tex`` (a table fragment needing booktabs and xcolor),
 ``results.csv`` (one row per record) and, when matplotlib is installed, ``cactus.png`` (instances
 solved against time, one line per configuration) and ``scatter.png`` (two configurations against
-each other, log axes, unsolved runs at the time limit).
+each other, log axes, unsolved runs at the time limit). ``layout="paper"`` adds ``paper.md``, the
+paper's tables beside the measurements (:mod:`runners.report_paper`).
 """
 
 from __future__ import annotations
@@ -36,7 +43,11 @@ from pomsat.compiler.result import (ANSWER_UNKNOWN, DECIDED, EXPLICIT, RIGHT, UN
                                     WINNING, WRONG)
 
 TEMPLATES = Path(__file__).resolve().parent / "templates"
-TIME_KEY = "solve_s"
+TIME_KEY = "total_s"
+#: what :func:`record_time` measures, as the plots' axes and the reports name it
+TIME_LABEL = "whole-task wall time (load + compile + solve + verify)"
+#: times below this are taken as this in ratios (and drawn at it): the resolution of a ratio
+RESOLUTION_S = 0.01
 
 CSV_COLUMNS = (
     "task", "suite", "instance", "source", "states", "fingerprint", "config", "repetition",
@@ -54,7 +65,35 @@ def natural_key(text: str) -> list[Any]:
 
 
 def record_time(record: Mapping[str, Any]) -> float:
-    return float((record.get("times") or {}).get(TIME_KEY) or 0.0)
+    """The whole task's wall time (older records without ``total_s``: the sum of its parts).
+
+    >>> record_time({"times": {"load_s": 0.5, "compile_s": 1, "solve_s": 2, "verify_s": 0.25}})
+    3.75
+    >>> record_time({"times": {"solve_s": 2, "total_s": 4}})
+    4.0
+    """
+    times = record.get("times") or {}
+    if times.get(TIME_KEY) is not None:
+        return float(times[TIME_KEY])
+    return float(sum(float(times.get(k) or 0.0) for k in ("load_s", "compile_s", "solve_s", "verify_s")))
+
+
+def floored(seconds: float) -> float:
+    """A time as ratios use it: at least :data:`RESOLUTION_S`.
+
+    >>> floored(0.001), floored(2.5)
+    (0.01, 2.5)
+    """
+    return max(float(seconds), RESOLUTION_S)
+
+
+def speedup(slow_s: float, fast_s: float) -> float:
+    """``slow_s / fast_s`` with both floored at the resolution (two instant runs: 1.0).
+
+    >>> speedup(0.0, 0.002), speedup(1.0, 0.0)
+    (1.0, 100.0)
+    """
+    return floored(slow_s) / floored(fast_s)
 
 
 def config_name(record: Mapping[str, Any]) -> str:
@@ -79,6 +118,7 @@ class Cell:
     expected: str | None = None
     solved: bool = False
     statuses: str = ""
+    contradicted: bool = False
 
     @staticmethod
     def of(records: list[Mapping[str, Any]]) -> "Cell":
@@ -105,8 +145,9 @@ class Cell:
 
     def answer_text(self) -> str:
         """The answer, or for an undecided cell the statuses (the paper's "-" with the reason)."""
+        flag = " CONTRADICTED" if self.contradicted else ""
         if self.decided or "/" in self.answer:
-            return self.answer
+            return self.answer + flag
         return f"- ({self.statuses})"
 
     def shown_time(self) -> float | None:
@@ -142,7 +183,34 @@ def config_label(record: Mapping[str, Any]) -> str:
     return f"{c.get('solver')}, {c.get('encoding')} encoding, {cls}{k}"
 
 
-def build_table(records: Sequence[Mapping[str, Any]]) -> Table:
+def config_order(records: Iterable[Mapping[str, Any]], order: Sequence[str] | None = None) -> list[str]:
+    """The configurations in the suite's order: ``order`` (e.g. a suite file's) first, then by each
+    record's ``config.order`` (its position in the suite), then by name.
+
+    >>> recs = [{"config": {"name": "zeta", "order": 0}}, {"config": {"name": "alpha", "order": 1}}]
+    >>> config_order(recs), config_order(recs, ["alpha"])
+    (['zeta', 'alpha'], ['alpha', 'zeta'])
+    """
+    records = list(records)
+    names = {config_name(r) for r in records}
+    given = [n for n in (order or ()) if n in names]
+    position: dict[str, int] = {}
+    for r in records:
+        pos = (r.get("config") or {}).get("order")
+        if isinstance(pos, int) and not isinstance(pos, bool):
+            position.setdefault(config_name(r), pos)
+    rest = sorted(names - set(given), key=lambda n: (n not in position, position.get(n, 0), natural_key(n)))
+    return given + rest
+
+
+def suite_order(path: str | Path) -> list[str]:
+    """The configuration names of a suite file, in its order."""
+    from pomsat.runners.suite import load_suite
+
+    return [str(c["name"]) for c in load_suite(path).configurations]
+
+
+def build_table(records: Sequence[Mapping[str, Any]], order: Sequence[str] | None = None) -> Table:
     groups: dict[tuple[str, str], list[Mapping[str, Any]]] = {}
     states: dict[str, Any] = {}
     labels: dict[str, str] = {}
@@ -154,9 +222,105 @@ def build_table(records: Sequence[Mapping[str, Any]]) -> Table:
             states[inst] = st
         labels.setdefault(conf, config_label(r))
     instances = sorted({i for i, _ in groups}, key=natural_key)
-    configs = sorted({c for _, c in groups}, key=natural_key)
+    configs = config_order(records, order)
     cells = {key: Cell.of(sorted(rs, key=lambda r: int(r.get("repetition") or 0))) for key, rs in groups.items()}
-    return Table(instances, configs, states, cells, labels)
+    table = Table(instances, configs, states, cells, labels)
+    for c in contradictions(table):
+        for conf in (c.winning, c.losing):
+            table.cells[(c.instance, conf)].contradicted = True
+    return table
+
+
+# -- contradictions -------------------------------------------------------------------------------
+#: a class that contains every other: general strategies (the explicit algorithm, preprocessing)
+GENERAL = ("general", 1 << 30, False)
+
+
+def class_key(record: Mapping[str, Any]) -> tuple[str, int, bool] | None:
+    """(controller, memory, deterministic) of the class a record's answer speaks about.
+
+    Memoryless is the obs controller with one memory state; the explicit algorithm's answer, and a
+    no-strategy found by preprocessing (the start lies outside the MDP's winning region), speak
+    about general strategies. None when the class is unknown (e.g. an unresolved memory).
+
+    >>> class_key({"config": {"explicit": True}})[0]
+    'general'
+    >>> class_key({"class": {"kind": "memoryless", "deterministic": False}})
+    ('obs', 1, False)
+    >>> class_key({"class": {"kind": "fsc", "memory": 2, "controller": "paper", "deterministic": True}})
+    ('paper', 2, True)
+    """
+    conf = record.get("config") or {}
+    if conf.get("explicit") or (record.get("status") == "PREPROCESS" and record.get("answer") != WINNING):
+        return GENERAL
+    cls = record.get("class") or {}
+    kind = cls.get("kind", conf.get("strategy"))
+    deterministic = bool(cls.get("deterministic", conf.get("deterministic", False)))
+    if kind == "memoryless":
+        return ("obs", 1, deterministic)
+    memory = cls.get("memory", conf.get("memory"))
+    if isinstance(memory, bool) or not isinstance(memory, int):
+        return None
+    return (str(cls.get("controller", conf.get("controller")) or "obs"), memory, deterministic)
+
+
+def contained(small: tuple[str, int, bool], big: tuple[str, int, bool]) -> bool:
+    """Is every strategy of class ``small`` one of class ``big``?
+
+    More memory, the obs controller over the paper's (which sees the memory alone), and randomised
+    over deterministic supports each contain the other; general strategies contain all.
+
+    >>> contained(("paper", 1, False), ("obs", 1, False)), contained(("obs", 1, False), ("paper", 2, False))
+    (True, False)
+    >>> contained(("obs", 2, True), ("obs", 3, False)), contained(("obs", 2, False), ("obs", 3, True))
+    (True, False)
+    """
+    if big == GENERAL:
+        return True
+    if small == GENERAL:
+        return False
+    controller = small[0] == big[0] or (small[0] == "paper" and big[0] == "obs")
+    return controller and small[1] <= big[1] and (small[2] or not big[2])
+
+
+@dataclass(frozen=True)
+class Contradiction:
+    """On ``instance``, ``winning`` found a strategy in a class where ``losing`` proved none exists."""
+
+    instance: str
+    winning: str
+    losing: str
+    why: str
+
+
+def contradictions(table: Table) -> list[Contradiction]:
+    """Every pair of configurations whose decided answers on one instance cannot both be right.
+
+    A winning answer of class A contradicts a no-strategy (or losing) answer of a class containing
+    A — the same class, more memory, the obs controller, randomised, or general strategies (the
+    explicit algorithm). A configuration whose repetitions disagree contradicts itself.
+    """
+    found: list[Contradiction] = []
+    for inst in table.instances:
+        cells = [(conf, table.cell(inst, conf)) for conf in table.configs]
+        decided = [(conf, cell) for conf, cell in cells if cell is not None]
+        for conf, cell in decided:
+            answers = {str(r.get("answer")) for r in cell.records} & set(DECIDED)
+            if len(answers) > 1:
+                found.append(Contradiction(inst, conf, conf, "its repetitions answer " + " and ".join(sorted(answers))))
+        for win_conf, win in decided:
+            if win.answer != WINNING:
+                continue
+            for lose_conf, lose in decided:
+                if lose.answer not in DECIDED or lose.answer == WINNING or "/" in lose.answer:
+                    continue
+                a, b = class_key(win.records[0]), class_key(lose.records[0])
+                if a is None or b is None or not contained(a, b):
+                    continue
+                what = "no strategy of any kind" if b == GENERAL else "no strategy of a class containing it"
+                found.append(Contradiction(inst, win_conf, lose_conf,
+                                           f"{win_conf} found a winning strategy, {lose_conf} says {what}"))
+    return found
 
 
 # -- summaries ------------------------------------------------------------------------------------
@@ -174,6 +338,7 @@ def config_summary(table: Table) -> list[dict[str, Any]]:
             "instances": len(cells), "solved": len(solved_times),
             **{v: sum(r.get("verdict") == v for r in records) for v in VERDICTS},
             "time_solved_s": sum(solved_times),
+            "contradicted": sum(c.contradicted for c in cells),
             "statuses": ", ".join(f"{k} {v}" for k, v in sorted(statuses.items())),
         })
     return rows
@@ -185,16 +350,30 @@ def wrong_records(records: Iterable[Mapping[str, Any]]) -> list[Mapping[str, Any
 
 @dataclass
 class Comparison:
+    """Two configurations on the instances both ran: ``baseline`` on x, ``best`` on y."""
+
     baseline: str
     best: str
     both: int = 0
     only_baseline: int = 0
     only_best: int = 0
+    disagree: int = 0
     median_speedup: float | None = None
     points: list[tuple[str, float | None, float | None, bool]] = field(default_factory=list)
+    resolution_s: float = RESOLUTION_S
+
+
+def _same_answer(a: Cell, b: Cell) -> bool:
+    lost = {"no-strategy", "losing"}
+    return a.answer == b.answer or (a.answer in lost and b.answer in lost)
 
 
 def compare(table: Table, baseline: str, best: str) -> Comparison:
+    """Solved-by-both counts and the median speed-up over the questions both decided alike.
+
+    Each time is floored at :data:`RESOLUTION_S` before dividing, so instant runs do not make
+    ratios of noise; a question the two answer differently is counted in ``disagree`` instead.
+    """
     comp = Comparison(baseline, best)
     speedups = []
     for inst in table.instances:
@@ -203,10 +382,13 @@ def compare(table: Table, baseline: str, best: str) -> Comparison:
             continue
         ta = a.time_s if a.solved else None
         tb = b.time_s if b.solved else None
-        comp.points.append((inst, ta, tb, a.wrong or b.wrong))
+        comp.points.append((inst, ta, tb, a.wrong or b.wrong or a.contradicted or b.contradicted))
         if ta is not None and tb is not None:
             comp.both += 1
-            speedups.append(max(ta, 1e-6) / max(tb, 1e-6))
+            if _same_answer(a, b):
+                speedups.append(speedup(ta, tb))
+            else:
+                comp.disagree += 1
         elif ta is not None:
             comp.only_baseline += 1
         elif tb is not None:
@@ -217,8 +399,9 @@ def compare(table: Table, baseline: str, best: str) -> Comparison:
 
 
 def pick_pair(table: Table, baseline: str | None, best: str | None) -> tuple[str, str] | None:
+    """The scatter plot's two configurations: the ones asked, else the suite's first two."""
     if (baseline is None) != (best is None):
-        raise UsageError("give both --baseline CONFIG and --best CONFIG, or neither")
+        raise UsageError("give both configurations of --pair A B (or --baseline and --best), or neither")
     for name in (baseline, best):
         if name is not None and name not in table.configs:
             raise UsageError(f"no configuration {name!r} in the records (known: {', '.join(table.configs)})")
@@ -330,29 +513,47 @@ class ReportFiles:
     csv: Path
     cactus: Path | None = None
     scatter: Path | None = None
+    paper: Path | None = None
+    paper_scatter: Path | None = None
     notes: list[str] = field(default_factory=list)
 
     def paths(self) -> list[Path]:
-        return [p for p in (self.markdown, self.latex, self.csv, self.cactus, self.scatter) if p is not None]
+        return [p for p in (self.markdown, self.latex, self.csv, self.paper, self.cactus, self.scatter,
+                            self.paper_scatter) if p is not None]
+
+
+LAYOUTS = ("plain", "paper")
 
 
 def render_report(results_dir: str | Path, out_dir: str | Path | None = None, baseline: str | None = None,
-                  best: str | None = None) -> ReportFiles:
-    """Render every output of the report from the records under ``results_dir``."""
+                  best: str | None = None, order: Sequence[str] | None = None, layout: str = "plain",
+                  also: Sequence[str | Path] = (), paper_tables: str | Path | None = None) -> ReportFiles:
+    """Render every output of the report from the records under ``results_dir``.
+
+    ``baseline``/``best``: the scatter plot's pair (default: the first two configurations in the
+    suite's order); ``order``: configuration names in the order to show them (e.g. from
+    :func:`suite_order`). ``layout="paper"`` also writes ``paper.md``: the paper's tables
+    (``paper_tables``, default ``benchmarks/data/paper-tables.csv``) beside the measurements, with
+    the runs of the results folders ``also`` (e.g. ``results/paper-nopre``) as extra columns.
+    """
+    if layout not in LAYOUTS:
+        raise UsageError(f"unknown report layout {layout!r} (expected one of: {', '.join(LAYOUTS)})")
     results_dir = Path(results_dir)
     records = load_records(results_dir)
     if not records:
         raise UsageError(f"{results_dir}: no run records (*.json) found")
     out = Path(out_dir) if out_dir is not None else results_dir
     out.mkdir(parents=True, exist_ok=True)
-    table = build_table(records)
+    table = build_table(records, order)
     pair = pick_pair(table, baseline, best)
     comparison = compare(table, *pair) if pair else None
     suites = sorted({str(r.get("suite")) for r in records})
+    found = contradictions(table)
     context = {
         "title": ", ".join(suites), "table": table, "summary": config_summary(table),
         "wrong": wrong_records(records), "comparison": comparison, "records": len(records),
-        "time_limit": time_limit(records), "time_key": TIME_KEY,
+        "time_limit": time_limit(records), "time_key": TIME_KEY, "time_label": TIME_LABEL,
+        "resolution_s": RESOLUTION_S, "contradictions": found,
         "hosts": sorted({str(r.get("host")) for r in records}),
         "versions": sorted({str(r.get("pomsat_version")) for r in records}),
     }
@@ -361,6 +562,13 @@ def render_report(results_dir: str | Path, out_dir: str | Path | None = None, ba
     files.markdown.write_text(env.get_template("report.md.j2").render(**context), encoding="utf-8")
     files.latex.write_text(env.get_template("report.tex.j2").render(**context), encoding="utf-8")
     write_csv(records, files.csv)
+    paper_pair = None
+    if layout == "paper":
+        from pomsat.runners import report_paper
+
+        paper_pair = Comparison("paper configuration", "pomsat's best")
+        files.paper = report_paper.render(records, table, out / "paper.md", [load_records(a) for a in also],
+                                          paper_tables, paper_pair)
     try:
         from pomsat.runners import plots
     except ImportError as exc:  # matplotlib is an optional extra
@@ -371,4 +579,6 @@ def render_report(results_dir: str | Path, out_dir: str | Path | None = None, ba
         files.scatter = plots.scatter(comparison, out / "scatter.png", time_limit(records))
     else:
         files.notes.append("no scatter plot: the records hold a single configuration")
+    if paper_pair is not None and paper_pair.points:
+        files.paper_scatter = plots.scatter(paper_pair, out / "paper-scatter.png", time_limit(records))
     return files

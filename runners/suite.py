@@ -310,6 +310,7 @@ def _configurations(where: _Where, data: Any, solvers_file: str | None) -> list[
         conf = _normalise_configuration(where, kp, {k: v for k, v in entry.items() if k != "only"}, solvers_file)
         if only != ["*"]:
             conf["only"] = list(only)
+        conf["order"] = i  # the suite's order, kept in every record (reports show configurations so)
         out.append(conf)
     return out
 

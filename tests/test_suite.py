@@ -95,7 +95,7 @@ def test_expected_per_configuration_and_targets(tmp_path: Path) -> None:
     assert by_conf["a"].targets == ("states:G",) and by_conf["a"].avoid == ("obs:x", "obs:y")
     assert by_conf["b"].config["strategy"] == "fsc" and by_conf["b"].config["memory"] == 2
     assert by_conf["a"].config["strategy"] == "memoryless" and by_conf["a"].config["k"] == "auto"
-    assert by_conf["ex"].config == {"name": "ex", "explicit": True}
+    assert by_conf["ex"].config == {"name": "ex", "explicit": True, "order": 2}  # its place in the suite
     assert tasks[0].limits.time_s == 5 and tasks[0].limits.mem_mb == 100
 
 

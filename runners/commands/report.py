@@ -5,22 +5,47 @@ from __future__ import annotations
 import argparse
 import sys
 
-from pomsat.runners.report import render_report
+from pomsat.compiler.errors import UsageError
+from pomsat.runners.report import LAYOUTS, render_report, suite_order
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("report", help="render tables (Markdown, LaTeX), a CSV and plots from run records",
-                       description="Read the JSON run records under RESULTS_DIR (e.g. results/<suite>) and "
-                       "write report.md, report.tex, results.csv, cactus.png and scatter.png.")
-    p.add_argument("results", metavar="RESULTS_DIR", help="folder of run records (results/<suite>)")
+                       description="Read the JSON run records under RESULTS_DIR (results/<suite>, whose "
+                       "records/ holds them; the older flat layout is read too) and write report.md, "
+                       "report.tex, results.csv, cactus.png and scatter.png beside them (and paper.md "
+                       "with --layout paper). Nothing is run.")
+    p.add_argument("results", metavar="RESULTS_DIR", help="a suite's results folder (results/<suite>)")
     p.add_argument("--out", default=None, metavar="DIR", help="output folder (default: RESULTS_DIR)")
-    p.add_argument("--baseline", default=None, metavar="CONFIG", help="configuration on the scatter plot's x axis")
-    p.add_argument("--best", default=None, metavar="CONFIG", help="configuration on the scatter plot's y axis")
+    p.add_argument("--pair", nargs=2, default=None, metavar=("A", "B"),
+                   help="the scatter plot's configurations: A on the x axis, B on the y axis "
+                   "(default: the suite's first two)")
+    p.add_argument("--baseline", default=None, metavar="CONFIG", help="same as the A of --pair")
+    p.add_argument("--best", default=None, metavar="CONFIG", help="same as the B of --pair")
+    p.add_argument("--suite", default=None, metavar="FILE",
+                   help="order the configurations as in this suite file (records written by this "
+                   "version carry their position; older ones are ordered by name without it)")
+    p.add_argument("--layout", choices=LAYOUTS, default="plain",
+                   help="paper: also write paper.md, the paper's three tables beside the measurements")
+    p.add_argument("--also", action="append", default=[], metavar="RESULTS_DIR",
+                   help="with --layout paper: another suite's results whose paper configurations get "
+                   "their own columns (e.g. results/paper-nopre); repeatable")
+    p.add_argument("--paper-tables", default=None, metavar="CSV",
+                   help="with --layout paper: the paper's figures (default benchmarks/data/paper-tables.csv)")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    files = render_report(args.results, args.out, baseline=args.baseline, best=args.best)
+    baseline, best = args.baseline, args.best
+    if args.pair is not None:
+        if baseline is not None or best is not None:
+            raise UsageError("give --pair A B or --baseline/--best, not both")
+        baseline, best = args.pair
+    if (args.also or args.paper_tables) and args.layout != "paper":
+        raise UsageError("--also and --paper-tables need --layout paper")
+    order = suite_order(args.suite) if args.suite else None
+    files = render_report(args.results, args.out, baseline=baseline, best=best, order=order,
+                          layout=args.layout, also=args.also, paper_tables=args.paper_tables)
     for path in files.paths():
         print(path)
     for note in files.notes:
