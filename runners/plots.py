@@ -93,7 +93,7 @@ def scatter(comp: "Comparison", path: Path, limit_s: float | None) -> Path:
     ax.set_xlabel(f"{comp.baseline}: whole-task time (s)")
     ax.set_ylabel(f"{comp.best}: whole-task time (s)")
     speed = ("" if comp.median_speedup is None else
-             f"; median speed-up {comp.median_speedup:.2f}x over {comp.both - comp.disagree} decided by both")
+             f"\nmedian speed-up {comp.median_speedup:.2f}x on the {comp.both - comp.disagree} both decided alike")
     ax.set_title(f"{comp.best} against {comp.baseline}{speed}\n(unsolved at the "
                  + (f"time limit, {top:g} s" if limit_s else "top") + f"; times floored at {_FLOOR_S:g} s)",
                  fontsize=9)
