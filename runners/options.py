@@ -6,6 +6,7 @@ docs/interfaces.md: the class options and the model options are spelled and inte
 from __future__ import annotations
 
 import argparse
+import math
 
 from pomsat.compiler.load import load_model
 from pomsat.compiler.model import Pomdp
@@ -14,11 +15,90 @@ from pomsat.compiler.strategy import StrategyClass, int_or_auto
 ENCODINGS = ("layered", "paper", "rank")
 
 
+# -- argparse types: a usage mistake is caught while parsing (exit 2, one line), never later ------
+def positive_int(text: str) -> int:
+    """A whole number >= 1 (``--max-memory``, ``--jobs``, ...).
+
+    >>> positive_int("3")
+    3
+    >>> positive_int("0")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: expected a whole number >= 1, got '0'
+    """
+    value = _whole(text)
+    if value is None or value < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
+    return value
+
+
+def nonnegative_int(text: str) -> int:
+    """A whole number >= 0 (``--seed``)."""
+    value = _whole(text)
+    if value is None or value < 0:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}")
+    return value
+
+
+def positive_int_or_auto(text: str) -> int | str:
+    """``auto`` or a whole number >= 1 (``--memory``, ``--k``).
+
+    >>> positive_int_or_auto("auto"), positive_int_or_auto("2")
+    ('auto', 2)
+    """
+    if text == "auto":
+        return text
+    value = _whole(text)
+    if value is None or value < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1 or 'auto', got {text!r}")
+    return value
+
+
+def positive_number(text: str) -> float:
+    """A finite number > 0 (``--time-limit`` in seconds, ``--mem-limit`` in MB).
+
+    >>> positive_number("2.5")
+    2.5
+    >>> positive_number("nan")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: expected a finite number > 0, got 'nan'
+    """
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not math.isfinite(value) or value <= 0 or not _plain_number(text):
+        raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {text!r}")
+    return value
+
+
+def printable_name(text: str) -> str:
+    """A non-empty name without control characters (``--solver``, ``--target`` specs)."""
+    if not text.strip() or not text.isprintable():
+        raise argparse.ArgumentTypeError(f"expected a non-empty name of printable characters, got {text!r}")
+    return text
+
+
+def _plain_number(text: str) -> bool:
+    # int()/float() also take '1_0', '٣' and surrounding blanks: an option is plain ASCII digits
+    return text.isascii() and "_" not in text and text == text.strip()
+
+
+def _whole(text: str) -> int | None:
+    if not _plain_number(text):
+        return None
+    try:
+        return int(text)
+    except ValueError:
+        return None
+
+
 def add_model_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("model", metavar="MODEL", help="model file (.yaml/.json/.drn/.pomdp/.prism) or family spec (escape:5)")
-    p.add_argument("--target", action="append", default=None, metavar="SPEC",
+    p.add_argument("--target", action="append", default=None, metavar="SPEC", type=printable_name,
                    help="target states: label:NAME, !label:NAME, obs:NAME or states:a,b (repeatable; replaces the model's own)")
-    p.add_argument("--avoid", action="append", default=None, metavar="SPEC",
+    p.add_argument("--avoid", action="append", default=None, metavar="SPEC", type=printable_name,
                    help="avoid (losing, absorbing) states, same forms as --target")
     p.add_argument("--const", default=None, metavar="N=6,R=2",
                    help="PRISM: values of the constants the file leaves undefined")
@@ -35,13 +115,13 @@ def model_from_args(args: argparse.Namespace) -> Pomdp:
 def add_class_options(p: argparse.ArgumentParser, *, allow_auto: bool = True) -> None:
     p.add_argument("--strategy", choices=("memoryless", "fsc"), default=None,
                    help="strategy class (default: memoryless, or fsc when --memory is given)")
-    p.add_argument("--memory", default=None, metavar="N|auto" if allow_auto else "N",
+    p.add_argument("--memory", default=None, metavar="N|auto" if allow_auto else "N", type=positive_int_or_auto,
                    help="memory states of the controller" + (" ('auto': smallest winning, up to --max-memory)" if allow_auto else ""))
-    p.add_argument("--max-memory", type=int, default=4, metavar="N", help="upper bound for --memory auto (default 4)")
+    p.add_argument("--max-memory", type=positive_int, default=4, metavar="N", help="upper bound for --memory auto (default 4)")
     p.add_argument("--controller", choices=("obs", "paper"), default="obs",
                    help="obs: actions depend on memory and observation (default); paper: on memory only (the paper's Section 4)")
     p.add_argument("--deterministic", action="store_true", help="one action per key and one memory successor per update key")
-    p.add_argument("--k", default="auto", metavar="N|auto",
+    p.add_argument("--k", default="auto", metavar="N|auto", type=positive_int_or_auto,
                    help="path-length bound of the layered/paper encodings ('auto': deepen until SAT or complete)")
     p.add_argument("--encoding", choices=ENCODINGS, default="layered", help="CNF encoding (default layered)")
     p.add_argument("--no-preprocess", dest="preprocess", action="store_false",

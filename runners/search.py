@@ -45,7 +45,7 @@ class SolveRequest:
     encoding: str = "layered"
     solver: str = "kissat"
     time_limit: float | None = None
-    mem_limit_mb: int | None = None
+    mem_limit_mb: float | None = None
     preprocess: bool = True
     symmetry: bool = True
     workdir: Path | None = None

@@ -7,6 +7,7 @@ import sys
 
 from pomsat.compiler.errors import UsageError
 from pomsat.runners.bench import bench, summary_lines
+from pomsat.runners.options import positive_int
 from pomsat.runners.suite import load_suite
 
 
@@ -15,7 +16,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description="Expand a suite file into tasks and run those without a record, "
                        "writing one JSON record per task under RESULTS/<suite>/.")
     p.add_argument("suite", metavar="SUITE", help="suite file (YAML, see suites/)")
-    p.add_argument("--jobs", "-j", type=int, default=None, metavar="N",
+    p.add_argument("--jobs", "-j", type=positive_int, default=None, metavar="N",
                    help="parallel tasks (default: the usable cores; never more)")
     p.add_argument("--force", action="store_true", help="run every task again, replacing its record")
     p.add_argument("--results", default="results", metavar="DIR",

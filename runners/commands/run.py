@@ -16,6 +16,7 @@ from typing import Any
 from pomsat.compiler.result import SAT, UNSAT
 from pomsat.compiler.text import one_line
 from pomsat.runners.executor import Limits
+from pomsat.runners.options import nonnegative_int, positive_number, printable_name
 from pomsat.runners.registry import load_registry
 from pomsat.runners.solver_run import SolverResult, run_solver
 
@@ -30,13 +31,13 @@ def register(subparsers: Any) -> None:
         "pomsat's time and memory limits, check a SAT model against the CNF, and print the result.",
     )
     p.add_argument("cnf", metavar="CNF", help="DIMACS CNF file")
-    p.add_argument("--solver", default="kissat", metavar="NAME", help="registry entry (default kissat)")
+    p.add_argument("--solver", default="kissat", type=printable_name, metavar="NAME", help="registry entry (default kissat)")
     p.add_argument("--solvers", default=None, metavar="FILE", help="extra solver registry file")
-    p.add_argument("--time-limit", type=float, default=None, metavar="S",
+    p.add_argument("--time-limit", type=positive_number, default=None, metavar="S",
                    help="wall-clock and CPU-time limit in seconds")
-    p.add_argument("--mem-limit", type=float, default=None, metavar="MB",
+    p.add_argument("--mem-limit", type=positive_number, default=None, metavar="MB",
                    help="memory limit of the solver's whole process tree, in MB")
-    p.add_argument("--seed", type=int, default=0, help="solver seed (0: the solver's default)")
+    p.add_argument("--seed", type=nonnegative_int, default=0, help="solver seed (0: the solver's default)")
     p.add_argument("--no-check", dest="check", action="store_false", help="do not check a SAT model")
     p.add_argument("--workdir", default=None, metavar="DIR",
                    help="keep the solver's output files here (default: a temporary folder)")

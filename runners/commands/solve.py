@@ -12,7 +12,8 @@ import yaml
 from pomsat.compiler.errors import UsageError
 from pomsat.compiler.result import NO_STRATEGY, WINNING
 from pomsat.runners.draw import add_draw_options, check_draw_args, draw_from_args
-from pomsat.runners.options import add_class_options, add_model_options, classes_from_args, k_from_args, model_from_args
+from pomsat.runners.options import (add_class_options, add_model_options, classes_from_args, k_from_args,
+                                    model_from_args, positive_number, printable_name)
 from pomsat.runners.search import SolveRequest, solve
 
 
@@ -21,10 +22,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description="Compile to SAT, run a solver, decode and verify the strategy.")
     add_model_options(p)
     add_class_options(p)
-    p.add_argument("--solver", default="kissat", help="solver name from solvers.yaml (default kissat)")
+    p.add_argument("--solver", default="kissat", type=printable_name, help="solver name from solvers.yaml (default kissat)")
     p.add_argument("--solvers", default=None, metavar="FILE", help="extra solver registry file")
-    p.add_argument("--time-limit", type=float, default=None, metavar="S", help="wall-clock budget for all solver calls")
-    p.add_argument("--mem-limit", type=int, default=None, metavar="MB", help="memory limit per solver run")
+    p.add_argument("--time-limit", type=positive_number, default=None, metavar="S", help="wall-clock budget for all solver calls")
+    p.add_argument("--mem-limit", type=positive_number, default=None, metavar="MB", help="memory limit per solver run")
     p.add_argument("--json", action="store_true", help="print the result object as JSON")
     p.add_argument("--strategy-out", default=None, metavar="FILE", help="write the strategy (YAML or .json)")
     p.add_argument("--workdir", default=None, metavar="DIR", help="keep the CNF files and solver outputs here")
