@@ -102,7 +102,17 @@ class Pomdp:
         return out
 
     def fingerprint(self) -> str:
-        """A stable hash of the model's content (names included), for provenance headers."""
+        """A stable hash of the model's content (names included), for provenance headers.
+
+        Computed once per model (a model is immutable) and kept.
+        """
+        cached = self.__dict__.get("_fingerprint")
+        if cached is None:
+            cached = self._compute_fingerprint()
+            object.__setattr__(self, "_fingerprint", cached)
+        return cached
+
+    def _compute_fingerprint(self) -> str:
         h = hashlib.sha256()
         for part in (self.state_names, self.action_names, self.obs_names, self.obs):
             h.update(repr(part).encode())
@@ -320,13 +330,3 @@ class PomdpBuilder:
 
     def _action_list(self, row: Mapping[int, object]) -> str:
         return "[" + ", ".join(self._action_name(a) for a in sorted(row)) + "]"
-
-
-def from_dict(data: Mapping[str, object], path: str | None = None) -> Pomdp:
-    """Build a POMDP from the native format's dictionary (docs/interfaces.md) without line numbers.
-
-    This is the in-code API; the native reader uses the same builder with line numbers.
-    """
-    from pomsat.compiler.readers.native import build_native  # local import: readers depend on model
-
-    return build_native(data, path=path, lines=None)

@@ -39,8 +39,7 @@ from pomsat.compiler.encodings import NEEDS_K
 from pomsat.compiler.errors import UsageError
 from pomsat.compiler.text import one_line
 from pomsat.runners.records import load_records
-from pomsat.compiler.result import (ANSWER_UNKNOWN, DECIDED, EXPLICIT, RIGHT, UNVERIFIED, VERDICT_UNKNOWN, VERDICTS,
-                                    WINNING, WRONG)
+from pomsat.compiler.result import ANSWER_UNKNOWN, DECIDED, EXPLICIT, VERDICTS, WINNING, WRONG
 
 TEMPLATES = Path(__file__).resolve().parent / "templates"
 TIME_KEY = "total_s"

@@ -80,7 +80,8 @@ def _signal_name(number: int) -> str:
         return f"signal {number}"
 
 
-def _limit_message(outcome: ProcessOutcome, limits: Limits) -> str:
+def limit_message(outcome: ProcessOutcome, limits: Limits) -> str:
+    """Which limit stopped the run, and what it used ("wall-clock limit 10 s (ran 10.02 s)")."""
     if outcome.limit == "memory":
         return f"memory limit {limits.mem_mb:g} MB (peak {outcome.peak_rss_mb:.1f} MB)"
     if outcome.limit == "cpu":
@@ -141,7 +142,7 @@ def run_solver(entry: SolverEntry, cnf_path: str | os.PathLike[str], limits: Lim
 
     if outcome.limit is not None:
         result.status = status_for_limit(outcome.limit)
-        result.message = _limit_message(outcome, limits)
+        result.message = limit_message(outcome, limits)
         if parsed.answer in SOLVER_ANSWERS and parsed.error is None:
             result.late_answer = parsed.answer
             result.message += f"; answered {parsed.answer} too late (not counted)"

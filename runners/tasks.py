@@ -13,11 +13,9 @@ status ERROR and the message; the suite goes on.
 
 from __future__ import annotations
 
-import json
 import os
 import platform
 import socket
-import sys
 import tempfile
 import time
 import traceback
@@ -34,7 +32,11 @@ from pomsat.compiler.result import (ANSWER_UNKNOWN, CRASH, DECIDED, ERROR, EXPLI
                                     status_for_limit, verdict)
 from pomsat.runners.records import (RECORD_SCHEMA, RecordExists, load_records, read_record, record_path,
                              write_record)
+from pomsat.runners.child import call_in_child
+from pomsat.runners.executor import Limits
+from pomsat.runners.explicit_child import explicit_task
 from pomsat.runners.search import SolveRequest, solve
+from pomsat.runners.solver_run import limit_message
 from pomsat.runners.suite import Task
 
 __all__ = ["run_task", "verdict", "record_path", "write_record", "load_records", "read_record",
@@ -131,37 +133,26 @@ def _run_sat(task: Task, pomdp: Pomdp, record: dict[str, Any], workdir: Path | N
 
 def _run_explicit(task: Task, record: dict[str, Any], workdir: Path | None) -> None:
     """The belief-support algorithm in a child process, so that the task's limits hold for it too."""
-    from pomsat.runners.executor import Limits, execute
-
-    argv = [sys.executable, "-m", "pomsat.runners.explicit_child", task.instance, "--json"]
-    for spec in task.targets:
-        argv += ["--target", spec]
-    for spec in task.avoid:
-        argv += ["--avoid", spec]
     limits = Limits.of(task.limits.time_s, task.limits.mem_mb)
     with tempfile.TemporaryDirectory(prefix="pomsat-explicit-") as tmp:
-        out = execute(argv, limits, Path(workdir) if workdir else Path(tmp), name="explicit")
-        stdout, stderr = out.stdout_text(), out.stderr_text()
+        call = call_in_child(explicit_task, {"source": task.instance, "targets": list(task.targets),
+                                             "avoid": list(task.avoid)},
+                             limits, Path(workdir) if workdir else Path(tmp), name="explicit")
+    out = call.outcome
     record.update(cpu_s=round(out.cpu_s, 6), peak_rss_mb=round(out.peak_rss_mb, 3))
     record["times"]["solve_s"] = out.wall_s
     record["times"]["process_s"] = out.wall_s
     if out.limit is not None:
-        what = (f"memory limit {task.limits.mem_mb} MB (peak {out.peak_rss_mb:.1f} MB)" if out.limit == "memory"
-                else f"{'CPU-time' if out.limit == 'cpu' else 'wall-clock'} limit {task.limits.time_s:g} s")
-        record.update(status=status_for_limit(out.limit), reason=f"explicit algorithm stopped at the {what}")
+        record.update(status=status_for_limit(out.limit),
+                      reason=f"explicit algorithm stopped at the {limit_message(out, limits)}")
         return
     if out.signal is not None:
         record.update(status=CRASH, reason=f"explicit process killed by signal {out.signal}")
         return
-    last_err = stderr.strip().splitlines()[-1] if stderr.strip() else ""
-    if out.returncode != 0:
-        record.update(status=ERROR, reason=f"explicit exited {out.returncode}: {last_err}")
+    if not call.returned:
+        record.update(status=ERROR, reason=f"explicit exited {out.returncode}: {call.error}")
         return
-    try:
-        data = json.loads(stdout)
-    except json.JSONDecodeError:
-        record.update(status=ERROR, reason=f"explicit printed no JSON: {stdout[:200]!r} {last_err}")
-        return
+    data = call.value
     record.update(status=EXPLICIT, answer=data["answer"], complete=True, reason=data.get("reason", ""),
                   explicit={"supports": data.get("supports"), "pairs": data.get("pairs")})
     record["times"]["solve_s"] = float(data.get("time_s", out.wall_s))

@@ -11,7 +11,8 @@ from pomsat.compiler.cnfcheck import iter_clauses
 from pomsat.compiler.dimacs import ClauseCounter, DimacsWriter
 from pomsat.compiler.encodings.paper import PaperEncoding
 from pomsat.compiler.explicit import explicit
-from pomsat.compiler.model import Pomdp, from_dict
+from pomsat.compiler.model import Pomdp
+from pomsat.compiler.readers.native import from_dict
 from pomsat.compiler.preprocess import preprocess
 from pomsat.compiler.strategy import StrategyClass
 from oracle import leaky_target

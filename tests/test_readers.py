@@ -15,7 +15,8 @@ import yaml
 
 from pomsat.compiler.errors import ModelError, UsageError
 from pomsat.compiler.load import load_model
-from pomsat.compiler.model import Pomdp, from_dict
+from pomsat.compiler.model import Pomdp
+from pomsat.compiler.readers.native import from_dict
 from pomsat.compiler.targets import StateSpec, parse_spec
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -17,7 +17,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from pomsat.compiler.model import Pomdp, PomdpBuilder, from_dict
+from pomsat.compiler.model import Pomdp, PomdpBuilder
+from pomsat.compiler.readers.native import from_dict
 from pomsat.compiler.strategy import Strategy, StrategyClass
 from pomsat.compiler.verify import Verdict, verify
 from oracle import leaky_target, memory_needed, paper_m1, paper_m2, paper_m3, randomisation_needed

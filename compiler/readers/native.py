@@ -64,6 +64,19 @@ def read(path: str, targets: Sequence[str] = (), avoid: Sequence[str] = ()) -> P
     return build_native(data, path, lines, targets=targets, avoid=avoid)
 
 
+def from_dict(data: Mapping[str, Any], path: str | None = None) -> Pomdp:
+    """A POMDP from the native format's data, built in code (no file, so no line numbers).
+
+    ``path`` only names the model in error messages.
+
+    >>> p = from_dict({"states": ["s", "G"], "actions": ["go"], "initial": "s", "targets": ["G"],
+    ...                "transitions": {"s": {"go": {"G": 1}}}})
+    >>> p.num_states, p.state_names[min(p.targets)]
+    (2, 'G')
+    """
+    return build_native(data, path=path, lines=None)
+
+
 def load_text(text: str, path: str | None) -> tuple[Any, Lines]:
     """Parse YAML (or JSON) text into plain data and its tree of lines."""
     is_json = path is not None and os.path.splitext(path)[1].lower() == ".json"

@@ -11,12 +11,12 @@ import argparse
 import json
 from pathlib import Path
 
-import yaml
 
 from pomsat.compiler.cnfcheck import check_model
 from pomsat.compiler.decode import decode
 from pomsat.compiler.errors import ModelError, UsageError
 from pomsat.compiler.result import SAT
+from pomsat.compiler.strategy_file import dump_strategy, write_strategy
 from pomsat.compiler.symbols import read_map
 from pomsat.compiler.verify import verify
 from pomsat.runners.conventions import parse
@@ -62,11 +62,10 @@ def run(args: argparse.Namespace) -> int:
     verdict = verify(pomdp, strategy)
     named = strategy.to_named(pomdp)
     if args.strategy_out:
-        out = Path(args.strategy_out)
-        out.write_text(json.dumps(named, indent=2) if out.suffix == ".json" else yaml.safe_dump(named, sort_keys=False))
+        write_strategy(args.strategy_out, named)
     if args.json:
         print(json.dumps({"verified": verdict.ok, "reason": verdict.reason, "strategy": named}, indent=2))
     else:
         print(f"verified: {'yes' if verdict.ok else 'NO'} ({verdict.reason})")
-        print(yaml.safe_dump(named, sort_keys=False).rstrip())
+        print(dump_strategy(named).rstrip())
     return 0

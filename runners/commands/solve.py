@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
-import yaml
 
 from pomsat.compiler.errors import UsageError
 from pomsat.compiler.result import NO_STRATEGY, WINNING
+from pomsat.compiler.strategy_file import dump_strategy, write_strategy
 from pomsat.runners.draw import add_draw_options, check_draw_args, draw_from_args
 from pomsat.runners.options import (add_class_options, add_model_options, classes_from_args, k_from_args,
                                     model_from_args, positive_number, printable_name)
@@ -55,9 +54,7 @@ def run(args: argparse.Namespace) -> int:
     outcome = solve(pomdp, req, progress=progress)
     result = outcome.as_dict()
     if args.strategy_out and result.get("strategy"):
-        out = Path(args.strategy_out)
-        text = json.dumps(result["strategy"], indent=2) if out.suffix == ".json" else yaml.safe_dump(result["strategy"], sort_keys=False)
-        out.write_text(text)
+        write_strategy(args.strategy_out, result["strategy"])
     for line in draw_from_args(args, pomdp, outcome.strategy):
         print(f"pomsat: {line}", file=sys.stderr)
     if args.json:
@@ -88,5 +85,5 @@ def render_text(result: dict) -> str:
     lines.append(f"times: compile {t['compile_s']:.3f}s, solve {t['solve_s']:.3f}s, verify {t['verify_s']:.3f}s")
     if result.get("strategy"):
         lines.append("strategy:")
-        lines.append("  " + yaml.safe_dump(result["strategy"], sort_keys=False).rstrip().replace("\n", "\n  "))
+        lines.append("  " + dump_strategy(result["strategy"]).rstrip().replace("\n", "\n  "))
     return "\n".join(lines)

@@ -2,7 +2,7 @@
 
 See docs/semantics.md and docs/interfaces.md.
 
-The strategy is the YAML/JSON written by :meth:`compiler.strategy.Strategy.to_named` (for example
+The strategy is a strategy file (:mod:`pomsat.compiler.strategy_file`, for example written
 by ``pomsat solve --strategy-out``). Exit 0 whether or not it wins; exit 2 if the file cannot be
 read as a strategy for this model.
 """
@@ -15,10 +15,7 @@ import sys
 import time
 from typing import Any
 
-import yaml
-
-from pomsat.compiler.errors import ModelError
-from pomsat.compiler.strategy import Strategy
+from pomsat.compiler.strategy_file import read_strategy
 from pomsat.compiler.verify import verify
 from pomsat.runners.draw import add_draw_options, check_draw_args, draw_from_args
 from pomsat.runners.options import add_model_options, model_from_args
@@ -38,33 +35,10 @@ def register(subparsers: Any) -> None:
     p.set_defaults(func=run)
 
 
-def load_strategy_file(path: str, pomdp: Any) -> Strategy:
-    """Read a named strategy file; any problem with it is a :class:`ModelError`."""
-    try:
-        with open(path, encoding="utf-8") as fh:
-            text = fh.read()
-    except OSError as exc:
-        raise ModelError(f"cannot read strategy file: {exc.strerror or exc}", path) from None
-    try:
-        data = json.loads(text) if path.lower().endswith(".json") else yaml.safe_load(text)
-    except (json.JSONDecodeError, yaml.YAMLError) as exc:
-        line = getattr(exc, "lineno", None)
-        mark = getattr(exc, "problem_mark", None)
-        if line is None and mark is not None:
-            line = mark.line + 1
-        raise ModelError(f"not valid {'JSON' if path.lower().endswith('.json') else 'YAML'}: {exc}", path, line) from None
-    if not isinstance(data, dict):
-        raise ModelError("a strategy file must hold a mapping with 'class' and 'actions'", path)
-    try:
-        return Strategy.from_named(data, pomdp, path=path)
-    except ValueError as exc:
-        raise ModelError(f"malformed strategy: {exc}", path) from None
-
-
 def run(args: argparse.Namespace) -> int:
     pomdp = model_from_args(args)
     check_draw_args(args, pomdp)
-    strategy = load_strategy_file(args.strategy_file, pomdp)
+    strategy = read_strategy(args.strategy_file, pomdp)
     start = time.perf_counter()
     verdict = verify(pomdp, strategy)
     elapsed = time.perf_counter() - start

@@ -1,0 +1,71 @@
+"""Strategy files: the one place a strategy is written to and read from YAML or JSON.
+
+A strategy file holds :meth:`Strategy.to_named <pomsat.compiler.strategy.Strategy.to_named>`'s
+mapping (the model's own names): ``pomsat solve --strategy-out`` and ``pomsat decode
+--strategy-out`` write it, ``pomsat verify`` reads it back. A name ending in ``.json`` means JSON,
+anything else YAML. Any problem reading one is a :class:`~pomsat.compiler.errors.ModelError` naming
+the file (and line); a file that cannot be written is a :class:`~pomsat.compiler.errors.UsageError`.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from typing import Any, Mapping
+
+import yaml
+
+from pomsat.compiler.errors import ModelError, UsageError
+from pomsat.compiler.model import Pomdp
+from pomsat.compiler.strategy import Strategy
+
+
+def _is_json(path: str | os.PathLike[str]) -> bool:
+    return os.fspath(path).lower().endswith(".json")
+
+
+def dump_strategy(named: Mapping[str, Any], as_json: bool = False) -> str:
+    """A named strategy as the text of a strategy file (YAML, keys in order; or indented JSON).
+
+    >>> print(dump_strategy({"class": {"kind": "memoryless"}, "actions": {"m0": {"o": ["go"]}}}).rstrip())
+    class:
+      kind: memoryless
+    actions:
+      m0:
+        o:
+        - go
+    """
+    return json.dumps(named, indent=2) if as_json else yaml.safe_dump(dict(named), sort_keys=False)
+
+
+def write_strategy(path: str | os.PathLike[str], named: Mapping[str, Any]) -> None:
+    """Write a named strategy to ``path`` (JSON for ``.json``, else YAML)."""
+    try:
+        with open(path, "w", encoding="utf-8") as fh:
+            fh.write(dump_strategy(named, _is_json(path)))
+    except OSError as exc:
+        raise UsageError(f"{os.fspath(path)}: cannot write the strategy: {exc.strerror or exc}") from None
+
+
+def read_strategy(path: str | os.PathLike[str], pomdp: Pomdp) -> Strategy:
+    """Read a strategy file written for ``pomdp``; any problem with it is a :class:`ModelError`."""
+    where = os.fspath(path)
+    try:
+        with open(where, encoding="utf-8") as fh:
+            text = fh.read()
+    except OSError as exc:
+        raise ModelError(f"cannot read strategy file: {exc.strerror or exc}", where) from None
+    try:
+        data = json.loads(text) if _is_json(where) else yaml.safe_load(text)
+    except (json.JSONDecodeError, yaml.YAMLError) as exc:
+        line = getattr(exc, "lineno", None)
+        mark = getattr(exc, "problem_mark", None)
+        if line is None and mark is not None:
+            line = mark.line + 1
+        raise ModelError(f"not valid {'JSON' if _is_json(where) else 'YAML'}: {exc}", where, line) from None
+    if not isinstance(data, dict):
+        raise ModelError("a strategy file must hold a mapping with 'class' and 'actions'", where)
+    try:
+        return Strategy.from_named(data, pomdp, path=where)
+    except ValueError as exc:
+        raise ModelError(f"malformed strategy: {exc}", where) from None
