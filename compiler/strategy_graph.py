@@ -75,7 +75,7 @@ class ControllerGraph:
 def controller_graph(pomdp: Pomdp, strategy: Strategy) -> ControllerGraph:
     """The controller of ``strategy`` restricted to the keys met on reachable pairs.
 
-    >>> from pomsat.compiler.model import from_dict
+    >>> from pomsat.compiler.readers.native import from_dict
     >>> from pomsat.compiler.strategy import StrategyClass
     >>> p = from_dict({"states": ["s", "g"], "actions": ["go"], "initial": "s", "targets": ["g"],
     ...                "observations": {"s": "o", "g": "goal"},

@@ -18,7 +18,7 @@ import pytest
 
 from pomsat.compiler.families import generate_spec, hallway
 from pomsat.compiler.load import load_model
-from pomsat.compiler.model import from_dict
+from pomsat.compiler.readers.native import from_dict
 from pomsat.compiler.strategy import Strategy, StrategyClass
 from pomsat.compiler.strategy_graph import controller_dot, controller_graph
 from pomsat.compiler.gridview import grid_picture
