@@ -201,7 +201,11 @@ def check_model_detail(path: str | Path, assignment: Iterable[int]) -> ModelChec
     """Check ``assignment`` (literals; a variable not in it makes both its literals false)."""
     with open_cnf(path) as f:
         nvars, nclauses, _ = _lenient_header(f, path)
-        lits = np.fromiter((x for x in assignment if 0 < abs(x) <= nvars), dtype=np.int64)
+        given = list(assignment)
+        beyond = next((x for x in given if not -nvars <= x <= nvars), None)
+        if beyond is not None:  # a model of another formula, not a model of this one
+            raise ValueError(f"the model sets variable {abs(beyond)}, beyond the header's {nvars} variables of {path}")
+        lits = np.fromiter((x for x in given if x), dtype=np.int64)
         # truth[nvars + lit] == 1 iff lit is true; truth[nvars] == 2 marks a clause end
         truth = np.zeros(2 * nvars + 1, dtype=np.int8)
         truth[nvars + lits] = 1

@@ -12,12 +12,17 @@ convention; supporting a new kind of solver output means adding one function her
   cross-checked against the ``SATISFIABLE``/``UNSATISFIABLE``/``INDETERMINATE`` line on stdout
   and the exit code (10/20, 0 for INDET).
 
+Literals are read strictly: only ASCII ``-?[1-9][0-9]*`` and ``0`` (no ``+5``, no ``1_0``, no
+non-ASCII digits, which Python's ``int`` would take), and with ``max_var`` (the CNF header's
+variable count) a literal beyond it is an error naming the line.
+
 A negative return code (killed by a signal) is never a contradiction here: the executor and
 :mod:`runners.solver_run` decide what a signal means.
 """
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from typing import Callable
 
@@ -41,7 +46,9 @@ class Parsed:
     error: str | None = None
 
 
-Parser = Callable[[str, "str | None", int], Parsed]
+Parser = Callable[..., Parsed]  # (stdout, model file text, return code, *, max_var, stdout_name)
+
+_LITERAL = re.compile(r"-?[1-9][0-9]*|0")
 
 
 def _short(line: str) -> str:
@@ -61,13 +68,31 @@ def _exit_error(answer: str, returncode: int) -> str | None:
     return None
 
 
-def _literals(tokens: list[str], where: str) -> list[int]:
+def _literals(tokens: list[str], where: str, max_var: int | None = None) -> list[int]:
+    """The tokens as literals, strictly (see the module's text); ValueError naming ``where``.
+
+    >>> _literals(["1", "-2", "0"], "line 1")
+    [1, -2, 0]
+    >>> _literals(["1_0"], "line 3")
+    Traceback (most recent call last):
+    ...
+    ValueError: line 3: not a literal: '1_0'
+    >>> _literals(["44"], "line 2", max_var=39)
+    Traceback (most recent call last):
+    ...
+    ValueError: line 2: literal 44 beyond the CNF's 39 variables
+    """
     out = []
     for t in tokens:
-        try:
-            out.append(int(t))
-        except ValueError:
-            raise ValueError(f"{where}: not a literal: {_short(t)!r}") from None
+        if not _LITERAL.fullmatch(t):
+            raise ValueError(f"{where}: not a literal: {_short(t)!r}")
+        bound = f"the CNF's {max_var}" if max_var is not None else "any CNF's"
+        if len(t) - t.startswith("-") > 18:  # no CNF has that many variables (and int() of
+            raise ValueError(f"{where}: literal {_short(t)} beyond {bound} variables")  # 10**4 digits is refused)
+        lit = int(t)
+        if max_var is not None and abs(lit) > max_var:
+            raise ValueError(f"{where}: literal {lit} beyond {bound} variables")
+        out.append(lit)
     return out
 
 
@@ -82,8 +107,11 @@ def _contradiction(assignment: list[int]) -> str | None:
 _S_ANSWERS = {"SATISFIABLE": SAT, "UNSATISFIABLE": UNSAT, "UNKNOWN": UNKNOWN, "INDETERMINATE": UNKNOWN}
 
 
-def parse_competition(stdout: str, model_file: str | None, returncode: int) -> Parsed:
-    """The ``competition`` convention (``model_file`` is not used)."""
+def parse_competition(stdout: str, model_file: str | None, returncode: int, *, max_var: int | None = None,
+                      stdout_name: str = "stdout") -> Parsed:
+    """The ``competition`` convention (``model_file`` is not used). ``stdout_name`` names the text
+    in messages (``stdout line 3: ...``)."""
+    where = f"{stdout_name} line" if stdout_name else "line"
     answers: list[str] = []
     model: list[int] = []
     has_v = terminated = False
@@ -97,22 +125,22 @@ def parse_competition(stdout: str, model_file: str | None, returncode: int) -> P
             if head == "s " or line == "s":
                 word = line[2:].strip()
                 if word not in _S_ANSWERS:
-                    return Parsed(None, error=f"stdout line {lineno}: unknown solution line {_short(line)!r}")
+                    return Parsed(None, error=f"{where} {lineno}: unknown solution line {_short(line)!r}")
                 answers.append(_S_ANSWERS[word])
                 continue
             if head == "v " or line == "v":
                 has_v = True
                 if terminated:
-                    return Parsed(None, error=f"stdout line {lineno}: value line after the model's final 0")
-                lits = _literals(line[2:].split(), f"stdout line {lineno}")
+                    return Parsed(None, error=f"{where} {lineno}: value line after the model's final 0")
+                lits = _literals(line[2:].split(), f"{where} {lineno}", max_var)
                 if 0 in lits:
                     if lits.index(0) != len(lits) - 1:
-                        return Parsed(None, error=f"stdout line {lineno}: literals after the model's final 0")
+                        return Parsed(None, error=f"{where} {lineno}: literals after the model's final 0")
                     lits.pop()
                     terminated = True
                 model.extend(lits)
                 continue
-            return Parsed(None, error=f"stdout line {lineno}: not a c, s or v line: {_short(line)!r}")
+            return Parsed(None, error=f"{where} {lineno}: not a c, s or v line: {_short(line)!r}")
     except ValueError as exc:
         return Parsed(None, error=str(exc))
     if len(answers) > 1:
@@ -147,7 +175,8 @@ _MINISAT_STDOUT = {"SATISFIABLE": SAT, "UNSATISFIABLE": UNSAT, "INDETERMINATE": 
 _MINISAT_FILE = {"SAT": SAT, "UNSAT": UNSAT, "INDET": UNKNOWN}
 
 
-def parse_minisat(stdout: str, model_file: str | None, returncode: int) -> Parsed:
+def parse_minisat(stdout: str, model_file: str | None, returncode: int, *, max_var: int | None = None,
+                  stdout_name: str = "stdout") -> Parsed:
     """The ``minisat`` convention: the result file, checked against stdout and the exit code."""
     said = {_MINISAT_STDOUT[w] for w in (line.strip() for line in stdout.splitlines()) if w in _MINISAT_STDOUT}
     if len(said) > 1:
@@ -171,7 +200,13 @@ def parse_minisat(stdout: str, model_file: str | None, returncode: int) -> Parse
             return Parsed(answer, error=f"literals in the result file with answer {answer}")
         return Parsed(answer)
     try:
-        lits = _literals(rest, "result file")
+        lits: list[int] = []
+        seen_head = False
+        for lineno, line in enumerate((model_file or "").splitlines(), 1):
+            words = line.split()
+            if words and not seen_head:  # the first word is the answer (SAT), literals may follow
+                words, seen_head = words[1:], True
+            lits += _literals(words, f"result file line {lineno}", max_var)
     except ValueError as exc:
         return Parsed(SAT, error=str(exc))
     if not lits:
@@ -190,10 +225,12 @@ PARSERS: dict[str, Parser] = {
 }
 
 
-def parse(convention: str, stdout_text: str, model_file_text: str | None, returncode: int) -> Parsed:
-    """Parse one run's output by its convention's parser."""
+def parse(convention: str, stdout_text: str, model_file_text: str | None, returncode: int, *,
+          max_var: int | None = None, stdout_name: str = "stdout") -> Parsed:
+    """Parse one run's output by its convention's parser; ``max_var``: the CNF's variable count
+    (a literal beyond it makes the output untrustworthy)."""
     try:
         parser = PARSERS[convention]
     except KeyError:
         raise UsageError(f"unknown output convention {convention!r} (known: {', '.join(sorted(PARSERS))})") from None
-    return parser(stdout_text, model_file_text, returncode)
+    return parser(stdout_text, model_file_text, returncode, max_var=max_var, stdout_name=stdout_name)

@@ -17,7 +17,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from pomsat.compiler.cnfcheck import check_model_detail, open_cnf
+from pomsat.compiler.cnfcheck import check_model_detail, open_cnf, read_header
 from pomsat.compiler.errors import UsageError
 from pomsat.compiler.result import (CRASH, ERROR, SAT, SOLVER_ANSWERS, UNKNOWN, UNSAT, solver_verdict,
                                     status_for_limit)
@@ -99,6 +99,14 @@ def _input_for(entry: SolverEntry, cnf: Path, workdir: Path) -> Path:
     return plain
 
 
+def _header_vars(cnf: Path) -> int | None:
+    """The CNF header's variable count (None if the header is unreadable: the model check says why)."""
+    try:
+        return read_header(cnf)[0]
+    except ValueError:
+        return None
+
+
 def run_solver(entry: SolverEntry, cnf_path: str | os.PathLike[str], limits: Limits,
                workdir: str | os.PathLike[str], seed: int = 0, check: bool = True, *,
                proof: str | os.PathLike[str] | None = None,
@@ -123,7 +131,8 @@ def run_solver(entry: SolverEntry, cnf_path: str | os.PathLike[str], limits: Lim
     version = entry.version()
     outcome = execute(argv, limits, work, soft_signal=entry.soft_signal, name="solver")
     model_text = model_file.read_text(errors="replace") if model_file.exists() else None
-    parsed = parse(entry.convention, outcome.stdout_text(), model_text, outcome.returncode)
+    parsed = parse(entry.convention, outcome.stdout_text(), model_text, outcome.returncode,
+                   max_var=_header_vars(cnf) if check else None)
 
     result = SolverResult(status=ERROR, solver=entry.name, version=version, argv=argv,
                           wall_s=outcome.wall_s, cpu_s=outcome.cpu_s, peak_rss_mb=outcome.peak_rss_mb,

@@ -12,7 +12,7 @@ import json
 from pathlib import Path
 
 
-from pomsat.compiler.cnfcheck import check_model
+from pomsat.compiler.cnfcheck import check_model, read_header
 from pomsat.compiler.decode import decode
 from pomsat.compiler.errors import ModelError, UsageError
 from pomsat.compiler.result import SAT
@@ -34,14 +34,17 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def read_assignment(path: Path) -> list[int]:
+def read_assignment(path: Path, max_var: int | None = None) -> list[int]:
+    """The literals of a solver output file, strictly: a literal beyond ``max_var`` (the CNF's
+    variable count) or not in DIMACS form is a :class:`ModelError` naming the file and line."""
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8", errors="replace")
     except OSError as exc:
         raise UsageError(f"cannot read assignment {path}: {exc.strerror}") from None
     words = text.split()
     convention = "minisat" if words and words[0] in ("SAT", "UNSAT", "INDET") else "competition"
-    parsed = parse(convention, "" if convention == "minisat" else text, text if convention == "minisat" else None, 0)
+    parsed = parse(convention, "" if convention == "minisat" else text, text if convention == "minisat" else None, 0,
+                   max_var=max_var, stdout_name="")
     if parsed.error:
         raise ModelError(f"not a usable solver output: {parsed.error}", str(path))
     if parsed.answer != SAT or parsed.assignment is None:
@@ -53,9 +56,20 @@ def run(args: argparse.Namespace) -> int:
     pomdp = model_from_args(args)
     symmap = read_map(Path(args.map))
     symmap.check_model(pomdp)
-    lits = read_assignment(Path(args.assignment))
+    max_var = symmap.num_vars
     if args.cnf:
-        bad = check_model(args.cnf, lits)
+        try:
+            max_var = read_header(args.cnf)[0]
+        except OSError as exc:
+            raise UsageError(f"cannot read CNF {args.cnf}: {exc.strerror or exc}") from None
+        except ValueError as exc:  # the message names the file and line
+            raise UsageError(str(exc)) from None
+    lits = read_assignment(Path(args.assignment), max_var)
+    if args.cnf:
+        try:
+            bad = check_model(args.cnf, lits)
+        except ValueError as exc:
+            raise ModelError(f"cannot check the assignment against the CNF: {exc}", args.assignment) from None
         if bad is not None:
             raise ModelError(f"the assignment falsifies clause {bad + 1} of {args.cnf}", args.assignment)
     strategy = decode(symmap, pomdp, lits)
