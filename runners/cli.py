@@ -1,8 +1,9 @@
 """The ``pomsat`` command line: one subcommand per module in :mod:`runners.commands`.
 
 Each command module exposes ``register(subparsers)``, which adds its parser and sets ``func``.
-Errors a user can fix (:class:`compiler.errors.PomsatError`) print one line and exit 2; Ctrl-C
-exits 130 after the command's own clean-up; anything else is an internal error (exit 1).
+Errors a user can fix (:class:`compiler.errors.PomsatError`) and usage mistakes print one line and
+exit 2; Ctrl-C exits 130 after the command's own clean-up; anything else is an internal error
+(exit 1). Every code is in :mod:`pomsat.runners.exit_codes`.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from typing import NoReturn, Sequence
 from pomsat.compiler import __version__
 from pomsat.compiler.errors import PomsatError
 from pomsat.compiler.text import one_line
+from pomsat.runners.exit_codes import DONE, INTERRUPTED, USAGE
 
 COMMANDS = (
     "solve", "explicit", "compile", "run", "decode", "verify", "generate", "solvers",
@@ -26,7 +28,7 @@ class _Parser(argparse.ArgumentParser):
     """argparse, but a usage mistake is one line on stderr (exit 2), pointing at ``--help``."""
 
     def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: error: {one_line(message)} (see '{self.prog} --help')\n")
+        self.exit(USAGE, f"{self.prog}: error: {one_line(message)} (see '{self.prog} --help')\n")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -52,18 +54,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help()
-        return 2
+        return USAGE
     try:
         code = args.func(args)
     except PomsatError as exc:
         print(f"pomsat: error: {one_line(exc)}", file=sys.stderr)
-        return 2
+        return USAGE
     except KeyboardInterrupt:
         print("pomsat: interrupted", file=sys.stderr)
-        return 130
+        return INTERRUPTED
     except BrokenPipeError:
-        return 0
-    return int(code or 0)
+        return DONE
+    return int(code or DONE)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -184,12 +184,12 @@ def test_new_solver_is_a_yaml_entry(tmp_path: Path, sat_cnf: Path, unsat_cnf: Pa
     user = tmp_path / "my-solvers.yaml"
     user.write_text(f"solvers:\n  my-copy:\n    binary: {load_registry().get(base).resolve()}\n"
                     f"    args: [\"{{cnf}}\"]\n    convention: competition\n")
-    assert main(["run", str(sat_cnf), "--solver", "my-copy", "--solvers", str(user), "--json"]) == 0
+    assert main(["run", str(sat_cnf), "--solver", "my-copy", "--solvers", str(user), "--json"]) == 10
     record = json.loads(capsys.readouterr().out)
     assert record["solver"] == "my-copy" and record["status"] == SAT and record["model_checked"]
     for key in ("wall_s", "cpu_s", "peak_rss_mb", "version", "answer"):
         assert key in record
-    assert main(["run", str(unsat_cnf), "--solver", "my-copy", "--solvers", str(user)]) == 0
+    assert main(["run", str(unsat_cnf), "--solver", "my-copy", "--solvers", str(user)]) == 20
     out = capsys.readouterr().out
     assert "s UNSATISFIABLE" in out.splitlines()
 
@@ -197,7 +197,7 @@ def test_new_solver_is_a_yaml_entry(tmp_path: Path, sat_cnf: Path, unsat_cnf: Pa
 def test_run_command_prints_competition_output(tmp_path: Path, sat_cnf: Path,
                                                capsys: pytest.CaptureFixture[str]) -> None:
     needs("kissat")
-    assert main(["run", str(sat_cnf), "--solver", "kissat", "--time-limit", "10", "--mem-limit", "500"]) == 0
+    assert main(["run", str(sat_cnf), "--solver", "kissat", "--time-limit", "10", "--mem-limit", "500"]) == 10
     lines = capsys.readouterr().out.splitlines()
     assert "s SATISFIABLE" in lines
     values = [int(t) for line in lines if line.startswith("v ") for t in line.split()[1:]]

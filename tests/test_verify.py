@@ -327,7 +327,7 @@ def test_cli_verifies_a_written_strategy(tmp_path: Path) -> None:
     assert out["verified"] is True and out["losing_pair"] is None and out["reachable_pairs"] == 4
 
     proc = run_cli(model, str(bad), "--json")
-    assert proc.returncode == 0, proc.stderr
+    assert proc.returncode == 1, proc.stderr  # the check failed
     out = json.loads(proc.stdout)
     assert out["verified"] is False and out["losing_pair"] == ["s0", "m0"]
     assert "cannot reach a target" in out["reason"]

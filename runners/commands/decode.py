@@ -20,6 +20,7 @@ from pomsat.compiler.strategy_file import dump_strategy, write_strategy
 from pomsat.compiler.symbols import read_map
 from pomsat.compiler.verify import verify
 from pomsat.runners.conventions import parse
+from pomsat.runners.exit_codes import CHECK_FAILED, DONE
 from pomsat.runners.options import add_model_options, model_from_args
 
 
@@ -82,4 +83,4 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(f"verified: {'yes' if verdict.ok else 'NO'} ({verdict.reason})")
         print(dump_strategy(named).rstrip())
-    return 0
+    return DONE if verdict.ok else CHECK_FAILED  # a strategy that loses is a failed check

@@ -14,6 +14,7 @@ from typing import Any
 
 from pomsat.compiler.strategy import StrategyClass
 from pomsat.compiler.strategy_file import dump_strategy
+from pomsat.runners.exit_codes import DONE, INTERNAL_ERROR, add_exit_status_option, for_answer
 from pomsat.runners.explicit_child import explicit_summary
 from pomsat.runners.options import add_model_options, model_from_args
 
@@ -28,6 +29,7 @@ def register(subparsers: Any) -> None:
     )
     add_model_options(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    add_exit_status_option(p)
     p.set_defaults(func=run)
 
 
@@ -43,4 +45,6 @@ def run(args: argparse.Namespace) -> int:
             label = StrategyClass.from_dict(data["class"]).label()
             print(f"witness: {label}, verified: {'yes' if data['verified'] else 'NO'}")
             print("  " + dump_strategy(data["strategy"]).rstrip().replace("\n", "\n  "))
-    return 0 if witness_ok else 1  # 1: an internal error
+    if not witness_ok:
+        return INTERNAL_ERROR  # the algorithm's own witness failed the verifier
+    return for_answer(data["answer"]) if args.exit_status else DONE

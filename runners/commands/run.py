@@ -2,7 +2,8 @@
 
 Without ``--json`` the output is in SAT competition form (``s`` and ``v`` lines, facts as ``c``
 comments), so ``pomsat run`` can stand in for a solver; with ``--json`` it is the run record.
-The exit code is 0 whatever the solver did; 2 if pomsat itself cannot do the run.
+The exit code is a competition solver's: 10 SAT (model checked), 20 UNSAT, 0 anything else;
+2 if pomsat itself cannot do the run.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from typing import Any
 from pomsat.compiler.result import SAT, UNSAT
 from pomsat.compiler.text import one_line
 from pomsat.runners.executor import Limits
+from pomsat.runners.exit_codes import for_status
 from pomsat.runners.options import nonnegative_int, positive_number, printable_name
 from pomsat.runners.registry import load_registry
 from pomsat.runners.solver_run import SolverResult, run_solver
@@ -82,4 +84,4 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps(record, indent=2))
     else:
         print_competition(result)
-    return 0
+    return for_status(result.status)  # 10 / 20 / 0, as a competition solver exits

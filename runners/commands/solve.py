@@ -13,6 +13,7 @@ from pomsat.compiler.strategy_file import dump_strategy, write_strategy
 from pomsat.runners.draw import add_draw_options, check_draw_args, draw_from_args
 from pomsat.runners.options import (add_class_options, add_model_options, classes_from_args, k_from_args,
                                     model_from_args, positive_number, printable_name)
+from pomsat.runners.exit_codes import DONE, add_exit_status_option, for_answer
 from pomsat.runners.search import SolveRequest, solve
 
 
@@ -30,6 +31,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--workdir", default=None, metavar="DIR", help="keep the CNF files and solver outputs here")
     p.add_argument("--no-shrink", dest="shrink", action="store_false", help="report the strategy as decoded")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress lines on stderr")
+    add_exit_status_option(p)
     add_draw_options(p)
     p.set_defaults(func=run)
 
@@ -61,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
         print(outcome.to_json())
     else:
         print(render_text(result))
-    return 0
+    return for_answer(outcome.answer) if args.exit_status else DONE
 
 
 def render_text(result: dict) -> str:

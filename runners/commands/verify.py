@@ -3,8 +3,8 @@
 See docs/semantics.md and docs/interfaces.md.
 
 The strategy is a strategy file (:mod:`pomsat.compiler.strategy_file`, for example written
-by ``pomsat solve --strategy-out``). Exit 0 whether or not it wins; exit 2 if the file cannot be
-read as a strategy for this model.
+by ``pomsat solve --strategy-out``). Exit 0 if it wins, 1 if it does not (the check failed);
+exit 2 if the file cannot be read as a strategy for this model.
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ from typing import Any
 from pomsat.compiler.strategy_file import read_strategy
 from pomsat.compiler.verify import verify
 from pomsat.runners.draw import add_draw_options, check_draw_args, draw_from_args
+from pomsat.runners.exit_codes import CHECK_FAILED, DONE
 from pomsat.runners.options import add_model_options, model_from_args
 
 
@@ -56,4 +57,4 @@ def run(args: argparse.Namespace) -> int:
     else:
         word = "verified" if verdict.ok else "not verified"
         print(f"{word} ({strategy.cls.label()}, {verdict.reachable_pairs} reachable pairs): {verdict.reason}")
-    return 0
+    return DONE if verdict.ok else CHECK_FAILED
