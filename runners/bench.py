@@ -19,7 +19,6 @@ from __future__ import annotations
 import multiprocessing
 import os
 import signal
-import sys
 import time
 from collections import Counter
 from dataclasses import dataclass, field
@@ -29,6 +28,7 @@ from typing import Any, Callable, Iterator, Sequence
 import psutil
 
 from pomsat.compiler.result import WRONG
+from pomsat.runners.progress import progress_bar
 from pomsat.runners.records import (JSONL_NAME, RECORDS_DIR, RecordExists, append_jsonl, existing_record, read_record,
                              record_path, regenerate_jsonl, remove_tmp_of, write_record)
 from pomsat.runners.suite import Suite, Task, expand
@@ -180,7 +180,7 @@ def _run_pool(todo: list[Task], results: Path, force: bool, summary: BenchSummar
     pool = multiprocessing.get_context("fork").Pool(summary.jobs, initializer=_init_worker)
     worker_pids = {p.pid for p in multiprocessing.active_children()}
     old_term = signal.signal(signal.SIGTERM, _raise_interrupt)
-    bar = _progress_bar(len(todo), summary.suite, progress)
+    bar = progress_bar(len(todo), summary.suite, progress)
     finished = False
     try:
         jobs = ((t, str(results), force) for t in todo)
@@ -195,8 +195,8 @@ def _run_pool(todo: list[Task], results: Path, force: bool, summary: BenchSummar
                 append_jsonl(suite_dir, [record])
             if on_record:
                 on_record(record)
-            bar.update(1)
             bar.set_postfix_str(_counts(summary), refresh=False)
+            bar.update(1)
         pool.close()
         pool.join()
         finished = True
@@ -222,26 +222,6 @@ def _counts(summary: BenchSummary) -> str:
     if summary.verdicts.get(WRONG):
         parts.append(f"WRONG {summary.verdicts['wrong']}")
     return ", ".join(parts)
-
-
-class _NoBar:
-    def update(self, n: int) -> None:
-        pass
-
-    def set_postfix_str(self, text: str, refresh: bool = True) -> None:
-        pass
-
-    def close(self) -> None:
-        pass
-
-
-def _progress_bar(total: int, name: str, enabled: bool) -> Any:
-    if not enabled:
-        return _NoBar()
-    from tqdm import tqdm
-
-    return tqdm(total=total, desc=name, unit="task", file=sys.stderr, dynamic_ncols=True,
-                smoothing=0.1, mininterval=0.2)
 
 
 def summary_lines(summary: BenchSummary) -> Iterator[str]:

@@ -112,11 +112,12 @@ def model_from_args(args: argparse.Namespace) -> Pomdp:
                       constants=getattr(args, "const", None), prop=getattr(args, "prop", None))
 
 
-def add_class_options(p: argparse.ArgumentParser, *, allow_auto: bool = True) -> None:
+def add_class_options(p: argparse.ArgumentParser, *, auto: str = "the smallest that wins") -> None:
+    """The strategy-class options; ``auto`` says what ``--memory auto`` does in this command."""
     p.add_argument("--strategy", choices=("memoryless", "fsc"), default=None,
                    help="strategy class (default: memoryless, or fsc when --memory is given)")
-    p.add_argument("--memory", default=None, metavar="N|auto" if allow_auto else "N", type=positive_int_or_auto,
-                   help="memory states of the controller" + (" ('auto': smallest winning, up to --max-memory)" if allow_auto else ""))
+    p.add_argument("--memory", default=None, metavar="N|auto", type=positive_int_or_auto,
+                   help=f"memory states of the controller ('auto': {auto}, 1 to --max-memory)")
     p.add_argument("--max-memory", type=positive_int, default=4, metavar="N", help="upper bound for --memory auto (default 4)")
     p.add_argument("--controller", choices=("obs", "paper"), default="obs",
                    help="obs: actions depend on memory and observation (default); paper: on memory only (the paper's Section 4)")

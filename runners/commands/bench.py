@@ -22,7 +22,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--results", default="results", metavar="DIR",
                    help="results root; records go to DIR/<suite>/ (default: ./results)")
     p.add_argument("--filter", default=None, metavar="SUBSTR", help="only tasks whose id contains SUBSTR")
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress (a bar on a terminal, plain lines otherwise)")
     p.set_defaults(func=run)
 
 

@@ -30,8 +30,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--map", required=True, metavar="FILE", help="symbol map written by pomsat compile")
     p.add_argument("--assignment", required=True, metavar="FILE", help="solver output (v lines) or minisat result file")
     p.add_argument("--cnf", default=None, metavar="FILE", help="check the model against this CNF first")
-    p.add_argument("--strategy-out", default=None, metavar="FILE")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--strategy-out", default=None, metavar="FILE",
+                   help="write the decoded strategy (YAML, or JSON for a .json name)")
+    p.add_argument("--json", action="store_true",
+                   help="print one JSON object: verified, reason, strategy")
     p.set_defaults(func=run)
 
 

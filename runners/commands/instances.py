@@ -13,10 +13,12 @@ from pomsat.runners.suite import load_suite
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("instances", help="write a suite's instances as xz DIMACS with a CSV and a description")
     p.add_argument("suite", metavar="SUITE", help="suite file (instances x configurations)")
-    p.add_argument("-o", "--output", required=True, metavar="DIR")
+    p.add_argument("-o", "--output", required=True, metavar="DIR",
+                   help="folder for the *.cnf.xz files, their symbol maps, instances.csv and "
+                        "README.md (created if missing)")
     p.add_argument("--no-solve", dest="solve", action="store_false",
                    help="do not solve the instances (expected status stays unknown)")
-    p.add_argument("-q", "--quiet", action="store_true")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress lines on stderr")
     p.set_defaults(func=run)
 
 

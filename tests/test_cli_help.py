@@ -1,0 +1,79 @@
+"""Every option of every command says what it does in ``--help``, and the class options mean the
+same in every command (one definition in runners/options.py)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+from pomsat.runners.cli import COMMANDS, build_parser
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+def subparsers(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            return dict(action.choices)
+    return {}
+
+
+def test_every_option_of_every_command_has_help() -> None:
+    commands = subparsers(build_parser())
+    assert sorted(commands) == sorted(COMMANDS)
+    missing = []
+    for name, parser in sorted(commands.items()):
+        assert parser.description or parser.format_help(), name
+        for action in parser._actions:
+            if action.help in (None, "", argparse.SUPPRESS) or not str(action.help).strip():
+                spelled = "/".join(action.option_strings) or action.metavar or action.dest
+                missing.append(f"pomsat {name} {spelled}")
+    assert not missing, "options without help text:\n" + "\n".join(missing)
+
+
+def test_every_command_has_a_one_line_summary() -> None:
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    summaries = {choice.dest: choice.help for choice in sub._choices_actions}
+    assert sorted(summaries) == sorted(COMMANDS)
+    assert all(text and text.strip() for text in summaries.values()), summaries
+    assert all(name in parser.format_help() for name in COMMANDS)
+
+
+def test_class_options_are_one_definition() -> None:
+    """The class options of compile and solve are the same options (names, choices, defaults)."""
+    commands = subparsers(build_parser())
+
+    def class_options(parser: argparse.ArgumentParser) -> dict[str, tuple]:
+        wanted = {"--strategy", "--memory", "--max-memory", "--controller", "--deterministic",
+                  "--k", "--encoding", "--no-preprocess", "--no-symmetry"}
+        return {a.option_strings[-1]: (a.dest, a.choices, a.default, a.metavar, type(a))
+                for a in parser._actions if set(a.option_strings) & wanted}
+
+    assert class_options(commands["compile"]) == class_options(commands["solve"])
+    assert len(class_options(commands["solve"])) == 9
+
+
+def test_compile_memory_auto_writes_one_cnf_per_size(tmp_path: Path) -> None:
+    done = subprocess.run([sys.executable, "-m", "pomsat", "compile", "examples/paper-m3.yaml",
+                           "--memory", "auto", "--max-memory", "3", "-o", str(tmp_path / "m3.cnf.gz"),
+                           "--json"], capture_output=True, text=True, cwd=REPO, timeout=120)
+    assert done.returncode == 0, done.stderr
+    rows = json.loads(done.stdout)
+    assert [r["class"]["memory"] for r in rows] == [1, 2, 3]
+    assert [Path(r["cnf"]).name for r in rows] == ["m3.m1.cnf.gz", "m3.m2.cnf.gz", "m3.m3.cnf.gz"]
+    for r in rows:
+        assert Path(r["cnf"]).is_file() and Path(r["map"]).is_file()
+    # the same values as solve, the same errors as solve
+    for bad in ("0", "-1", "x", "auto "):
+        out = subprocess.run([sys.executable, "-m", "pomsat", "compile", "examples/paper-m3.yaml",
+                              "--memory", bad, "-o", str(tmp_path / "x.cnf")], capture_output=True,
+                             text=True, cwd=REPO, timeout=120)
+        ref = subprocess.run([sys.executable, "-m", "pomsat", "solve", "examples/paper-m3.yaml",
+                              "--memory", bad], capture_output=True, text=True, cwd=REPO,
+                             timeout=120)
+        assert out.returncode == ref.returncode == 2, (bad, out.stderr, ref.stderr)
+        assert out.stderr == ref.stderr, bad
