@@ -76,4 +76,4 @@ def test_compile_memory_auto_writes_one_cnf_per_size(tmp_path: Path) -> None:
                               "--memory", bad], capture_output=True, text=True, cwd=REPO,
                              timeout=120)
         assert out.returncode == ref.returncode == 2, (bad, out.stderr, ref.stderr)
-        assert out.stderr == ref.stderr, bad
+        assert out.stderr.replace("compile", "solve") == ref.stderr, bad

@@ -40,7 +40,7 @@ CASES = {
     "solve no model": ["solve"],
     "solve missing model": ["solve", "no-such-model.yaml"],
     "compile --k 0": ["compile", M3, "--k", "0", "-o", "OUT/x.cnf"],
-    "compile --memory auto": ["compile", M3, "--memory", "auto", "-o", "OUT/x.cnf"],
+    "compile --max-memory 0": ["compile", M3, "--memory", "auto", "--max-memory", "0", "-o", "OUT/x.cnf"],
     "compile --memory 0": ["compile", M3, "--memory", "0", "-o", "OUT/x.cnf"],
     "compile no output": ["compile", M3],
     "explicit --target empty": ["explicit", M3, "--target", ""],
