@@ -84,6 +84,15 @@ def is_decided(answer: str | None) -> bool:
     return answer in DECIDED
 
 
+def same_answer(a: str | None, b: str | None) -> bool:
+    """The two answers say the same thing about a class (``losing``: no strategy of any class, so none of it).
+
+    >>> same_answer("losing", "no-strategy"), same_answer("winning", "winning"), same_answer("winning", "losing")
+    (True, True, False)
+    """
+    return a == b or (a is not None and b is not None and _SAME.get(a, a) == _SAME.get(b, b))
+
+
 def explicit_answer(winning: bool) -> str:
     """The answer of the belief-support algorithm, which always decides.
 
@@ -114,8 +123,7 @@ def verdict(answer: str | None, expected: str | None) -> str:
         return VERDICT_UNKNOWN
     if expected is None:
         return UNVERIFIED
-    assert answer is not None
-    return RIGHT if _SAME.get(answer, answer) == _SAME.get(expected, expected) else WRONG
+    return RIGHT if same_answer(answer, expected) else WRONG
 
 
 def solver_verdict(answer: str | None, expected: str | None = None, model_checked: bool = False) -> str:

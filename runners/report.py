@@ -39,7 +39,8 @@ from pomsat.compiler.encodings import NEEDS_K
 from pomsat.compiler.errors import UsageError
 from pomsat.compiler.text import one_line
 from pomsat.runners.records import load_records
-from pomsat.compiler.result import ANSWER_UNKNOWN, DECIDED, EXPLICIT, VERDICTS, WINNING, WRONG
+from pomsat.compiler.result import (ANSWER_UNKNOWN, DECIDED, EXPLICIT, PREPROCESS, VERDICTS, WINNING, WRONG,
+                                    same_answer)
 
 TEMPLATES = Path(__file__).resolve().parent / "templates"
 TIME_KEY = "total_s"
@@ -250,7 +251,7 @@ def class_key(record: Mapping[str, Any]) -> tuple[str, int, bool] | None:
     ('paper', 2, True)
     """
     conf = record.get("config") or {}
-    if conf.get("explicit") or (record.get("status") == "PREPROCESS" and record.get("answer") != WINNING):
+    if conf.get("explicit") or (record.get("status") == PREPROCESS and record.get("answer") != WINNING):
         return GENERAL
     cls = record.get("class") or {}
     kind = cls.get("kind", conf.get("strategy"))
@@ -363,8 +364,7 @@ class Comparison:
 
 
 def _same_answer(a: Cell, b: Cell) -> bool:
-    lost = {"no-strategy", "losing"}
-    return a.answer == b.answer or (a.answer in lost and b.answer in lost)
+    return same_answer(a.answer, b.answer)
 
 
 def compare(table: Table, baseline: str, best: str) -> Comparison:

@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 from pomsat.compiler.errors import UsageError
-from pomsat.compiler.result import NO_STRATEGY, WINNING
+from pomsat.compiler.result import ANSWER_UNKNOWN, LOSING, NO_STRATEGY, SAT, TIMEOUT, UNSAT, WINNING
 from pomsat.runners.report import (RESOLUTION_S, TIME_LABEL, Comparison, Table, contradictions, md_escape,
                                    record_time, speedup)
 
@@ -36,7 +36,7 @@ QUESTIONS: dict[str, list[tuple[str, str, str, str, str]]] = {
                ("SAT", "sat_minisat_s", "sat_memory", "paper-mu5", "best-mu5")],
     "rocksample": [("SAT", "sat_minisat_s", "sat_memory", "paper-mu2-rs", "best-mu2-rs")],
 }
-SHORT = {WINNING: "SAT", NO_STRATEGY: "UNSAT", "unknown": "?", "losing": "losing"}
+SHORT = {WINNING: SAT, NO_STRATEGY: UNSAT, ANSWER_UNKNOWN: "?", LOSING: LOSING}
 TABLE_COLUMNS = ("family", "name", "states", "explicit_s", "unsat_memory", "unsat_minisat_s",
                  "sat_memory", "sat_minisat_s")
 
@@ -81,10 +81,10 @@ def cell(rec: Mapping[str, Any] | None) -> tuple[str, float | None]:
     if ans in (WINNING, NO_STRATEGY):
         mark = " ✓" if ans == WINNING and rec.get("verified") else (" (complete)" if rec.get("complete") else "")
         return f"{t:.2f} {SHORT[str(ans)]}{mark}", t
-    if ans == "unknown" and status == "UNSAT":
+    if ans == ANSWER_UNKNOWN and status == UNSAT:
         return f"{t:.2f} UNSAT@k (no proof)", t
-    if ans == "unknown":
-        return f"– ({'TO' if status == 'TIMEOUT' else status})", None
+    if ans == ANSWER_UNKNOWN:
+        return f"– ({'TO' if status == TIMEOUT else status})", None
     return f"{t:.2f} {ans}", t
 
 
@@ -94,7 +94,7 @@ def comparable(question: str, paper: Mapping[str, Any], best: Mapping[str, Any])
     a, b = paper.get("answer"), best.get("answer")
     if a == b and a in (WINNING, NO_STRATEGY):
         return True
-    return question == "UNSAT" and b == NO_STRATEGY and paper.get("status") == "UNSAT"
+    return question == UNSAT and b == NO_STRATEGY and paper.get("status") == UNSAT
 
 
 def render(records: Sequence[Mapping[str, Any]], table: Table, path: Path,
