@@ -46,8 +46,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         "keeps its own limits and record, the element asks for their summed time")
     p.add_argument("--sbatch-arg", metavar="--NAME[=VALUE]", action="append", default=None,
                    dest="sbatch_args",
-                   help="one more sbatch option for the scripts, e.g. --sbatch-arg=--qos=long "
-                        "(repeatable; one long option each)")
+                   help="one more sbatch option for the scripts, written with '=' since it "
+                        "starts with --: --sbatch-arg=--qos=long (repeatable; one long option each; "
+                        "not those pomsat sets, such as --array, --time, --output)")
     p.add_argument("--resubmit", action="store_true",
                    help="RUN_DIR is a run folder: submit its failed and missing tasks "
                         "(not those with a record, queued or running)")
