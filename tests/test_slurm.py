@@ -82,6 +82,7 @@ def collect(cluster: SlurmCluster, run_dir: Path, results: Path) -> dict:
 
 
 def records_by_id(folder: Path) -> dict[str, dict]:
+    """The records under ``folder/records/`` (a results suite folder or a run folder), by task."""
     records = {}
     for path in sorted(folder.glob("records/*.json")):
         record = json.loads(path.read_text())
@@ -128,7 +129,7 @@ def test_array_matches_local_bench(slurm: SlurmCluster, tmp_path: Path) -> None:
     array_records = records_by_id(tmp_path / "results" / "slurm-twenty")
     local_records = records_by_id(tmp_path / "bench" / "slurm-twenty")
     assert sorted(array_records) == sorted(ids) == sorted(local_records)
-    assert records_by_id(run_dir / "records") == array_records
+    assert records_by_id(run_dir) == array_records
     for task_id in ids:
         got, want = array_records[task_id], local_records[task_id]
         assert (got["status"], got["answer"], got["verified"]) == \
@@ -269,7 +270,7 @@ def test_packed_elements_and_passed_through_options(slurm: SlurmCluster, tmp_pat
     by_index = {t["index"]: t["element"] for t in summary["tasks"]}
     assert by_index == {0: f"{job}_0", 1: f"{job}_0", 2: f"{job}_0", 3: f"{job}_1",
                         4: f"{job}_1", 5: f"{job}_1", 6: f"{job}_2", 7: f"{job}_2"}
-    records = records_by_id(run_dir / "records")
+    records = records_by_id(run_dir)
     manifest = [json.loads(line) for line in (run_dir / "manifest.jsonl").read_text().splitlines()]
     assert sorted(records) == sorted(m["id"] for m in manifest)
     for m in manifest:
