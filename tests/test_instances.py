@@ -8,13 +8,20 @@ import sys
 from pathlib import Path
 
 import pandas as pd
+import pytest
 
 from pomsat.compiler.cnfcheck import strict_check
 from pomsat.compiler.dimacs import gbd_hash_of_file
 
 from gbdtools import gbd_tools_hash
 
+from pomsat.runners.registry import load_registry
+
 ROOT = Path(__file__).resolve().parent.parent
+
+#: the suites below run minisat (an optional binary: Debian's package) beside kissat
+needs_minisat = pytest.mark.skipif(load_registry().get("minisat").resolve() is None,
+                                   reason="minisat is not installed")
 
 SUITE = """
 name: inst-test
@@ -29,6 +36,7 @@ configurations:
 """
 
 
+@needs_minisat
 def test_instance_family(tmp_path: Path) -> None:
     suite = tmp_path / "suite.yaml"
     suite.write_text(SUITE % {"root": ROOT})
@@ -66,6 +74,7 @@ configurations:
 """
 
 
+@needs_minisat
 def test_identical_cnfs_are_kept_once_and_flagged(tmp_path: Path) -> None:
     """M2 compiles to one CNF under rank and under layered k = 8: one file, the second row flagged."""
     suite = tmp_path / "suite.yaml"

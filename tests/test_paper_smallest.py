@@ -8,8 +8,15 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
+from pomsat.runners.registry import load_registry
+
 ROOT = Path(__file__).resolve().parent.parent
 
+
+@pytest.mark.skipif(load_registry().get("minisat").resolve() is None,
+                    reason="minisat is not installed (the paper's configuration runs it)")
 def test_smallest_instance_of_each_family(tmp_path: Path) -> None:
     full = (ROOT / "suites" / "paper.yaml").read_text()
     head, rest = full.split("instances:\n", 1)
