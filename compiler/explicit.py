@@ -46,12 +46,19 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass, field
+from typing import Callable
 
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.strategy import Strategy, StrategyClass
 
 #: rounds of widening before every support explores all its actions at once
 _WIDEN_ROUNDS = 6
+#: how often (in supports or worklist steps) the ``stop`` callback is asked
+_POLL = 512
+
+
+class ExplicitStopped(Exception):
+    """The caller's ``stop`` callback asked the algorithm to give up (e.g. a time budget ran out)."""
 
 
 @dataclass(frozen=True)
@@ -170,8 +177,10 @@ class _Support:
 
 
 class _Search:
-    def __init__(self, pomdp: Pomdp, prune: bool = True) -> None:
+    def __init__(self, pomdp: Pomdp, prune: bool = True, stop: Callable[[], bool] | None = None) -> None:
         self.pomdp = pomdp
+        self.stop = stop
+        self.polls = 0
         self.m = _prepare(pomdp, prune)
         self.ids: dict[tuple[int, int], int] = {}
         self.sups: list[_Support] = []
@@ -182,6 +191,11 @@ class _Search:
             z = pomdp.obs[s]
             by_obs[z] = by_obs.get(z, 0) | (1 << self.m.loc[s])
         self.initial = [self.intern(z, mask) for z, mask in sorted(by_obs.items())]
+
+    def poll(self) -> None:
+        self.polls += 1
+        if self.stop is not None and self.polls % _POLL == 0 and self.stop():
+            raise ExplicitStopped("stopped by the caller")
 
     # -- building supports ---------------------------------------------------------------------
     def intern(self, z: int, mask: int) -> int:
@@ -244,6 +258,7 @@ class _Search:
             sup = self.sups[bi]
             if sup.dead:
                 continue
+            self.poll()
             self.explore(bi)
             for succ in sup.succ.values():
                 for ci in succ.values():
@@ -316,6 +331,7 @@ class _Search:
         work = deque(bi for bi in reversed(order) if alive[bi] and sups[bi].live)
         queued = set(work)
         while work:
+            self.poll()
             bi = work.popleft()
             queued.discard(bi)
             sup = sups[bi]
@@ -408,11 +424,13 @@ def _witness(search: _Search, winning: dict[int, set[int]]) -> tuple[Strategy | 
     return Strategy(StrategyClass("fsc", mu, "obs", deterministic), actions, update, 0), "", len(order)
 
 
-def explicit(pomdp: Pomdp, *, witness: bool = True, prune: bool = True) -> ExplicitResult:
+def explicit(pomdp: Pomdp, *, witness: bool = True, prune: bool = True,
+             stop: Callable[[], bool] | None = None) -> ExplicitResult:
     """Decide whether a general (infinite-memory) strategy wins almost surely.
 
     With ``witness`` (the default) a winning answer carries the belief-support controller.
-    ``prune=False`` skips the MDP winning region (same answers, more work; for tests).
+    ``prune=False`` skips the MDP winning region (same answers, more work; for tests). ``stop``
+    is asked every few hundred steps; when it says True, :class:`ExplicitStopped` is raised.
 
     >>> from pomsat.compiler.model import PomdpBuilder
     >>> b = PomdpBuilder(name="coin")
@@ -422,7 +440,7 @@ def explicit(pomdp: Pomdp, *, witness: bool = True, prune: bool = True) -> Expli
     >>> r.winning, r.strategy.cls.label()
     (True, 'memoryless-det')
     """
-    search = _Search(pomdp, prune)
+    search = _Search(pomdp, prune, stop)
     won, winning, rounds, built = search.run()
     pairs = sum(len(search.sups[bi].live) + bin(search.sups[bi].target_mask).count("1")
                 for bi in range(len(search.sups)))

@@ -42,3 +42,55 @@ def shrink(pomdp: Pomdp, strategy: Strategy, max_trials: int = 200) -> Strategy:
             if verify(pomdp, cand).ok:
                 cur = cand
     return cur
+
+
+def drop_unused_memory(pomdp: Pomdp, strategy: Strategy) -> Strategy:
+    """The strategy on the memory states its play can reach, renumbered (the initial one first).
+
+    A solver asked for μ memory states may use fewer; the rest are dead weight in the printed
+    strategy and hide how much memory the model really needs. The play is the same, so a winning
+    strategy stays winning (the caller verifies again all the same).
+
+    >>> from pomsat.compiler.model import PomdpBuilder
+    >>> from pomsat.compiler.strategy import StrategyClass
+    >>> b = PomdpBuilder(name="coin")
+    >>> b.add_transition("s0", "flip", "s0", "1/2"); b.add_transition("s0", "flip", "G", "1/2")
+    >>> b.set_initial({"s0": 1}); b.add_target("G")
+    >>> p = b.build()
+    >>> s = Strategy(StrategyClass("fsc", 3), {(0, 0): frozenset({0}), (2, 0): frozenset({0})},
+    ...              {(0, 0, 0): frozenset({0}), (0, 1, 0): frozenset({0}), (2, 0, 0): frozenset({1})})
+    >>> drop_unused_memory(p, s).memory
+    1
+    """
+    obs, trans = pomdp.obs, pomdp.trans
+    absorbing = pomdp.targets | pomdp.avoid
+    m0 = strategy.initial_memory
+    order = [m0]
+    index = {m0: 0}
+    seen = {(s, m0) for s in pomdp.initial_support()}
+    stack = list(seen)
+    while stack:
+        s, m = stack.pop()
+        if s in absorbing:
+            continue
+        for a in strategy.act(m, obs[s]):
+            for t, _ in trans[s].get(a, ()):
+                for m2 in strategy.next_memory(m, obs[t], a):
+                    if m2 not in index:
+                        index[m2] = len(order)
+                        order.append(m2)
+                    if (t, m2) not in seen:
+                        seen.add((t, m2))
+                        stack.append((t, m2))
+    if len(order) == strategy.memory:
+        return strategy
+    cls = strategy.cls
+    new_cls = type(cls)(cls.kind, len(order), cls.controller, cls.deterministic)
+    actions = {(index[m], z): acts for (m, z), acts in strategy.actions.items() if m in index}
+    update: dict[tuple[int, int, int], frozenset[int]] = {}
+    if len(order) > 1:
+        for (m, z2, a), nxt in strategy.update.items():
+            kept = frozenset(index[x] for x in nxt if x in index)
+            if m in index and kept:
+                update[(index[m], z2, a)] = kept
+    return Strategy(new_cls, actions, update, 0)

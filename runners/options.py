@@ -8,11 +8,14 @@ from __future__ import annotations
 import argparse
 import math
 
+from pomsat.compiler.errors import UsageError
 from pomsat.compiler.load import load_model
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.strategy import StrategyClass, int_or_auto
 
 ENCODINGS = ("layered", "paper", "rank")
+#: --max-memory of --memory auto when not given
+DEFAULT_MAX_MEMORY = 4
 
 
 # -- argparse types: a usage mistake is caught while parsing (exit 2, one line), never later ------
@@ -112,19 +115,30 @@ def model_from_args(args: argparse.Namespace) -> Pomdp:
                       constants=getattr(args, "const", None), prop=getattr(args, "prop", None))
 
 
-def add_class_options(p: argparse.ArgumentParser, *, auto: str = "the smallest that wins") -> None:
-    """The strategy-class options; ``auto`` says what ``--memory auto`` does in this command."""
-    p.add_argument("--strategy", choices=("memoryless", "fsc"), default=None,
-                   help="strategy class (default: memoryless, or fsc when --memory is given)")
+def add_class_options(p: argparse.ArgumentParser, *, auto: str = "the smallest that wins",
+                      strategy_auto: bool = False) -> None:
+    """The strategy-class options; ``auto`` says what ``--memory auto`` does in this command;
+    ``strategy_auto``: the command offers ``--strategy auto`` (``pomsat solve``)."""
+    if strategy_auto:
+        p.add_argument("--strategy", choices=("auto", "memoryless", "fsc"), default=None,
+                       help="strategy class; auto (the default without class options): a winning strategy "
+                            "fast, then the smallest the time budget allows, and no-strategy only when no "
+                            "strategy of any kind exists; fsc is the default when --memory is given")
+    else:
+        p.add_argument("--strategy", choices=("memoryless", "fsc"), default=None,
+                       help="strategy class (default: memoryless, or fsc when --memory is given)")
     p.add_argument("--memory", default=None, metavar="N|auto", type=positive_int_or_auto,
                    help=f"memory states of the controller ('auto': {auto}, 1 to --max-memory)")
-    p.add_argument("--max-memory", type=positive_int, default=4, metavar="N", help="upper bound for --memory auto (default 4)")
+    p.add_argument("--max-memory", type=positive_int, default=None, metavar="N",
+                   help=f"upper bound for --memory auto (default {DEFAULT_MAX_MEMORY})"
+                        + (" and for --strategy auto's memory sizes (default 32)" if strategy_auto else ""))
     p.add_argument("--controller", choices=("obs", "paper"), default="obs",
                    help="obs: actions depend on memory and observation (default); paper: on memory only (the paper's Section 4)")
     p.add_argument("--deterministic", action="store_true", help="one action per key and one memory successor per update key")
     p.add_argument("--k", default="auto", metavar="N|auto", type=positive_int_or_auto,
                    help="path-length bound of the layered/paper encodings ('auto': deepen until SAT or complete)")
-    p.add_argument("--encoding", choices=ENCODINGS, default="layered", help="CNF encoding (default layered)")
+    p.add_argument("--encoding", choices=ENCODINGS, default=None if strategy_auto else "layered",
+                   help="CNF encoding (default layered" + ("; --strategy auto picks its own)" if strategy_auto else ")"))
     p.add_argument("--no-preprocess", dest="preprocess", action="store_false",
                    help="skip reachability / MDP-winning-region / distance preprocessing")
     p.add_argument("--no-symmetry", dest="symmetry", action="store_false",
@@ -138,8 +152,26 @@ def flag(name: str) -> str:
 
 def classes_from_args(args: argparse.Namespace) -> tuple[StrategyClass, ...]:
     """The classes the class options ask for, smallest memory first (one, or 1..max for auto)."""
+    max_memory = DEFAULT_MAX_MEMORY if args.max_memory is None else args.max_memory
     return StrategyClass.from_options(args.strategy, args.memory, args.controller, args.deterministic,
-                                      max_memory=args.max_memory, spell=flag)
+                                      max_memory=max_memory, spell=flag)
+
+
+def auto_strategy(args: argparse.Namespace) -> bool:
+    """Whether ``pomsat solve`` runs the ``--strategy auto`` schedule: asked for, or none of the
+    options of a fixed search given (--strategy, --memory, --controller paper, --deterministic,
+    --k N, --encoding), which ``--strategy auto`` refuses."""
+    given = [name for name, on in (("--memory", args.memory is not None),
+                                   ("--controller paper", args.controller == "paper"),
+                                   ("--deterministic", args.deterministic),
+                                   ("--k", args.k != "auto"),
+                                   ("--encoding", getattr(args, "encoding", None) is not None)) if on]
+    if args.strategy == "auto":
+        if given:
+            raise UsageError(f"--strategy auto takes no {', '.join(given)} (it picks memory sizes and "
+                             "encodings itself); use --strategy memoryless or fsc for a fixed search")
+        return True
+    return args.strategy is None and not given
 
 
 def k_from_args(args: argparse.Namespace) -> int | str:

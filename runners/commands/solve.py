@@ -11,7 +11,9 @@ from pomsat.compiler.errors import UsageError
 from pomsat.compiler.result import NO_STRATEGY, WINNING
 from pomsat.compiler.strategy_file import dump_strategy, write_strategy
 from pomsat.runners.draw import add_draw_options, check_draw_args, draw_from_args
-from pomsat.runners.options import (add_class_options, add_model_options, classes_from_args, k_from_args,
+from pomsat.compiler.strategy import StrategyClass
+from pomsat.runners.auto import AUTO_MAX_MEMORY, solve_auto
+from pomsat.runners.options import (add_class_options, add_model_options, auto_strategy, classes_from_args, k_from_args,
                                     model_from_args, positive_number, printable_name)
 from pomsat.runners.exit_codes import DONE, add_exit_status_option, for_answer
 from pomsat.runners.search import SolveRequest, solve
@@ -21,10 +23,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("solve", help="find a verified winning strategy, or prove none of that size exists",
                        description="Compile to SAT, run a solver, decode and verify the strategy.")
     add_model_options(p)
-    add_class_options(p)
+    add_class_options(p, strategy_auto=True)
     p.add_argument("--solver", default="kissat", type=printable_name, help="solver name from solvers.yaml (default kissat)")
     p.add_argument("--solvers", default=None, metavar="FILE", help="extra solver registry file")
-    p.add_argument("--time-limit", type=positive_number, default=None, metavar="S", help="wall-clock budget for all solver calls")
+    p.add_argument("--time-limit", type=positive_number, default=None, metavar="S", help="wall-clock budget for all solver calls (--strategy auto: for the whole schedule, default 120)")
     p.add_argument("--mem-limit", type=positive_number, default=None, metavar="MB", help="memory limit per solver run")
     p.add_argument("--json", action="store_true", help="print the result object as JSON")
     p.add_argument("--strategy-out", default=None, metavar="FILE", help="write the strategy (YAML or .json)")
@@ -37,11 +39,11 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def request_from_args(args: argparse.Namespace) -> SolveRequest:
-    classes = classes_from_args(args)
+    classes = (StrategyClass(),) if auto_strategy(args) else classes_from_args(args)
     if args.time_limit is not None and args.time_limit <= 0:
         raise UsageError("--time-limit must be positive")
     return SolveRequest(
-        classes=classes, k=k_from_args(args), encoding=args.encoding, solver=args.solver, time_limit=args.time_limit,
+        classes=classes, k=k_from_args(args), encoding=args.encoding or "layered", solver=args.solver, time_limit=args.time_limit,
         mem_limit_mb=args.mem_limit, preprocess=args.preprocess, symmetry=args.symmetry,
         workdir=Path(args.workdir) if args.workdir else None, shrink=args.shrink,
         solvers_file=args.solvers, command_line=["pomsat", *sys.argv[1:]],
@@ -53,7 +55,11 @@ def run(args: argparse.Namespace) -> int:
     check_draw_args(args, pomdp)
     req = request_from_args(args)
     progress = None if (args.quiet or args.json) else (lambda msg: print(f"pomsat: {msg}", file=sys.stderr))
-    outcome = solve(pomdp, req, progress=progress)
+    if auto_strategy(args):
+        max_memory = AUTO_MAX_MEMORY if args.max_memory is None else args.max_memory
+        outcome = solve_auto(pomdp, req, max_memory=max_memory, progress=progress)
+    else:
+        outcome = solve(pomdp, req, progress=progress)
     result = outcome.as_dict()
     if args.strategy_out and result.get("strategy"):
         write_strategy(args.strategy_out, result["strategy"])
