@@ -13,15 +13,17 @@ import os
 from pathlib import Path
 from typing import Callable, Sequence
 
+from pomsat.compiler.errors import UsageError
 from pomsat.compiler.load import load_model
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.strategy import StrategyClass
+from pomsat.runners.auto import AUTO_MAX_MEMORY, solve_auto
 from pomsat.runners.search import SolveRequest, SolveResult
 from pomsat.runners.search import solve as _search
 
 
 def solve(model: Pomdp | str | os.PathLike[str], strategy: str | None = None, memory: int | str | None = None, *,
-          controller: str = "obs", deterministic: bool = False, max_memory: int = 4, k: int | str = "auto",
+          controller: str = "obs", deterministic: bool = False, max_memory: int | None = None, k: int | str = "auto",
           encoding: str = "layered", solver: str = "kissat", time_limit: float | None = None,
           mem_limit_mb: int | None = None, preprocess: bool = True, symmetry: bool = True, shrink: bool = True,
           targets: Sequence[str] = (), avoid: Sequence[str] = (), workdir: str | os.PathLike[str] | None = None,
@@ -31,7 +33,9 @@ def solve(model: Pomdp | str | os.PathLike[str], strategy: str | None = None, me
     ``model``: a :class:`Pomdp`, a model file or a family spec (``escape:5``; ``targets`` and
     ``avoid`` specs apply to files and specs). ``strategy``/``memory``/``controller``/
     ``deterministic``/``max_memory``: the class, as ``--strategy``, ``--memory N|auto`` etc.
-    (``memory`` alone means ``fsc``). The other arguments are ``pomsat solve``'s options.
+    (``memory`` alone means ``fsc``; ``max_memory`` defaults to 4, and to 32 for
+    ``strategy="auto"``, the command line's default schedule of :mod:`pomsat.runners.auto`).
+    The other arguments are ``pomsat solve``'s options.
     Bad arguments raise :class:`~pomsat.compiler.errors.UsageError`.
 
     >>> import pomsat
@@ -54,11 +58,21 @@ def solve(model: Pomdp | str | os.PathLike[str], strategy: str | None = None, me
     True
     >>> sorted(r.times), r.k, r.cnf["variables"] > 0, r.to_json().splitlines()[1]
     (['compile_s', 'solve_s', 'verify_s'], 3, True, '  "answer": "winning",')
+    >>> r = pomsat.solve(fork, "auto")                      # the command line's default schedule
+    >>> r.answer, r.strategy_class.memory, r.memory_minimal
+    ('winning', 2, True)
     """
     pomdp = model if isinstance(model, Pomdp) else load_model(os.fspath(model), targets=targets, avoid=avoid)
-    classes = StrategyClass.from_options(strategy, memory, controller, deterministic, max_memory=max_memory)
+    auto = strategy == "auto"
+    if auto and (memory is not None or controller != "obs" or deterministic):
+        raise UsageError("strategy auto takes no memory, controller or deterministic")
+    classes = (StrategyClass(),) if auto else StrategyClass.from_options(
+        strategy, memory, controller, deterministic, max_memory=4 if max_memory is None else max_memory)
     request = SolveRequest(classes=classes, k=k, encoding=encoding, solver=solver, time_limit=time_limit,
                            mem_limit_mb=mem_limit_mb, preprocess=preprocess, symmetry=symmetry,
                            workdir=Path(workdir) if workdir is not None else None, shrink=shrink,
                            solvers_file=solvers_file, command_line=["pomsat.solve"])
+    if auto:
+        return solve_auto(pomdp, request, max_memory=AUTO_MAX_MEMORY if max_memory is None else max_memory,
+                          progress=progress)
     return _search(pomdp, request, progress=progress)
