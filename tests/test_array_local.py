@@ -131,6 +131,17 @@ def test_collect_classifies_and_merges(tmp_path: Path, suite: Path) -> None:
     assert out.returncode == 0 and "1 conflicts" in out.stdout and "conflict:" in out.stderr
     assert json.loads(merged.read_text())["status"] == "UNKNOWN"
 
+    # results in the older flat layout: the record there counts, no second one is written
+    old = tmp_path / "old-results"
+    flat = old / "small" / "paper-m1__kl__r1.json"
+    flat.parent.mkdir(parents=True)
+    flat.write_text((run_path / "records" / "paper-m1__kl__r1.json").read_text())
+    out = pomsat("collect", str(run_path), "--results", str(old), "--json", env=env)
+    assert out.returncode == 0, out.stderr
+    assert not (old / "small" / "records" / "paper-m1__kl__r1.json").exists()
+    assert json.loads(out.stdout)["merged"] == {"folder": str(old / "small"), "added": 0, "already_present": 1,
+                                               "conflicts": []}
+
 
 def test_log_error_lines() -> None:
     assert log_error("pomsat: interrupted\n") is None
