@@ -38,7 +38,6 @@ import jinja2
 from pomsat.compiler.encodings import NEEDS_K
 from pomsat.compiler.errors import UsageError
 from pomsat.compiler.text import one_line
-from pomsat.runners.records import load_records
 from pomsat.compiler.result import (ANSWER_UNKNOWN, DECIDED, EXPLICIT, PREPROCESS, VERDICTS, WINNING, WRONG,
                                     same_answer)
 
@@ -490,7 +489,8 @@ def tex_cells(cell: Cell | None) -> str:
     return f"{tex_escape(cell.answer_text())} & {fmt_time(cell.shown_time())} & {cell.cert}"
 
 
-def _environment() -> jinja2.Environment:
+def template_environment() -> jinja2.Environment:
+    """The report templates' environment, with the escaping filters (md, tex, line, time)."""
     env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(TEMPLATES)), autoescape=False,
                              undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True,
                              keep_trailing_newline=True)
@@ -505,79 +505,5 @@ def time_limit(records: Sequence[Mapping[str, Any]]) -> float | None:
     return max(limits) if limits else None
 
 
-@dataclass
-class ReportFiles:
-    markdown: Path
-    latex: Path
-    csv: Path
-    cactus: Path | None = None
-    scatter: Path | None = None
-    paper: Path | None = None
-    paper_scatter: Path | None = None
-    notes: list[str] = field(default_factory=list)
-
-    def paths(self) -> list[Path]:
-        return [p for p in (self.markdown, self.latex, self.csv, self.paper, self.cactus, self.scatter,
-                            self.paper_scatter) if p is not None]
-
-
+#: the report's layouts (``paper`` adds the paper's tables beside the measurements)
 LAYOUTS = ("plain", "paper")
-
-
-def render_report(results_dir: str | Path, out_dir: str | Path | None = None, baseline: str | None = None,
-                  best: str | None = None, order: Sequence[str] | None = None, layout: str = "plain",
-                  also: Sequence[str | Path] = (), paper_tables: str | Path | None = None) -> ReportFiles:
-    """Render every output of the report from the records under ``results_dir``.
-
-    ``baseline``/``best``: the scatter plot's pair (default: the first two configurations in the
-    suite's order); ``order``: configuration names in the order to show them (e.g. from
-    :func:`suite_order`). ``layout="paper"`` also writes ``paper.md``: the paper's tables
-    (``paper_tables``, default ``benchmarks/data/paper-tables.csv``) beside the measurements, with
-    the runs of the results folders ``also`` (e.g. ``results/paper-nopre``) as extra columns.
-    """
-    if layout not in LAYOUTS:
-        raise UsageError(f"unknown report layout {layout!r} (expected one of: {', '.join(LAYOUTS)})")
-    results_dir = Path(results_dir)
-    records = load_records(results_dir)
-    if not records:
-        raise UsageError(f"{results_dir}: no run records (*.json) found")
-    out = Path(out_dir) if out_dir is not None else results_dir
-    out.mkdir(parents=True, exist_ok=True)
-    table = build_table(records, order)
-    pair = pick_pair(table, baseline, best)
-    comparison = compare(table, *pair) if pair else None
-    suites = sorted({str(r.get("suite")) for r in records})
-    found = contradictions(table)
-    context = {
-        "title": ", ".join(suites), "table": table, "summary": config_summary(table),
-        "wrong": wrong_records(records), "comparison": comparison, "records": len(records),
-        "time_limit": time_limit(records), "time_key": TIME_KEY, "time_label": TIME_LABEL,
-        "resolution_s": RESOLUTION_S, "contradictions": found,
-        "hosts": sorted({str(r.get("host")) for r in records}),
-        "versions": sorted({str(r.get("pomsat_version")) for r in records}),
-    }
-    env = _environment()
-    files = ReportFiles(markdown=out / "report.md", latex=out / "report.tex", csv=out / "results.csv")
-    files.markdown.write_text(env.get_template("report.md.j2").render(**context), encoding="utf-8")
-    files.latex.write_text(env.get_template("report.tex.j2").render(**context), encoding="utf-8")
-    write_csv(records, files.csv)
-    paper_pair = None
-    if layout == "paper":
-        from pomsat.runners import report_paper
-
-        paper_pair = Comparison("paper configuration", "pomsat's best")
-        files.paper = report_paper.render(records, table, out / "paper.md", [load_records(a) for a in also],
-                                          paper_tables, paper_pair)
-    try:
-        from pomsat.runners import plots
-    except ImportError as exc:  # matplotlib is an optional extra
-        files.notes.append(f"no plots: {exc} (pip install 'pomsat[plots]')")
-        return files
-    files.cactus = plots.cactus(table, out / "cactus.png", time_limit(records))
-    if comparison is not None:
-        files.scatter = plots.scatter(comparison, out / "scatter.png", time_limit(records))
-    else:
-        files.notes.append("no scatter plot: the records hold a single configuration")
-    if paper_pair is not None and paper_pair.points:
-        files.paper_scatter = plots.scatter(paper_pair, out / "paper-scatter.png", time_limit(records))
-    return files

@@ -8,7 +8,7 @@ configuration names of ``suites/paper.yaml``, :data:`QUESTIONS`), with answers, 
 "complete" marks and the ratio, and optionally the paper configuration of other suites (``also``,
 e.g. ``results/paper-nopre``) as extra columns.
 
-It is one more output of :func:`runners.report.render_report` and uses its measure (the whole
+It is one more output of :func:`pomsat.runners.report_render.render_report` and uses its measure (the whole
 task's wall time), its resolution for ratios and its contradiction check. The paper's figures come
 from ``benchmarks/data/paper-tables.csv`` (see the README beside it).
 """

@@ -93,15 +93,9 @@ def _module_graph() -> dict[str, set[str]]:
     return {name: {m for m in _imports(path, name) if m in files and m != name} for name, path in files.items()}
 
 
-#: the report renders its optional outputs (plots need matplotlib) by importing their modules in a
-#: function, and those import the report's tables: a knot to cut by moving the rendering out
-KNOWN_CYCLE = {"pomsat.runners.report", "pomsat.runners.plots", "pomsat.runners.report_paper"}
-
-
 def test_the_import_graph_has_no_cycle() -> None:
     """Module-level and function-level imports alike: a cycle is a design knot, not an accident."""
-    graph = {name: {d for d in deps if not (name == "pomsat.runners.report" and d in KNOWN_CYCLE)}
-             for name, deps in _module_graph().items()}
+    graph = _module_graph()
     assert "pomsat.compiler.model" in graph and "pomsat.runners.cli" in graph
     state: dict[str, int] = {}
     stack: list[str] = []

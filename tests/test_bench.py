@@ -27,7 +27,7 @@ from pomsat.runners.bench import bench, choose_jobs, usable_cores
 from pomsat.runners.records import (JSONL_NAME, RecordExists, load_records, read_record, record_files,
                              remove_tmp_of, write_record)
 from pomsat.runners.registry import load_registry
-from pomsat.runners.report import render_report
+from pomsat.runners.report_render import render_report
 from pomsat.runners.suite import expand, load_suite
 
 REPO = Path(__file__).resolve().parent.parent

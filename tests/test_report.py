@@ -14,7 +14,7 @@ import pytest
 from pomsat.runners.bench import bench
 from pomsat.runners.records import load_records, write_record
 from pomsat.runners.registry import load_registry
-from pomsat.runners.report import render_report
+from pomsat.runners.report_render import render_report
 from pomsat.runners.suite import load_suite
 from pomsat.compiler.errors import UsageError
 

@@ -6,7 +6,8 @@ import argparse
 import sys
 
 from pomsat.compiler.errors import UsageError
-from pomsat.runners.report import LAYOUTS, render_report, suite_order
+from pomsat.runners.report import LAYOUTS, suite_order
+from pomsat.runners.report_render import render_report
 
 
 def register(sub: argparse._SubParsersAction) -> None:
