@@ -14,13 +14,13 @@ from pomsat.runners.suite import load_suite
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("bench", help="run a suite in a local process pool (resumes: skips tasks with a record)",
                        description="Expand a suite file into tasks and run those without a record, "
-                       "writing one JSON record per task under RESULTS/<suite>/.")
+                       "writing one JSON record per task under RESULTS/<suite>/records/.")
     p.add_argument("suite", metavar="SUITE", help="suite file (YAML, see suites/)")
     p.add_argument("--jobs", "-j", type=positive_int, default=None, metavar="N",
                    help="parallel tasks (default: the usable cores; never more)")
     p.add_argument("--force", action="store_true", help="run every task again, replacing its record")
     p.add_argument("--results", default="results", metavar="DIR",
-                   help="results root; records go to DIR/<suite>/ (default: ./results)")
+                   help="results root; records go to DIR/<suite>/records/ (default: ./results)")
     p.add_argument("--filter", default=None, metavar="SUBSTR", help="only tasks whose id contains SUBSTR")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress (a bar on a terminal, plain lines otherwise)")
     p.set_defaults(func=run)

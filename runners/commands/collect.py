@@ -40,10 +40,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
         "collect", help="report a SLURM run's progress and merge its records into results/",
         description="For each task of RUN_DIR: done, running, pending, failed or missing; copy the "
-                    "records of the done ones to RESULTS/<suite>/ (the layout of pomsat bench).")
+                    "records of the done ones to RESULTS/<suite>/records/ (the layout of pomsat bench).")
     p.add_argument("run_dir", metavar="RUN_DIR", help="a run folder made by `pomsat array`")
     p.add_argument("--results", default="results", metavar="DIR",
-                   help="results root; records go to DIR/<suite>/ (default: ./results)")
+                   help="results root; records go to DIR/<suite>/records/ (default: ./results)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     p.set_defaults(func=run)
 
