@@ -44,17 +44,25 @@ def test_every_command_has_a_one_line_summary() -> None:
 
 
 def test_class_options_are_one_definition() -> None:
-    """The class options of compile and solve are the same options (names, choices, defaults)."""
+    """compile and solve share the class options: --memory and the rest take the same values
+    (solve alone adds --strategy auto, and there the encoding is chosen by the schedule)."""
     commands = subparsers(build_parser())
 
-    def class_options(parser: argparse.ArgumentParser) -> dict[str, tuple]:
+    def class_options(parser: argparse.ArgumentParser) -> dict[str, argparse.Action]:
         wanted = {"--strategy", "--memory", "--max-memory", "--controller", "--deterministic",
                   "--k", "--encoding", "--no-preprocess", "--no-symmetry"}
-        return {a.option_strings[-1]: (a.dest, a.choices, a.default, a.metavar, type(a))
-                for a in parser._actions if set(a.option_strings) & wanted}
+        return {a.option_strings[-1]: a for a in parser._actions if set(a.option_strings) & wanted}
 
-    assert class_options(commands["compile"]) == class_options(commands["solve"])
-    assert len(class_options(commands["solve"])) == 9
+    compile_, solve = class_options(commands["compile"]), class_options(commands["solve"])
+    assert sorted(compile_) == sorted(solve) and len(solve) == 9
+    for name in ("--memory", "--max-memory", "--controller", "--deterministic", "--k",
+                 "--no-preprocess", "--no-symmetry"):
+        a, b = compile_[name], solve[name]
+        assert (a.dest, a.choices, a.default, a.metavar, a.type, type(a)) == \
+            (b.dest, b.choices, b.default, b.metavar, b.type, type(b)), name
+    assert compile_["--memory"].metavar == "N|auto"
+    assert set(compile_["--strategy"].choices) <= set(solve["--strategy"].choices)
+    assert compile_["--encoding"].choices == solve["--encoding"].choices
 
 
 def test_compile_memory_auto_writes_one_cnf_per_size(tmp_path: Path) -> None:
