@@ -6,8 +6,10 @@ Readers are chosen by extension; ``FAMILY:PRESET`` strings go to the generators 
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import os
-from typing import Callable, Sequence
+from typing import Callable, Iterator, Sequence
 
 from pomsat.compiler.errors import ModelError, UsageError
 from pomsat.compiler.model import Pomdp
@@ -29,6 +31,24 @@ def _readers() -> dict[str, Reader]:
     }
 
 
+@contextlib.contextmanager
+def paused_gc() -> Iterator[None]:
+    """No cyclic garbage collection inside: building a model makes millions of small tuples and
+    dicts and no cycles, and each collection walks all of them (half of a big model's load time).
+
+    >>> with paused_gc():
+    ...     gc.isenabled()
+    False
+    """
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
+
+
 def load_model(source: str, targets: Sequence[str] = (), avoid: Sequence[str] = (), *,
                constants: str | None = None, prop: str | None = None) -> Pomdp:
     """Read a model file or generate a family instance, applying target/avoid specs.
@@ -39,7 +59,12 @@ def load_model(source: str, targets: Sequence[str] = (), avoid: Sequence[str] = 
     >>> load_model("corridor:5").num_states > 0
     True
     """
-    source = str(source)
+    with paused_gc():
+        return _load_model(str(source), targets, avoid, constants, prop)
+
+
+def _load_model(source: str, targets: Sequence[str], avoid: Sequence[str], constants: str | None,
+                prop: str | None) -> Pomdp:
     ext = os.path.splitext(source)[1].lower()
     if (constants or prop is not None) and ext not in (".prism", ".nm"):
         raise UsageError(f"{source}: --const and --prop apply to PRISM models (.prism, .nm) only")

@@ -12,6 +12,7 @@ algorithms use only supports.
 from __future__ import annotations
 
 import hashlib
+import math
 from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Iterable, Mapping, Sequence
@@ -26,8 +27,32 @@ Prob = Fraction | float
 DECIMAL_TOLERANCE = 1e-4
 
 
+#: parsed probabilities by (type, written value): models repeat a handful of values (``1/3``,
+#: ``0.25``), and a Fraction is expensive to make, compare and add. Bounded so that a model with
+#: millions of distinct decimals does not grow it without limit.
+_PARSED: dict[tuple[type, object], Prob] = {}
+_PARSED_MAX = 1 << 16
+
+
 def parse_probability(text: str | int | float | Fraction) -> Prob:
-    """``1``, ``1/3``, ``0.25``, ``1e-3`` → Fraction (exact forms) or float (decimals)."""
+    """``1``, ``1/3``, ``0.25``, ``1e-3`` → Fraction (exact forms) or float (decimals).
+
+    >>> parse_probability("1/3"), parse_probability("0.25"), parse_probability(1)
+    (Fraction(1, 3), 0.25, Fraction(1, 1))
+    """
+    key = (type(text), text)
+    try:
+        value = _PARSED.get(key)
+    except TypeError:  # unhashable: not a probability, the parser says why
+        return _parse_probability(text)
+    if value is None:
+        value = _parse_probability(text)
+        if len(_PARSED) < _PARSED_MAX:
+            _PARSED[key] = value
+    return value
+
+
+def _parse_probability(text: str | int | float | Fraction) -> Prob:
     if isinstance(text, bool):
         raise ValueError(f"not a probability: {text!r}")
     if isinstance(text, (int, Fraction)):
@@ -48,11 +73,28 @@ def parse_probability(text: str | int | float | Fraction) -> Prob:
     return value
 
 
+#: a float sum of exact probabilities further than this from 1 cannot be exactly 1 (the rounding
+#: error of summing n floats is about n * 1e-16), so only sums closer than this are added exactly
+_EXACT_CLOSE = 1e-6
+
+
 def sums_to_one(values: Iterable[Prob]) -> bool:
-    vals = list(values)
-    if all(isinstance(v, Fraction) for v in vals):
-        return sum(vals, Fraction(0)) == 1
-    return abs(float(sum(float(v) for v in vals)) - 1.0) <= DECIMAL_TOLERANCE
+    """Exact probabilities (Fractions) must sum to exactly 1, decimals to 1 within the tolerance.
+
+    A float sum decides first; Fractions are added only when that sum is close to 1.
+
+    >>> sums_to_one([Fraction(1, 3), Fraction(2, 3)]), sums_to_one([Fraction(1, 3), 0.666667])
+    (True, True)
+    >>> sums_to_one([Fraction(1, 3), Fraction(1, 3)]), sums_to_one([Fraction(1, 3), Fraction(666667, 1000000)])
+    (False, False)
+    """
+    vals = values if isinstance(values, (list, tuple)) else list(values)
+    total = math.fsum(map(float, vals))
+    if not all(type(v) is Fraction for v in vals):
+        return abs(total - 1.0) <= DECIMAL_TOLERANCE
+    if abs(total - 1.0) > _EXACT_CLOSE:
+        return False
+    return sum(vals, Fraction(0)) == 1
 
 
 @dataclass(frozen=True)
@@ -138,7 +180,9 @@ class PomdpBuilder:
         self._actions: dict[str, int] = {}
         self._obs: dict[str, int] = {}
         self._obs_of: dict[int, tuple[int, int | None]] = {}
-        self._trans: dict[int, dict[int, dict[int, Prob]]] = {}
+        #: state -> action -> successor -> probability, or a finished row from :meth:`add_row`
+        self._trans: dict[int, dict[int, dict[int, Prob] | tuple[tuple[int, Prob], ...]]] = {}
+        self._row_memo: dict[tuple[tuple[type, ...], tuple[object, ...]], object] = {}
         self._trans_line: dict[tuple[int, int], int | None] = {}
         self._state_line: dict[int, int | None] = {}
         self._initial: dict[int, Prob] = {}
@@ -214,9 +258,65 @@ class PomdpBuilder:
         a = self.action(action, line)
         t = self.state(succ, line)
         p = self._prob(prob, line)
-        row = self._trans.setdefault(s, {}).setdefault(a, {})
+        acts = self._trans.setdefault(s, {})
+        row = acts.setdefault(a, {})
+        if isinstance(row, tuple):  # finished by add_row: accumulate into it
+            row = acts[a] = dict(row)
         self._trans_line.setdefault((s, a), line)
         row[t] = row.get(t, 0) + p  # Fraction + float -> float, as intended
+
+    def try_add_row(self, state: str, action: str, dist: Mapping[str, object]) -> bool:
+        """Add ``dist`` (successor -> probability) as the whole row of (state, action) and return
+        True, or add nothing and return False when it needs the entry-by-entry checks.
+
+        The fast path for readers that have a whole distribution at once (a big model's time goes
+        here): names are looked up in bulk, and rows with the same written probabilities share one
+        parse and one sum check. Anything unusual (a row given twice, names not declared or
+        repeated, a bad probability, a wrong sum) returns False, so that the reader's own
+        ``enable_action``/``add_transition`` calls report it with the usual message.
+        """
+        ids = self._states
+        s = ids.get(state)
+        a = self._actions.get(action)
+        if s is None or a is None or not dist:
+            return False
+        acts = self._trans.get(s)
+        if acts is None:
+            acts = self._trans[s] = {}
+        elif a in acts:
+            return False
+        try:
+            # declared names are distinct strings, so their ids are distinct
+            succ = list(map(ids.__getitem__, dist))
+            raw = tuple(dist.values())
+            key = (tuple(map(type, raw)), raw)  # 1 and 1.0 are different probabilities here
+            info = self._row_memo.get(key)
+        except (KeyError, TypeError):
+            return False  # a name not declared, or a value that is not a number or a string
+        if info is None:
+            info = self._parse_row(raw)
+            if len(self._row_memo) < _PARSED_MAX:
+                self._row_memo[key] = info
+        if info is None or info is False:
+            return False
+        probs, keep = info
+        if keep is None:
+            acts[a] = tuple(sorted(zip(succ, probs)))
+        else:
+            acts[a] = tuple(sorted((t, p) for t, p, k in zip(succ, probs, keep) if k))
+        return True
+
+    @staticmethod
+    def _parse_row(raw: tuple[object, ...]) -> tuple[tuple[Prob, ...], tuple[bool, ...] | None] | bool:
+        """Parsed probabilities and which are positive (None: all), or False if not a distribution."""
+        try:
+            probs = tuple(parse_probability(p) for p in raw)  # type: ignore[arg-type]
+        except (ValueError, ZeroDivisionError, TypeError):
+            return False
+        if not sums_to_one(probs):
+            return False
+        keep = tuple(p > 0 for p in probs)
+        return probs, None if all(keep) else keep
 
     def enable_action(self, state: str, action: str, line: int | None = None) -> None:
         """Declare (s, a) enabled even before any transition is added (readers of DRN need it)."""
@@ -267,6 +367,9 @@ class PomdpBuilder:
             row_out: dict[int, tuple[tuple[int, Prob], ...]] = {}
             if s not in absorbing:
                 for a, row in sorted(self._trans.get(s, {}).items()):
+                    if isinstance(row, tuple):  # checked by add_row
+                        row_out[a] = row
+                        continue
                     line = self._trans_line.get((s, a))
                     if not row:
                         raise self.error(

@@ -107,6 +107,88 @@ def test_from_dict_without_lines() -> None:
     assert exc.value.line is None and "expected a mapping" in str(exc.value)
 
 
+def _line_path(path: Path) -> Pomdp:
+    """The model as the line-tracking path (YAML composer) reads it."""
+    from pomsat.compiler.readers.native import build_native, load_text
+
+    data, lines = load_text(path.read_text(), str(path))
+    return build_native(data, str(path), lines)
+
+
+def _exact_content(p: Pomdp) -> tuple:
+    """Everything of a model, probabilities with their types (1 and 1.0 differ)."""
+    rows = tuple(tuple(sorted((a, tuple((t, type(q).__name__, q) for t, q in row)) for a, row in r.items()))
+                 for r in p.trans)
+    return (p.name, p.state_names, p.action_names, p.obs_names, p.obs, rows,
+            tuple((s, type(q).__name__, q) for s, q in p.initial), p.targets, p.avoid)
+
+
+FAST_PATH_YAML = """\
+states: [s0, yes, n, on, 2001-01-01, "x*", None, 12]
+actions: [a, b]
+initial: {s0: 0.5, yes: 1/2}
+targets: [on, 12]
+avoid: ["x*"]
+observations: {s0: o, yes: o, n: z, on: z, 2001-01-01: o, "x*": z, None: z, 12: 12}
+transitions:
+  s0: {a: {yes: 1, s0: 0}, b: {s0: 1.0}}
+  yes: {a: {2001-01-01: 0.25, s0: 3/4}, b: {s0: !!str 1}}
+  n: {a: {on: 1}, b: {on: 1}}
+  2001-01-01: {a: {n: 1/3, s0: 1/3, yes: 1/3}, b: {s0: 1}}
+  None: {a: {12: 1}, b: {s0: 1e-1, n: 9e-1}}
+"""
+
+
+def test_fast_path_reads_what_the_line_path_reads(tmp_path: Path) -> None:
+    """A valid file is read without the YAML composer; the result is the same, types included."""
+    from pomsat.compiler.families import generate_spec
+    from pomsat.compiler.writers import write_native
+
+    paths = [tmp_path / "odd.yaml"]
+    paths[0].write_text(FAST_PATH_YAML)
+    for spec in ("escape:3", "rocksample:4", "hallway:HW1"):
+        for ext in (".json", ".yaml"):
+            path = tmp_path / (spec.replace(":", "-") + ext)
+            write_native(generate_spec(*spec.split(":")), str(path))
+            paths.append(path)
+    paths += sorted(EXAMPLES.glob("*.yaml"))
+    for path in paths:
+        assert _exact_content(load_model(str(path))) == _exact_content(_line_path(path)), path
+    odd = load_model(str(paths[0]))
+    assert {"yes", "on", "2001-01-01", "None", "12"} <= set(odd.state_names)
+
+
+def test_valid_json_is_not_composed_as_yaml(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Composing YAML with lines took 23 s for a 10 MB model: only a file with errors is composed."""
+    data = yaml.safe_load((EXAMPLES / "paper-m3.yaml").read_text())
+    path = tmp_path / "m3.json"
+    path.write_text(json.dumps(data, indent=1))
+    composed: list[str] = []
+    real = yaml.compose
+    monkeypatch.setattr(yaml, "compose", lambda *a, **k: composed.append("yes") or real(*a, **k))
+    assert load_model(str(path)).fingerprint() == load_model(str(EXAMPLES / "paper-m3.yaml")).fingerprint()
+    assert composed == []
+    text = path.read_text()
+    path.write_text(text.replace('"states": [', '"states": ["s0", ', 1))
+    with pytest.raises(ModelError) as exc:  # a state declared twice: composed again for the line
+        load_model(str(path))
+    line = next(i for i, t in enumerate(path.read_text().splitlines(), 1) if '"states"' in t)
+    assert composed and exc.value.line == line + 1 and "declared twice" in str(exc.value)  # the second s0
+
+
+def test_json_duplicate_key_and_yaml_alias_take_the_line_path(tmp_path: Path) -> None:
+    path = tmp_path / "dup.json"
+    path.write_text('{"states": ["a", "G"], "actions": ["x"], "initial": "a", "targets": ["G"],\n'
+                    ' "transitions": {"a": {"x": {"G": 1}},\n                 "a": {"x": {"a": 1}}}}\n')
+    with pytest.raises(ModelError) as exc:
+        load_model(str(path))
+    assert exc.value.line == 3 and "duplicate key 'a'" in str(exc.value)
+    path = tmp_path / "alias.yaml"
+    path.write_text("states: [a, G]\nactions: [x]\ninitial: a\ntargets: [G]\n"
+                    "transitions:\n  a: {x: &row {G: 1}}\n  G: {x: *row}\n")
+    assert _exact_content(load_model(str(path))) == _exact_content(_line_path(path))
+
+
 NATIVE_LABELS = """\
 states: [s0, s1, bad, G]
 actions: [a]

@@ -3,7 +3,9 @@
 It exists so that a model written by hand (or by ``pomsat generate``) is checked with messages that
 name the line of the offending entry. PyYAML's composed nodes carry line numbers, so the file is
 composed (not loaded) and turned into plain data plus a parallel tree of lines. ``.json`` files go
-through the same YAML loader (YAML is a superset of JSON) so they get lines too.
+through the same YAML loader (YAML is a superset of JSON) so they get lines too. Composing is slow
+(a 10 MB model took 23 s), so a file is first read on a fast path without lines (the ``json``
+module, or the C YAML loader) and composed only when there is something to report.
 
 The format::
 
@@ -52,16 +54,100 @@ _NUMERIC = ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float")
 
 
 def read(path: str, targets: Sequence[str] = (), avoid: Sequence[str] = ()) -> Pomdp:
-    """Read a native ``.yaml/.yml/.json`` model file."""
+    """Read a native ``.yaml/.yml/.json`` model file.
+
+    A valid file is read on the fast path (:func:`fast_load`: no lines); a file with anything to
+    report is read again with lines (:func:`load_text`) so the message names the offending line.
+    """
+    data = fast_load(_read_text(path), path)
+    if data is not None:
+        try:
+            return build_native(data, path, None, targets=targets, avoid=avoid, consume=True)
+        except ModelError:
+            pass  # read it again with lines for the message
+        del data
+    data, lines = load_text(_read_text(path), path)
+    return build_native(data, path, lines, targets=targets, avoid=avoid)
+
+
+def _read_text(path: str) -> str:
     try:
         with open(path, encoding="utf-8") as fh:
-            text = fh.read()
+            return fh.read()
     except UnicodeDecodeError as exc:
         raise ModelError(f"not a UTF-8 text file ({exc.reason})", path) from None
     except OSError as exc:
         raise ModelError(f"cannot read the model file: {exc.strerror}", path) from exc
-    data, lines = load_text(text, path)
-    return build_native(data, path, lines, targets=targets, avoid=avoid)
+
+
+class _Unusual(Exception):
+    """The fast path met something only the line-tracking path handles (duplicate key, alias...)."""
+
+
+def _pairs_unique(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    out = dict(pairs)
+    if len(out) != len(pairs):
+        raise _Unusual("duplicate key")
+    return out
+
+
+class _FastYamlLoader(_Loader):  # type: ignore[misc, valid-type]
+    """The C loader resolving only numbers and null, like :func:`_convert`; keys stay as written."""
+
+    yaml_implicit_resolvers = {
+        first: [(tag, rx) for tag, rx in resolvers if tag in _NUMERIC or tag == "tag:yaml.org,2002:null"]
+        for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
+    }
+    yaml_constructors = dict(yaml.SafeLoader.yaml_constructors)
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        for knode, vnode in node.value:
+            if not isinstance(knode, yaml.ScalarNode) or knode.value in out:
+                raise _Unusual("a key that is not a name, or a duplicate key")
+            out[knode.value] = self.construct_object(vnode, deep=True)
+        return out
+
+
+def _scalar_as_written(loader: yaml.BaseLoader, node: yaml.Node) -> str:
+    if not isinstance(node, yaml.ScalarNode):
+        raise _Unusual("a collection with an explicit tag")
+    return node.value
+
+
+for _tag in ("bool", "timestamp", "binary", "value", "merge"):
+    _FastYamlLoader.yaml_constructors["tag:yaml.org,2002:" + _tag] = _scalar_as_written
+for _tag in ("set", "omap", "pairs"):
+    _FastYamlLoader.yaml_constructors.pop("tag:yaml.org,2002:" + _tag, None)
+_FastYamlLoader.yaml_constructors["tag:yaml.org,2002:map"] = lambda loader, node: loader.construct_mapping(node)
+_FastYamlLoader.yaml_constructors[None] = lambda loader, node: (_ for _ in ()).throw(_Unusual("unknown tag"))
+
+
+def _may_alias(text: str) -> bool:
+    """Whether YAML text may hold anchors or aliases; those go the line-tracking (guarded) path."""
+    return "&" in text or "*" in text
+
+
+def fast_load(text: str, path: str | None) -> Any | None:
+    """Plain data of a ``.json`` (json module) or YAML (C loader) text, or None when the text needs
+    the line-tracking path: not parseable, duplicate keys, anchors/aliases, unusual tags.
+
+    >>> fast_load('{"states": ["a"], "initial": "a"}', "m.json")
+    {'states': ['a'], 'initial': 'a'}
+    >>> fast_load("states: [a, yes, 007]\\ninitial: {a: 1/2}", "m.yaml")
+    {'states': ['a', 'yes', 7], 'initial': {'a': '1/2'}}
+    >>> fast_load('{"a": 1, "a": 2}', "m.json") is None
+    True
+    """
+    is_json = path is not None and os.path.splitext(path)[1].lower() == ".json"
+    try:
+        if is_json:
+            return json.loads(text, object_pairs_hook=_pairs_unique)
+        if _may_alias(text):
+            return None
+        return yaml.load(text, Loader=_FastYamlLoader)  # noqa: S506 - a safe loader
+    except (_Unusual, ValueError, yaml.YAMLError, RecursionError):
+        return None
 
 
 def from_dict(data: Mapping[str, Any], path: str | None = None) -> Pomdp:
@@ -178,16 +264,22 @@ def build_native(
     *,
     targets: Sequence[str] = (),
     avoid: Sequence[str] = (),
+    consume: bool = False,
 ) -> Pomdp:
-    """Validate the native format's data (``lines`` from :func:`load_text`, or None) into a Pomdp."""
-    b = _NativeBuilder(path, lines)
+    """Validate the native format's data (``lines`` from :func:`load_text`, or None) into a Pomdp.
+
+    ``consume``: empty ``data``'s transition rows while reading them (less peak memory; for data
+    nobody else holds).
+    """
+    b = _NativeBuilder(path, lines, consume)
     return b.build(data, targets, avoid)
 
 
 class _NativeBuilder:
-    def __init__(self, path: str | None, lines: Lines) -> None:
+    def __init__(self, path: str | None, lines: Lines, consume: bool = False) -> None:
         self.path = path
         self.lines = lines
+        self.consume = consume
 
     def err(self, message: str, line: int | None) -> ModelError:
         return ModelError(message, self.path, line)
@@ -291,13 +383,31 @@ class _NativeBuilder:
             dist[str(s)] = self.probability(p, entry_line)
         b.set_initial(dist, line)
 
-    def transitions(self, b: PomdpBuilder, value: Any) -> None:
+    def transitions(self, b: PomdpBuilder, value: Any, with_lines: bool = True) -> None:
         line = _line(self.lines, "transitions")
         sub = _sub(self.lines, "transitions")
+        if not with_lines:
+            sub = {}  # the entry-by-entry checks, lines unknown
         if not isinstance(value, Mapping):
             raise self.err(
                 f"transitions: expected a mapping state -> action -> successor -> probability, got {_kind(value)}", line
             )
+        if sub is None:  # no lines: whole rows at once, anything else entry by entry
+            for s, actions in value.items():
+                name = str(s)
+                if type(actions) is not dict or not actions:
+                    self.transitions(b, {s: actions}, with_lines=False)
+                    continue
+                rest: dict[Any, Any] | None = None  # the rows that need the checks below
+                for a, row in actions.items():
+                    if not (type(row) is dict and b.try_add_row(name, str(a), row)):
+                        rest = rest if rest is not None else {}
+                        rest[a] = row
+                if rest is not None:
+                    self.transitions(b, {s: rest}, with_lines=False)
+                if self.consume:
+                    actions.clear()  # the rows are in the builder now: free them as we go
+            return
         for s, actions in value.items():
             s_line = _line(sub, s) or line
             s_sub = _sub(sub, s)
