@@ -76,7 +76,8 @@ def write_model(path: Path, states: int = 60_000, actions: int = 3, seed: int = 
 _LOAD = (
     "import sys, time, json; t = time.perf_counter(); "
     "from pomsat.compiler.load import load_model; m = load_model(sys.argv[1]); "
-    "print(json.dumps({'load_s': time.perf_counter() - t, 'states': m.num_states, "
+    "import pomsat.compiler.readers.native as nat; "
+    "print(json.dumps({'load_s': time.perf_counter() - t, 'states': m.num_states, 'code': nat.__file__, "
     "'transitions': sum(len(r) for row in m.trans for r in row.values())}))"
 )
 
@@ -93,7 +94,9 @@ def _run_rusage(argv: list[str], env: dict[str, str]) -> tuple[dict, float, floa
         err.seek(0)
         if proc.returncode != 0:
             raise RuntimeError(f"{' '.join(argv)} failed: {err.read().decode()[-2000:]}")
-        return json.loads(out.read()), wall, usage.ru_maxrss / 1024
+        summary = json.loads(out.read())
+        summary["cpu_s"] = usage.ru_utime + usage.ru_stime
+        return summary, wall, usage.ru_maxrss / 1024
 
 
 def measure(model: Path, code: Path, reps: int, tmp: Path, label: str, compile_args: list[str]) -> dict:
@@ -101,12 +104,13 @@ def measure(model: Path, code: Path, reps: int, tmp: Path, label: str, compile_a
     loads, compiles = [], []
     for _ in range(reps):
         summary, wall, rss = _run_rusage([sys.executable, "-c", _LOAD, str(model)], env)
-        loads.append({"wall_s": wall, "load_s": summary["load_s"], "peak_rss_mb": rss})
+        loads.append({"wall_s": wall, "load_s": summary["load_s"], "cpu_s": summary["cpu_s"], "peak_rss_mb": rss,
+                      "code": summary["code"]})
         cnf = tmp / f"{label}.cnf"
         argv = [sys.executable, "-m", "pomsat", "compile", str(model), "-o", str(cnf), "--json", *compile_args]
         summary, wall, rss = _run_rusage(argv, env)
         cnf.unlink()
-        compiles.append({"wall_s": wall, "clauses": summary["clauses"], "peak_rss_mb": rss,
+        compiles.append({"wall_s": wall, "cpu_s": summary["cpu_s"], "clauses": summary["clauses"], "peak_rss_mb": rss,
                          "load_s": summary.get("load_s"), "compile_s": summary.get("compile_s")})
         print(label, loads[-1], compiles[-1], flush=True)
     med = lambda rows, key: statistics.median(r[key] for r in rows)  # noqa: E731
@@ -115,6 +119,9 @@ def measure(model: Path, code: Path, reps: int, tmp: Path, label: str, compile_a
         "code": label,
         "load_s": med(loads, "load_s"),
         "load_wall_s": med(loads, "wall_s"),
+        "load_cpu_s": med(loads, "cpu_s"),
+        "compile_cpu_s": med(compiles, "cpu_s"),
+        "clauses_per_cpu_s_end_to_end": clauses / med(compiles, "cpu_s"),
         "load_peak_rss_mb": med(loads, "peak_rss_mb"),
         "compile_wall_s": med(compiles, "wall_s"),
         "compile_peak_rss_mb": med(compiles, "peak_rss_mb"),
@@ -186,15 +193,17 @@ def main() -> int:
         f"Command: `{meta['command']}`  ",
         f"Machine: {meta['machine']}, {meta['date']} (shared with other jobs: noisy)  ",
         f"Model: {args.states:,} states, {args.states * 6:,} transitions, {size_mb:.1f} MB JSON. "
-        f"Medians of {args.reps} runs, each in a fresh process; peak RSS from wait4.\n",
-        "| code | load s | load peak RSS MB | RSS / file | compile end-to-end s | clauses | clauses/s end to end | compile peak RSS MB |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|",
+        f"Medians of {args.reps} runs, each in a fresh process; CPU time (user + system) and peak RSS "
+        "of that process from wait4 (the machine is shared: wall times are noisy, CPU times less so).\n",
+        "| code | load CPU s | load wall s | load peak RSS MB | RSS / file | compile end-to-end CPU s | wall s | clauses "
+        "| clauses per CPU s end to end | compile peak RSS MB |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rows:
         lines.append(
-            f"| {r['code']} | {r['load_s']:.2f} | {r['load_peak_rss_mb']:.0f} | {r['load_peak_rss_mb'] / size_mb:.1f} | "
-            f"{r['compile_wall_s']:.2f} | {r['clauses']:,} | {r['clauses_per_s_end_to_end']:,.0f} | "
-            f"{r['compile_peak_rss_mb']:.0f} |"
+            f"| {r['code']} | {r['load_cpu_s']:.2f} | {r['load_wall_s']:.2f} | {r['load_peak_rss_mb']:.0f} | "
+            f"{r['load_peak_rss_mb'] / size_mb:.1f} | {r['compile_cpu_s']:.2f} | {r['compile_wall_s']:.2f} | {r['clauses']:,} | "
+            f"{r['clauses_per_cpu_s_end_to_end']:,.0f} | {r['compile_peak_rss_mb']:.0f} |"
         )
     Path(str(out) + ".md").write_text("\n".join(lines) + "\n")
     print(f"wrote {out}.md and {out}.json")
