@@ -37,7 +37,8 @@ from typing import Any, Callable
 from pomsat.compiler import __version__
 from pomsat.compiler.explicit import ExplicitResult, ExplicitStopped, explicit
 from pomsat.compiler.model import Pomdp
-from pomsat.compiler.result import ANSWER_UNKNOWN, EXPLICIT, NO_STRATEGY, PREPROCESS, TIMEOUT, TRIVIAL, WINNING
+from pomsat.compiler.result import (ANSWER_UNKNOWN, EXPLICIT, NO_STRATEGY, PREPROCESS, TIMEOUT, TRIVIAL, WINNING,
+                                    explicit_answer)
 from pomsat.compiler.shrink import drop_unused_memory
 from pomsat.compiler.strategy import Strategy, StrategyClass
 from pomsat.compiler.verify import verify
@@ -226,7 +227,7 @@ def _run_explicit(pomdp: Pomdp, st: _State, until: float, say: Callable[[str], N
     st.times["explicit_s"] += elapsed
     record["solve_s"] = round(elapsed, 4)
     if st.explicit is not None:
-        record.update(status=EXPLICIT, answer="winning" if st.explicit.winning else "losing",
+        record.update(status=EXPLICIT, answer=explicit_answer(st.explicit.winning),
                       supports=st.explicit.supports, pairs=st.explicit.pairs)
         if st.explicit.strategy is not None:
             t1 = time.perf_counter()
