@@ -50,7 +50,7 @@ AUTO_BUDGET_S = 120.0
 #: the largest memory size the doubling tries (unless --max-memory says otherwise)
 AUTO_MAX_MEMORY = 32
 #: shares of the remaining budget: memoryless, explicit, one doubling pair, one narrowing pair
-_SLICE = {"memoryless": 0.15, "explicit": 0.25, "double": 0.35, "narrow": 0.5}
+_SLICE = {"memoryless": 0.25, "explicit": 0.25, "double": 0.35, "narrow": 0.5}
 #: no attempt is started with less than this many seconds left
 _MIN_SLICE_S = 0.5
 
@@ -133,7 +133,7 @@ def solve_auto(pomdp: Pomdp, req: SolveRequest, *, max_memory: int = AUTO_MAX_ME
         (SAT is often found at a small k), then the complete rank encoding for the rest."""
         end = time.monotonic() + max(_MIN_SLICE_S, min(left(), share * left()))
         out: list[SolveResult] = []
-        for encoding, part in (("layered", 0.4), ("rank", 1.0)):
+        for encoding, part in (("layered", 0.5), ("rank", 1.0)):
             slice_s = max(_MIN_SLICE_S, part * (end - time.monotonic()))
             workdir = req.workdir / f"mu{mu}-{encoding}" if req.workdir else None
             sub = dataclasses.replace(req, classes=(auto_class(mu),), encoding=encoding, k="auto",
