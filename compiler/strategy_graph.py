@@ -25,6 +25,8 @@ from pomsat.compiler.text import one_line
 EDGE_LINES = 6
 #: at most this many "observation → actions" lines in one node (the rest are counted)
 NODE_LINES = 24
+#: what the edge labels mean (an update is keyed by the action played and the observation after it)
+EDGE_LEGEND = "nodes: observation \u2192 actions played; edges: observation seen next / action played"
 #: the table row of the paper's controller (its actions depend on the memory state alone)
 ANY_OBSERVATION = "(any observation)"
 
@@ -161,7 +163,7 @@ def controller_dot(graph: ControllerGraph) -> str:
 
     Self-updates are drawn as loops; a memoryless strategy is one node without edges.
     """
-    out = ["digraph controller {", f"  label={dot_string(graph.title)};", "  labelloc=t;",
+    out = ["digraph controller {", f"  label={_label([graph.title, EDGE_LEGEND])};", "  labelloc=t;",
            "  rankdir=LR;", '  node [shape=box, style=rounded, fontname="Helvetica"];',
            '  edge [fontname="Helvetica", fontsize=10];',
            '  start [shape=point, width=0.12, label=""];']

@@ -22,8 +22,8 @@ from pomsat.compiler.errors import PomsatError, UsageError
 from pomsat.compiler.gridview import DELTA, GridPicture, grid_picture, read_places
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.strategy import Strategy
-from pomsat.compiler.strategy_graph import (ControllerGraph, controller_dot, controller_graph,
-                                            edge_lines, node_lines)
+from pomsat.compiler.strategy_graph import (EDGE_LEGEND, ControllerGraph, controller_dot,
+                                            controller_graph, edge_lines, node_lines)
 
 GRAPH_SUFFIXES = (".dot", ".png", ".svg")
 GRID_SUFFIXES = (".png", ".svg")
@@ -130,6 +130,7 @@ def _controller_matplotlib(graph: ControllerGraph, path: Path) -> None:
     ax.set_aspect("equal")
     ax.axis("off")
     ax.text(0, half_y - 0.25, graph.title, ha="center", va="top", fontsize=11)
+    ax.text(0, half_y - 0.55, EDGE_LEGEND, ha="center", va="top", fontsize=8, color="#444444")
     for m, (x, y) in enumerate(centres):
         ax.text(x, y, texts[m], ha="center", va="center", fontsize=font, multialignment="left",
                 family="DejaVu Sans Mono", zorder=3,
