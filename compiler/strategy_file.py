@@ -15,6 +15,7 @@ from typing import Any, Mapping
 
 import yaml
 
+from pomsat.compiler import yaml_limits
 from pomsat.compiler.errors import ModelError, UsageError
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.strategy import Strategy
@@ -56,7 +57,7 @@ def read_strategy(path: str | os.PathLike[str], pomdp: Pomdp) -> Strategy:
     except OSError as exc:
         raise ModelError(f"cannot read strategy file: {exc.strerror or exc}", where) from None
     try:
-        data = json.loads(text) if _is_json(where) else yaml.safe_load(text)
+        data = json.loads(text) if _is_json(where) else yaml_limits.safe_load(text, where)
     except (json.JSONDecodeError, yaml.YAMLError) as exc:
         line = getattr(exc, "lineno", None)
         mark = getattr(exc, "problem_mark", None)

@@ -44,6 +44,7 @@ from typing import Any, Iterable, Iterator, Mapping
 
 import yaml
 
+from pomsat.compiler import yaml_limits
 from pomsat.compiler.errors import UsageError
 from pomsat.runners.conventions import PARSERS
 
@@ -383,7 +384,7 @@ def _check_entry(fields: dict[str, Any], sources: dict[str, str], entry: str) ->
 def _read(path: str) -> dict[str, Any]:
     try:
         with open(path, encoding="utf-8") as f:
-            data = yaml.safe_load(f)
+            data = yaml_limits.safe_load(f.read(), path)
     except FileNotFoundError:
         raise UsageError(f"{path}: solver registry file not found") from None
     except yaml.YAMLError as exc:

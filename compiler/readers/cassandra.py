@@ -22,6 +22,12 @@ has an observation called ``start``), with the same outgoing transitions as ever
 ``s``; the initial distribution is the start vector over these copies. A strategy's entry for
 ``start`` is what the agent plays before its first observation.
 
+**Bounds.** A tiny file can declare ``states: 1000000000000`` or ``T: * uniform`` over a million
+states. Declared sizes are checked before anything is allocated (at most :data:`MAX_DECLARED`
+states, actions or observations), tables are sparse (a cell exists only once the file writes it),
+and the cells the file writes add up to at most :data:`MAX_ENTRIES` probabilities — checked before
+a ``uniform`` matrix or a wildcard row is spread out — as do the transitions of the split model.
+
 **Targets.** The format has none: ``--target states:NAME`` selects every copy of the original
 state NAME (a number or a mnemonic), ``--target obs:NAME`` the copies observed as NAME;
 ``states:`` also accepts a copy's own name (``3|5``).
@@ -43,6 +49,11 @@ START_OBS_CLASH = "(start)"
 KEYWORDS = ("discount", "values", "states", "actions", "observations", "start", "T", "O", "R")
 
 Row = dict[int, Prob]
+
+#: the most states, actions or observations a file may declare
+MAX_DECLARED = 100_000  # far beyond the classic benchmarks; larger models read faster as native or DRN files
+#: the most probabilities the file's T and O statements may write, and transitions the split model may have
+MAX_ENTRIES = 10_000_000
 
 
 def read(path: str, targets: Sequence[str] = (), avoid: Sequence[str] = ()) -> Pomdp:
@@ -71,8 +82,8 @@ class _Tables:
         self.obs: list[str] = []
         self.start: Row = {}
         self.start_line: int | None = None
-        self.T: list[list[Row | None]] = []  # T[a][s] -> {s': p}, zeros dropped
-        self.O: list[list[Row | None]] = []  # O[a][s'] -> {z: p}
+        self.T: list[dict[int, Row]] = []  # T[a][s] -> {s': p}, zeros dropped; sparse: cells the file wrote
+        self.O: list[dict[int, Row]] = []  # O[a][s'] -> {z: p}
         self.T_line: dict[tuple[int, int], int] = {}
         self.O_line: dict[tuple[int, int], int] = {}
 
@@ -95,6 +106,15 @@ class _Parser:
         self.t = _Tables()
         self.index: dict[str, dict[str, int]] = {"state": {}, "action": {}, "observation": {}}
         self.probs: dict[str, Prob] = {}
+        self.entries = 0  # probabilities written into T and O so far (bounded by MAX_ENTRIES)
+
+    def spend(self, entries: int, pos: int) -> None:
+        """Count ``entries`` more table probabilities; refuse the file before it exceeds the bound."""
+        self.entries += entries
+        if self.entries > MAX_ENTRIES:
+            raise self.err(f"the T: and O: statements spread out to more than {MAX_ENTRIES} probabilities "
+                           f"({len(self.t.states)} states; a `uniform` or wildcard over that many?); "
+                           "pomsat reads models up to that size", pos)
 
     # -- token helpers ------------------------------------------------------------------------
     def err(self, message: str, pos: int | None = None) -> ModelError:
@@ -202,7 +222,7 @@ class _Parser:
             if not table:
                 raise ModelError(f"missing `{kind}:` (expected a number or a list of names)", self.path, None)
         if not t.start:
-            t.start = {s: Fraction(1, len(t.states)) for s in range(len(t.states))}  # pomdp-solve's default
+            t.start = _uniform(len(t.states))  # pomdp-solve's default
         return t
 
     def stmt_discount(self, _: int) -> None:
@@ -221,9 +241,12 @@ class _Parser:
         tok = self.peek()
         if tok.isdigit() and self.at_statement(1):
             self.pos += 1
-            n = int(tok)
+            n = int(tok) if len(tok) <= 18 else MAX_DECLARED + 1
             if n < 1:
                 raise self.err(f"expected at least one {kind}", self.pos - 1)
+            if n > MAX_DECLARED:
+                raise self.err(f"declares {tok} {kind}s; pomsat reads at most {MAX_DECLARED} from a .pomdp file "
+                               "(write larger models as native YAML/JSON or DRN)", self.pos - 1)
             table.extend(str(i) for i in range(n))
             return
         while not self.at_statement():
@@ -232,20 +255,20 @@ class _Parser:
                 raise self.err(f"{kind} {name!r} is declared twice", self.pos - 1)
             if name[0].isdigit() or name in (":", "*"):
                 raise self.err(f"expected a {kind} name (names cannot begin with a digit), got {name!r}", self.pos - 1)
+            if len(table) >= MAX_DECLARED:
+                raise self.err(f"declares more than {MAX_DECLARED} {kind}s; pomsat reads at most that many", self.pos - 1)
             self.index[kind][name] = len(table)
             table.append(name)
 
     def stmt_states(self, _: int) -> None:
         self.names_or_count("state", self.t.states)
-        n = len(self.t.states)
-        self.t.T = [[None] * n for _ in self.t.actions] if self.t.actions else []
-        self.t.O = [[None] * n for _ in self.t.actions] if self.t.actions else []
+        self.t.T = [{} for _ in self.t.actions]
+        self.t.O = [{} for _ in self.t.actions]
 
     def stmt_actions(self, _: int) -> None:
         self.names_or_count("action", self.t.actions)
-        n = len(self.t.states)
-        self.t.T = [[None] * n for _ in self.t.actions]
-        self.t.O = [[None] * n for _ in self.t.actions]
+        self.t.T = [{} for _ in self.t.actions]
+        self.t.O = [{} for _ in self.t.actions]
 
     def stmt_observations(self, _: int) -> None:
         self.names_or_count("observation", self.t.obs)
@@ -274,7 +297,7 @@ class _Parser:
                 raise self.err("expected a start distribution, `uniform` or a state after `start:`")
             if tok == "uniform":
                 self.pos += 1
-                t.start = {s: Fraction(1, n) for s in range(n)}
+                t.start = _uniform(n)
             elif not _numeric(tok) or (n > 1 and self.at_statement(1)):
                 (s,) = self.refs("state") if tok != "*" else (None,)
                 if s is None:
@@ -299,30 +322,38 @@ class _Parser:
                 self.pos += 1
                 dsts = self.refs("state")
                 p = self.prob("T: action : state : state PROBABILITY")
+                self.spend(len(acts) * len(srcs) * len(dsts), start_pos)
                 _set_entries(t.T, t.T_line, acts, srcs, dsts, p, line)
                 return
             tok = self.peek()
             if tok == "uniform":
                 self.pos += 1
-                new = {d: Fraction(1, n) for d in range(n)}
+                self.spend(len(acts) * len(srcs) * n, start_pos)
+                new = _uniform(n)
             elif tok == "reset":
                 self.pos += 1
-                new = dict(t.start) if t.start else {d: Fraction(1, n) for d in range(n)}
+                self.spend(len(acts) * len(srcs) * (len(t.start) or n), start_pos)
+                new = dict(t.start) if t.start else _uniform(n)
             else:
                 vec = self.probs_n(n, f"a row of T over {n} successor states")
                 new = {d: p for d, p in enumerate(vec) if p}
+                self.spend(len(acts) * len(srcs) * len(new), start_pos)
             _set_rows(t.T, t.T_line, acts, srcs, lambda _s: new, line)
             return
         tok = self.peek()
         if tok == "uniform":
             self.pos += 1
-            rows = [{d: Fraction(1, n) for d in range(n)} for _ in range(n)]
+            self.spend(len(acts) * n * n, start_pos)
+            row = _uniform(n)
+            rows = [row] * n
         elif tok == "identity":
             self.pos += 1
+            self.spend(len(acts) * n, start_pos)
             rows = [{s: Fraction(1)} for s in range(n)]
         else:
             vec = self.probs_n(n * n, f"a {n}x{n} transition matrix")
             rows = [{d: p for d, p in enumerate(vec[s * n : (s + 1) * n]) if p} for s in range(n)]
+            self.spend(len(acts) * sum(map(len, rows)), start_pos)
         _set_rows(t.T, t.T_line, acts, range(n), rows.__getitem__, line)
 
     def stmt_O(self, start_pos: int) -> None:
@@ -338,22 +369,28 @@ class _Parser:
                 self.pos += 1
                 zs = self.refs("observation")
                 p = self.prob("O: action : state : observation PROBABILITY")
+                self.spend(len(acts) * len(dsts) * len(zs), start_pos)
                 _set_entries(t.O, t.O_line, acts, dsts, zs, p, line)
                 return
             if self.peek() == "uniform":
                 self.pos += 1
-                new = {z: Fraction(1, k) for z in range(k)}
+                self.spend(len(acts) * len(dsts) * k, start_pos)
+                new = _uniform(k)
             else:
                 vec = self.probs_n(k, f"a row of O over {k} observations")
                 new = {z: p for z, p in enumerate(vec) if p}
+                self.spend(len(acts) * len(dsts) * len(new), start_pos)
             _set_rows(t.O, t.O_line, acts, dsts, lambda _d: new, line)
             return
         if self.peek() == "uniform":
             self.pos += 1
-            rows = [{z: Fraction(1, k) for z in range(k)} for _ in range(n)]
+            self.spend(len(acts) * n * k, start_pos)
+            row = _uniform(k)
+            rows = [row] * n
         else:
             vec = self.probs_n(n * k, f"a {n}x{k} observation matrix")
             rows = [{z: p for z, p in enumerate(vec[d * k : (d + 1) * k]) if p} for d in range(n)]
+            self.spend(len(acts) * sum(map(len, rows)), start_pos)
         _set_rows(t.O, t.O_line, acts, range(n), rows.__getitem__, line)
 
     def stmt_R(self, _: int) -> None:
@@ -387,7 +424,7 @@ def _set_entries(table: Any, lines: dict[tuple[int, int], int], acts: Sequence[i
     """``T: a : s : s' p`` / ``O: a : s' : z p``: one probability into cells; later entries win."""
     for a in acts:
         for r in rows:
-            row = table[a][r]
+            row = table[a].get(r)
             if row is None:
                 row = table[a][r] = {}
             for c in cols:
@@ -405,6 +442,11 @@ def _set_rows(table: Any, lines: dict[tuple[int, int], int], acts: Sequence[int]
         for r in rows:
             table[a][r] = dict(row_for(r))
             lines[(a, r)] = line
+
+
+def _uniform(n: int) -> Row:
+    """{0: 1/n, ..., n-1: 1/n} with one shared Fraction (a million of them would take a second)."""
+    return dict.fromkeys(range(n), Fraction(1, n))
 
 
 def _numeric(tok: str) -> bool:
@@ -429,7 +471,7 @@ def _split(t: _Tables, path: str | None, targets: Sequence[str], avoid: Sequence
     obs_sets: list[set[int]] = [set() for _ in range(n)]
     for a in range(na):
         for d in range(n):
-            row = t.O[a][d]
+            row = t.O[a].get(d)
             if row:
                 obs_sets[d].update(row)
     copies: list[list[tuple[str, str]]] = [[] for _ in range(n)]  # state -> [(copy name, obs name)]
@@ -462,6 +504,26 @@ def _split(t: _Tables, path: str | None, targets: Sequence[str], avoid: Sequence
     chosen_t, chosen_a = apply_specs(b, targets, avoid, None, obs_of, path, aliases=aliases)
     absorbing = chosen_t | chosen_a
 
+    # before any transition is built: every live state has a row per action, and the split model
+    # stays within MAX_ENTRIES transitions (a big file fails in a moment, not after minutes)
+    size = 0
+    for s in range(n):
+        live = sum(1 for c, _ in copies[s] if c not in absorbing)
+        if not live:
+            continue
+        for a in range(na):
+            row = t.T[a].get(s)
+            if not row:
+                raise ModelError(
+                    f"T: no transition probabilities for action {t.actions[a]!r} in state {t.states[s]!r} "
+                    f"(every action needs a distribution in a state that is not a target or avoid state)",
+                    path,
+                    t.T_line.get((a, s)),
+                )
+            size += live * sum(len(t.O[a].get(d) or ()) for d in row)
+    if size > MAX_ENTRIES:
+        raise ModelError(f"split into one state per observation, the model has {size} transitions; "
+                         f"pomsat reads models up to {MAX_ENTRIES}", path)
     checked_O: set[tuple[int, int]] = set()
     for s in range(n):
         live = [c for c, _ in copies[s] if c not in absorbing]
@@ -469,7 +531,7 @@ def _split(t: _Tables, path: str | None, targets: Sequence[str], avoid: Sequence
             continue
         rows: list[tuple[str, list[tuple[str, Prob]]]] = []
         for a in range(na):
-            row = t.T[a][s]
+            row = t.T[a].get(s)
             aname = t.actions[a]
             if not row:
                 raise ModelError(
@@ -488,7 +550,7 @@ def _split(t: _Tables, path: str | None, targets: Sequence[str], avoid: Sequence
             out: list[tuple[str, Prob]] = []
             tnorm = _normalizer(row)
             for d, p in row.items():
-                orow = t.O[a][d]
+                orow = t.O[a].get(d)
                 if (a, d) not in checked_O:
                     checked_O.add((a, d))
                     if not orow:

@@ -31,6 +31,7 @@ from typing import Any, Mapping, Sequence
 
 import yaml
 
+from pomsat.compiler.yaml_limits import check_expansion
 from pomsat.compiler.errors import ModelError
 from pomsat.compiler.model import Pomdp, PomdpBuilder, Prob, parse_probability
 from pomsat.compiler.targets import apply_specs, replaces
@@ -180,6 +181,7 @@ def load_text(text: str, path: str | None) -> tuple[Any, Lines]:
         raise ModelError(f"not valid YAML: {problem}", path, mark.line + 1 if mark else None) from None
     if node is None:
         raise ModelError("the file is empty (expected a mapping with keys " + ", ".join(REQUIRED) + ")", path, 1)
+    check_expansion(node, text, path)  # a "billion laughs" file is refused before it is walked
     return _convert(node, path, 0)
 
 
