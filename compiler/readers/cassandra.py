@@ -531,15 +531,8 @@ def _split(t: _Tables, path: str | None, targets: Sequence[str], avoid: Sequence
             continue
         rows: list[tuple[str, list[tuple[str, Prob]]]] = []
         for a in range(na):
-            row = t.T[a].get(s)
+            row = t.T[a][s]  # present: checked above
             aname = t.actions[a]
-            if not row:
-                raise ModelError(
-                    f"T: no transition probabilities for action {aname!r} in state {t.states[s]!r} "
-                    f"(every action needs a distribution in a state that is not a target or avoid state)",
-                    path,
-                    t.T_line.get((a, s)),
-                )
             if not sums_to_one(row.values()):
                 total = sum(float(v) for v in row.values())
                 raise ModelError(
