@@ -39,7 +39,8 @@ How it is made fast, without changing any answer:
 
 The witness's memory is a quotient of the supports: supports of different observations share a
 memory state unless they would need different updates on the same (successor observation,
-action) key, so its size is at most the largest number of supports of one observation.
+action) key, so its size is at most the largest number of supports of one observation; then
+memory states that behave alike are merged (:func:`compiler.shrink.merge_equivalent_memory`).
 """
 
 from __future__ import annotations
@@ -49,6 +50,7 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 from pomsat.compiler.model import Pomdp
+from pomsat.compiler.shrink import merge_equivalent_memory
 from pomsat.compiler.strategy import Strategy, StrategyClass
 
 #: rounds of widening before every support explores all its actions at once
@@ -452,6 +454,8 @@ def explicit(pomdp: Pomdp, *, witness: bool = True, prune: bool = True,
         return ExplicitResult(False, reason=f"initial support {_names(pomdp, states)} is not almost-sure winning",
                               **common)
     strategy, note, passed = _witness(search, winning) if witness else (None, "", 0)
+    if strategy is not None:
+        strategy = merge_equivalent_memory(strategy)
     return ExplicitResult(True, reason="every initial support is almost-sure winning", strategy=strategy,
                           witness_note=note, witness_supports=passed, **common)
 

@@ -94,3 +94,53 @@ def drop_unused_memory(pomdp: Pomdp, strategy: Strategy) -> Strategy:
             if m in index and kept:
                 update[(index[m], z2, a)] = kept
     return Strategy(new_cls, actions, update, 0)
+
+
+def merge_equivalent_memory(strategy: Strategy) -> Strategy:
+    """The quotient of the controller by memory states that behave alike (partition refinement).
+
+    Two memory states are merged when they play the same action set on every observation and
+    their updates lead, key by key, to the same classes. The controller's graph is a bisimulation
+    quotient of the original, so every product chain keeps its reachable graph up to that
+    relation, and almost-sure reachability is unchanged (the caller verifies all the same).
+
+    >>> from pomsat.compiler.strategy import StrategyClass
+    >>> a = frozenset({0})
+    >>> s = Strategy(StrategyClass("fsc", 3), {(0, 0): a, (1, 0): a, (2, 0): a},
+    ...              {(0, 0, 0): frozenset({1}), (1, 0, 0): frozenset({2}), (2, 0, 0): frozenset({0})})
+    >>> merge_equivalent_memory(s).memory
+    1
+    """
+    mu = strategy.memory
+    if mu == 1:
+        return strategy
+    obs_keys = sorted({z for _, z in strategy.actions})
+    upd_keys = sorted({(z2, a) for _, z2, a in strategy.update})
+
+    def renumber(signatures: list[object]) -> list[int]:
+        ids: dict[object, int] = {}
+        return [ids.setdefault(sig, len(ids)) for sig in signatures]
+
+    cls_of = renumber([tuple(tuple(sorted(strategy.act(m, z))) for z in obs_keys) for m in range(mu)])
+    while True:
+        sig = [(cls_of[m], tuple(tuple(sorted({cls_of[x] for x in strategy.update.get((m, z2, a), ())}))
+                                 for z2, a in upd_keys)) for m in range(mu)]
+        new = renumber(sig)
+        if max(new) == max(cls_of):
+            break
+        cls_of = new
+    if max(cls_of) + 1 == mu:
+        return strategy
+    # the initial memory's class becomes memory state 0
+    order = sorted(set(cls_of), key=lambda c: (c != cls_of[strategy.initial_memory], c))
+    index = {c: i for i, c in enumerate(order)}
+    mem = [index[c] for c in cls_of]
+    actions = {(mem[m], z): acts for (m, z), acts in strategy.actions.items()}
+    update = {(mem[m], z2, a): frozenset(mem[x] for x in nxt) for (m, z2, a), nxt in strategy.update.items()}
+    cls = strategy.cls
+    n = len(order)
+    if n == 1 and cls.controller == "obs":  # one memory state of the obs controller: memoryless
+        return Strategy(type(cls)("memoryless", 1, "obs", cls.deterministic), actions)
+    if n == 1:
+        update = {}
+    return Strategy(type(cls)(cls.kind, n, cls.controller, cls.deterministic), actions, update, 0)

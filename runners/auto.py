@@ -18,7 +18,8 @@ is SAT quickly. So, under one wall-clock budget (``--time-limit``, default
 5. if no SAT attempt won, the explicit witness (rerun with the remaining time if its slice was
    too short), else ``unknown``.
 
-A found strategy is reduced to the memory states its play reaches and verified again, so the
+A found strategy is reduced to the memory states its play reaches, memory states that behave
+alike are merged, and it is verified again, so the
 memory reported is what the strategy uses. Each size is tried with the layered encoding and a
 deepening k first (a SAT answer often comes at a small k) and then with the complete ``rank``
 encoding (its UNSAT is a proof). ``memory_minimal`` says whether every smaller size was
@@ -39,7 +40,7 @@ from pomsat.compiler.explicit import ExplicitResult, ExplicitStopped, explicit
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.result import (ANSWER_UNKNOWN, EXPLICIT, NO_STRATEGY, PREPROCESS, TIMEOUT, TRIVIAL, WINNING,
                                     explicit_answer)
-from pomsat.compiler.shrink import drop_unused_memory
+from pomsat.compiler.shrink import drop_unused_memory, merge_equivalent_memory
 from pomsat.compiler.strategy import Strategy, StrategyClass
 from pomsat.compiler.verify import verify
 from pomsat.runners.registry import Registry, load_registry
@@ -156,7 +157,7 @@ def solve_auto(pomdp: Pomdp, req: SolveRequest, *, max_memory: int = AUTO_MAX_ME
             st.times[key] += r.times.get(key, 0.0)
         st.attempts.extend(r.attempts)
         if r.answer == WINNING and r.strategy is not None:
-            strategy = drop_unused_memory(pomdp, r.strategy)
+            strategy = merge_equivalent_memory(drop_unused_memory(pomdp, r.strategy))
             if strategy is not r.strategy and not verify(pomdp, strategy).ok:
                 strategy = r.strategy  # cannot happen (same play); keep the verified one
             if st.best is None or strategy.memory < st.best.memory:
