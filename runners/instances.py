@@ -37,7 +37,7 @@ from pomsat.runners.attempt import attempt, fixed_k
 from pomsat.runners.executor import Limits
 from pomsat.runners.records import write_atomic
 from pomsat.runners.registry import load_registry
-from pomsat.runners.suite import Suite, expand
+from pomsat.runners.suite import Suite, config_classes, expand
 
 CSV_FIELDS = ("file", "map", "duplicate_of", "gbd_hash", "instance", "model", "states", "config", "strategy", "memory", "controller",
               "deterministic", "encoding", "k", "complete", "variables", "clauses", "expected", "evidence",
@@ -116,8 +116,7 @@ def write_instances(suite: Suite, out_dir: Path, solve: bool = True,
 
 def _one_class(suite: Suite, config: Mapping[str, Any]) -> StrategyClass:
     """The one strategy class of an instance (a configuration with ``memory: auto`` names several)."""
-    classes = StrategyClass.from_options(config["strategy"], config["memory"], config["controller"],
-                                         bool(config["deterministic"]), max_memory=int(config["max_memory"]))
+    classes = config_classes(config)
     if len(classes) != 1:
         raise UsageError(f"{suite.path}: configuration {config['name']!r}: an instance needs one memory size, "
                          "not 'auto' (give memory: N)")

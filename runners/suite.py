@@ -176,6 +176,12 @@ class _Where:
         return line
 
 
+def config_classes(config: Mapping[str, Any]) -> tuple[StrategyClass, ...]:
+    """The strategy classes a normalised SAT configuration searches, smallest memory first."""
+    return StrategyClass.from_options(config["strategy"], config["memory"], config["controller"],
+                                      bool(config["deterministic"]), max_memory=int(config["max_memory"]))
+
+
 def load_suite(path: str | os.PathLike[str]) -> Suite:
     """Read and validate a suite file; every problem is a UsageError naming the file and key."""
     path = Path(path)

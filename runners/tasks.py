@@ -27,7 +27,6 @@ from pomsat.compiler import __version__
 from pomsat.compiler.errors import PomsatError
 from pomsat.compiler.load import load_model
 from pomsat.compiler.model import Pomdp
-from pomsat.compiler.strategy import StrategyClass
 from pomsat.compiler.result import (ANSWER_UNKNOWN, CRASH, DECIDED, ERROR, EXPLICIT, UNKNOWN, VERDICT_UNKNOWN,
                                     status_for_limit, verdict)
 from pomsat.runners.records import (RECORD_SCHEMA, RecordExists, load_records, read_record, record_path,
@@ -37,7 +36,7 @@ from pomsat.runners.executor import Limits
 from pomsat.runners.explicit_child import explicit_task
 from pomsat.runners.search import SolveRequest, solve
 from pomsat.runners.solver_run import limit_message
-from pomsat.runners.suite import Task
+from pomsat.runners.suite import Task, config_classes
 
 __all__ = ["run_task", "verdict", "record_path", "write_record", "load_records", "read_record",
            "RecordExists", "DECIDED"]
@@ -111,10 +110,8 @@ def _finish(record: dict[str, Any], t0: float, **updates: Any) -> dict[str, Any]
 
 def _run_sat(task: Task, pomdp: Pomdp, record: dict[str, Any], workdir: Path | None) -> None:
     c = task.config
-    classes = StrategyClass.from_options(c["strategy"], c["memory"], c["controller"], bool(c["deterministic"]),
-                                         max_memory=int(c["max_memory"]))
     req = SolveRequest(
-        classes=classes, k=c["k"], encoding=c["encoding"], solver=c["solver"],
+        classes=config_classes(c), k=c["k"], encoding=c["encoding"], solver=c["solver"],
         time_limit=task.limits.time_s, mem_limit_mb=task.limits.mem_mb, preprocess=bool(c["preprocess"]),
         symmetry=bool(c["symmetry"]), workdir=workdir, shrink=True, solvers_file=c.get("solvers_file"),
         command_line=["pomsat", "task", task.suite, task.id],
