@@ -45,6 +45,17 @@ def int_or_auto(value: str | int | None, what: str) -> int | str | None:
 
 @dataclass(frozen=True)
 class StrategyClass:
+    """What is searched for: memoryless, or a finite-state controller (``fsc``) with ``memory`` states.
+
+    ``controller``: ``obs`` (actions depend on memory and observation) or ``paper`` (on memory
+    only); ``deterministic``: one action per key and one successor per update key.
+
+    >>> StrategyClass("fsc", 2).label(), StrategyClass(deterministic=True).label()
+    ('fsc-obs-mu2', 'memoryless-det')
+    >>> StrategyClass.from_dict(StrategyClass("fsc", 3, "paper").as_dict()) == StrategyClass("fsc", 3, "paper")
+    True
+    """
+
     kind: Kind = "memoryless"
     memory: int = 1
     controller: Controller = "obs"

@@ -49,7 +49,20 @@ def write_strategy(path: str | os.PathLike[str], named: Mapping[str, Any]) -> No
 
 
 def read_strategy(path: str | os.PathLike[str], pomdp: Pomdp) -> Strategy:
-    """Read a strategy file written for ``pomdp``; any problem with it is a :class:`ModelError`."""
+    """Read a strategy file written for ``pomdp``; any problem with it is a :class:`ModelError`.
+
+    >>> import os, tempfile
+    >>> from pomsat.compiler.readers.native import from_dict
+    >>> from pomsat.compiler.strategy import StrategyClass
+    >>> m = from_dict({"states": ["s", "G"], "actions": ["go"], "initial": "s", "targets": ["G"],
+    ...                "transitions": {"s": {"go": {"G": 1}}}})
+    >>> named = {"class": {"kind": "memoryless"}, "actions": {"m0": {"s": ["go"]}}}
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     write_strategy(os.path.join(tmp, "s.json"), named)
+    ...     read_strategy(os.path.join(tmp, "s.json"), m).to_named(m) == {**named, "class": StrategyClass().as_dict(),
+    ...                                                                  "initial_memory": "m0"}
+    True
+    """
     where = os.fspath(path)
     try:
         with open(where, encoding="utf-8") as fh:

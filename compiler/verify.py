@@ -24,6 +24,8 @@ from pomsat.compiler.strategy import Strategy
 
 @dataclass(frozen=True)
 class Verdict:
+    """The verifier's judgement: ``ok``, why (``reason``), the product pairs it explored, a losing pair."""
+
     ok: bool
     reason: str
     reachable_pairs: int = 0
@@ -83,7 +85,21 @@ def malformed(pomdp: Pomdp, strategy: Strategy) -> str | None:
 
 
 def verify(pomdp: Pomdp, strategy: Strategy) -> Verdict:
-    """Check that ``strategy`` is well formed and wins almost surely on ``pomdp``."""
+    """Check that ``strategy`` is well formed and wins almost surely on ``pomdp``.
+
+    Independent of the encodings: it builds the product of the model and the strategy and checks
+    that every reachable (state, memory) pair can still reach a target.
+
+    >>> from pomsat.compiler.readers.native import from_dict
+    >>> from pomsat.compiler.strategy import Strategy, StrategyClass
+    >>> m = from_dict({"states": ["s", "G", "X"], "actions": ["go", "stop"], "initial": "s", "targets": ["G"],
+    ...                "avoid": ["X"], "transitions": {"s": {"go": {"s": "1/2", "G": "1/2"}, "stop": {"X": 1}}}})
+    >>> go, stop = m.action_names.index("go"), m.action_names.index("stop")
+    >>> verify(m, Strategy(StrategyClass(), {(0, m.obs[0]): frozenset({go})})).ok
+    True
+    >>> verify(m, Strategy(StrategyClass(), {(0, m.obs[0]): frozenset({go, stop})})).ok   # may stop in X
+    False
+    """
     problem = malformed(pomdp, strategy)
     if problem is not None:
         return Verdict(False, problem)
