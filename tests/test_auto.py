@@ -134,3 +134,26 @@ def test_agrees_with_brute_force_on_random_models() -> None:
         else:  # general strategies win, but no controller with a fixed initial memory was found
             assert general.winning and general.strategy is None, (r.reason, p)
     assert seen[WINNING] >= 10 and seen[NO_STRATEGY] >= 5, seen
+
+
+def test_memory_reductions_keep_strategies_winning() -> None:
+    """drop_unused_memory and merge_equivalent_memory on brute-force winners with 2 and 3 memory
+    states (both controllers, randomised and deterministic): never more memory, still verified,
+    and on some models strictly less."""
+    from pomsat.compiler.shrink import drop_unused_memory, merge_equivalent_memory
+    from pomsat.compiler.strategy import StrategyClass
+
+    rng = random.Random("pomsat-reduce")
+    smaller = checked = 0
+    for _ in range(150):
+        p = random_pomdp(rng)
+        for cls in (StrategyClass("fsc", 2), StrategyClass("fsc", 3, "obs", True), StrategyClass("fsc", 3, "paper")):
+            s = exists_winning(p, cls)
+            if s is None:
+                continue
+            reduced = merge_equivalent_memory(drop_unused_memory(p, s))
+            assert reduced.memory <= s.memory and reduced.cls.deterministic == s.cls.deterministic
+            assert verify(p, reduced).ok, (cls.label(), p)
+            checked += 1
+            smaller += reduced.memory < s.memory
+    assert checked >= 50 and smaller >= 10, (checked, smaller)
