@@ -1,4 +1,5 @@
-"""Writers of a :class:`Pomdp` to pomsat's native YAML/JSON format and to Storm's explicit DRN.
+"""Writers of a :class:`Pomdp` to pomsat's native YAML/JSON format, Storm's explicit DRN and
+Cassandra's ``.pomdp`` (see :func:`write_cassandra`).
 
 They exist so that generated instances (``pomsat generate``) and converted models can be handed to
 other tools and read back by :mod:`compiler.readers`. Both write line by line to a stream, so a
@@ -233,3 +234,75 @@ def write_drn(
             out.write(f"state {n} {{{pomdp.num_obs}}} init\n\taction {init_action}\n")
             for t, p in pomdp.initial:
                 out.write(f"\t\t{t} : {_drn_probability(p, exact)}\n")
+
+
+# -- Cassandra ----------------------------------------------------------------------------------
+_CASSANDRA_RESERVED = frozenset(("discount", "values", "states", "actions", "observations", "start", "include",
+                                 "exclude", "uniform", "identity", "reset", "reward", "cost", "T", "O", "R"))
+
+
+def _cassandra_names(names: tuple[str, ...]) -> list[str] | None:
+    """The names themselves when pomdp-solve's grammar takes them all (a letter, then letters,
+    digits, ``_`` or ``-``; no keyword), else None: the file then numbers them."""
+    ok = all(n and n[0].isascii() and n[0].isalpha() and all(c.isascii() and (c.isalnum() or c in "_-") for c in n)
+             and n not in _CASSANDRA_RESERVED for n in names)
+    return list(names) if ok and len(set(names)) == len(names) else None
+
+
+def write_cassandra(pomdp: Pomdp, path_or_stream: str | os.PathLike[str] | IO[str]) -> None:
+    """Write ``pomdp`` in Cassandra's ``.pomdp`` format (pomdp-solve's grammar), streaming.
+
+    pomsat's observations are deterministic, so every ``O`` entry is 1 on the state's observation.
+    The format enables every action in every state and has no targets: targets, avoid states and
+    actions a state does not enable get self-loops (which change no almost-sure answer: a
+    strategy never needs them), and the target and avoid states are listed in comments; read the
+    file back with ``--target states:...`` as the header says. Names that the grammar does not take
+    (``x=1&y=2``, ``(s, m)``) are replaced by numbers, with the original names in comments.
+    Probabilities are decimals (the format has no fractions), 17 significant digits.
+
+    >>> import io
+    >>> from pomsat.compiler.load import load_model
+    >>> out = io.StringIO()
+    >>> write_cassandra(load_model("corridor:5"), out)
+    >>> "observations:" in out.getvalue() and "O: * :" in out.getvalue()
+    True
+    """
+    n, sn, an, zn = pomdp.num_states, pomdp.state_names, pomdp.action_names, pomdp.obs_names
+    states, actions, observations = _cassandra_names(sn), _cassandra_names(an), _cassandra_names(zn)
+    s_ref = states or [str(i) for i in range(n)]
+    a_ref = actions or [str(i) for i in range(len(an))]
+    z_ref = observations or [str(i) for i in range(len(zn))]
+
+    def decimal(p: Prob) -> str:
+        return str(int(p)) if float(p).is_integer() else repr(float(p))
+
+    with _opened(path_or_stream) as out:
+        out.write("# Exported by pomsat (Cassandra .pomdp, observations deterministic)\n")
+        out.write(f"# Model: {one_line(pomdp.name)}\n")
+        for what, refs in (("targets", sorted(pomdp.targets)), ("avoid", sorted(pomdp.avoid))):
+            if refs:
+                out.write(f"# {what} (absorbing): --{'target' if what == 'targets' else 'avoid'} states:"
+                          + ",".join(s_ref[s] for s in refs) + "\n")
+        for kind, table, ok in (("state", sn, states), ("action", an, actions), ("observation", zn, observations)):
+            if ok is None:
+                for i, name in enumerate(table):
+                    out.write(f"# {kind} {i} = {one_line(name)}\n")
+        out.write("discount: 1.0\nvalues: reward\n")
+        out.write(f"states: {' '.join(states) if states else n}\n")
+        out.write(f"actions: {' '.join(actions) if actions else len(an)}\n")
+        out.write(f"observations: {' '.join(observations) if observations else len(zn)}\n")
+        if len(pomdp.initial) == 1:
+            out.write(f"start: {s_ref[pomdp.initial[0][0]]}\n")
+        else:
+            dist = dict(pomdp.initial)
+            out.write("start: " + " ".join(decimal(dist.get(s, 0)) for s in range(n)) + "\n")
+        for s in range(n):
+            row = pomdp.trans[s]
+            for a in range(len(an)):
+                if a in row:
+                    for t, p in row[a]:
+                        out.write(f"T: {a_ref[a]} : {s_ref[s]} : {s_ref[t]} {decimal(p)}\n")
+                else:
+                    out.write(f"T: {a_ref[a]} : {s_ref[s]} : {s_ref[s]} 1\n")
+        for s in range(n):
+            out.write(f"O: * : {s_ref[s]} : {z_ref[pomdp.obs[s]]} 1\n")

@@ -7,11 +7,13 @@ import sys
 from pathlib import Path
 
 
+from pomsat.compiler.chain import induced_chain, write_chain_drn
 from pomsat.compiler.errors import UsageError
+from pomsat.compiler.model import Pomdp
 from pomsat.compiler.result import NO_STRATEGY, WINNING
 from pomsat.compiler.strategy_file import dump_strategy, write_strategy
 from pomsat.runners.draw import add_draw_options, check_draw_args, draw_from_args
-from pomsat.compiler.strategy import StrategyClass
+from pomsat.compiler.strategy import Strategy, StrategyClass
 from pomsat.runners.auto import AUTO_MAX_MEMORY, solve_auto
 from pomsat.runners.options import (add_class_options, add_model_options, auto_strategy, classes_from_args, k_from_args,
                                     model_from_args, positive_number, printable_name)
@@ -30,6 +32,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--mem-limit", type=positive_number, default=None, metavar="MB", help="memory limit per solver run")
     p.add_argument("--json", action="store_true", help="print the result object as JSON")
     p.add_argument("--strategy-out", default=None, metavar="FILE", help="write the strategy (YAML or .json)")
+    p.add_argument("--export-chain", default=None, metavar="FILE.drn",
+                   help="write the Markov chain the strategy induces (Storm DRN, label goal) for Storm to check")
     p.add_argument("--workdir", default=None, metavar="DIR", help="keep the CNF files and solver outputs here")
     p.add_argument("--no-shrink", dest="shrink", action="store_false", help="report the strategy as decoded")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress lines on stderr")
@@ -51,6 +55,7 @@ def request_from_args(args: argparse.Namespace) -> SolveRequest:
 
 
 def run(args: argparse.Namespace) -> int:
+    check_chain_path(args.export_chain)
     pomdp = model_from_args(args)
     check_draw_args(args, pomdp)
     req = request_from_args(args)
@@ -65,11 +70,27 @@ def run(args: argparse.Namespace) -> int:
         write_strategy(args.strategy_out, result["strategy"])
     for line in draw_from_args(args, pomdp, outcome.strategy):
         print(f"pomsat: {line}", file=sys.stderr)
+    if args.export_chain:
+        export_chain(pomdp, outcome.strategy, args.export_chain)
     if args.json:
         print(outcome.to_json())
     else:
         print(render_text(result))
     return for_answer(outcome.answer) if args.exit_status else DONE
+
+
+def check_chain_path(path: str | None) -> None:
+    """``--export-chain`` takes a ``.drn`` name (checked before any work is done)."""
+    if path is not None and not path.lower().endswith(".drn"):
+        raise UsageError(f"--export-chain {path}: the chain is written as Storm DRN, FILE.drn")
+
+
+def export_chain(pomdp: Pomdp, strategy: Strategy | None, path: str) -> None:
+    """``--export-chain``: the induced chain of a found strategy; none found, nothing written."""
+    if strategy is None:
+        print(f"pomsat: no strategy, so no chain written to {path}", file=sys.stderr)
+        return
+    write_chain_drn(induced_chain(pomdp, strategy), path, pomdp.name)
 
 
 def render_text(result: dict) -> str:

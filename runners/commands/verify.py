@@ -15,10 +15,12 @@ import sys
 import time
 from typing import Any
 
+from pomsat.compiler.chain import induced_chain, write_chain_drn
 from pomsat.compiler.strategy_file import read_strategy
 from pomsat.compiler.verify import verify
 from pomsat.runners.draw import add_draw_options, check_draw_args, draw_from_args
 from pomsat.runners.exit_codes import CHECK_FAILED, DONE
+from pomsat.runners.commands.solve import check_chain_path
 from pomsat.runners.options import add_model_options, model_from_args
 
 
@@ -33,10 +35,13 @@ def register(subparsers: Any) -> None:
     p.add_argument("strategy_file", metavar="STRATEGY", help="strategy file (.yaml/.yml/.json)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     add_draw_options(p)
+    p.add_argument("--export-chain", default=None, metavar="FILE.drn",
+                   help="also write the Markov chain the strategy induces (Storm DRN, label goal) for Storm to check")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    check_chain_path(args.export_chain)
     pomdp = model_from_args(args)
     check_draw_args(args, pomdp)
     strategy = read_strategy(args.strategy_file, pomdp)
@@ -45,6 +50,8 @@ def run(args: argparse.Namespace) -> int:
     elapsed = time.perf_counter() - start
     for line in draw_from_args(args, pomdp, strategy):  # a losing strategy is drawn too
         print(f"pomsat: {line}", file=sys.stderr)
+    if args.export_chain:
+        write_chain_drn(induced_chain(pomdp, strategy), args.export_chain, pomdp.name)
     if args.json:
         print(json.dumps({
             "verified": verdict.ok,
