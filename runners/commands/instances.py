@@ -30,7 +30,9 @@ def run(args: argparse.Namespace) -> int:
     for r in rows:
         counts[r["expected"]] = counts.get(r["expected"], 0) + 1
     dups = sum(1 for r in rows if r["duplicate_of"])
-    same = f" in {len(rows) - dups} files ({dups} the same CNF as another, see duplicate_of)" if dups else ""
+    kept = len(rows) - dups
+    same = (f" in {kept} file{'' if kept == 1 else 's'} ({dups} the same CNF as another, see duplicate_of)"
+            if dups else "")
     print(f"wrote {len(rows)} instances to {args.output}{same} ("
           + ", ".join(f"{n} {k}" for k, n in sorted(counts.items())) + "); instances.csv, README.md")
     return 0
