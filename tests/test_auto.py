@@ -79,6 +79,9 @@ def test_twin_corridors_no_strategy_of_any_kind_from_the_explicit_algorithm() ->
     assert r.answer == NO_STRATEGY and r.complete and r.status == EXPLICIT, r.reason
     assert "no strategy of any kind" in r.reason
     assert any(a["encoding"] == "explicit" and a.get("answer") == "losing" for a in r.attempts)
+    text = pomsat("solve", "corridor:5", "-q")
+    assert text.returncode == 0 and "answer: no-strategy (complete)" in text.stdout
+    assert "class: any (general strategies" in text.stdout
 
 
 def test_memory_needed_wins_with_two_memory_states_proven_minimal() -> None:

@@ -98,6 +98,8 @@ def render_text(result: dict) -> str:
     label = "memoryless" if cls["kind"] == "memoryless" else f"fsc, {cls['memory']} memory states, {cls['controller']} controller"
     if cls.get("deterministic"):
         label += ", deterministic"
+    if result["answer"] == NO_STRATEGY and result.get("encoding") == "explicit":
+        label = "any (general strategies: the belief-support algorithm)"
     lines = [f"answer: {result['answer']}" + (" (complete)" if result["complete"] and result["answer"] == NO_STRATEGY else ""),
              f"class: {label}"]
     if result["answer"] == WINNING:
