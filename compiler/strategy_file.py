@@ -2,7 +2,8 @@
 
 A strategy file holds :meth:`Strategy.to_named <pomsat.compiler.strategy.Strategy.to_named>`'s
 mapping (the model's own names): ``pomsat solve --strategy-out`` and ``pomsat decode
---strategy-out`` write it, ``pomsat verify`` reads it back. A name ending in ``.json`` means JSON,
+--strategy-out`` write it, ``pomsat verify`` reads it back. Written by a command, it is stamped with the model's name and
+fingerprint (``model:``), and read back only for a model with that fingerprint. A name ending in ``.json`` means JSON,
 anything else YAML. Any problem reading one is a :class:`~pomsat.compiler.errors.ModelError` naming
 the file (and line); a file that cannot be written is a :class:`~pomsat.compiler.errors.UsageError`.
 """
@@ -39,8 +40,19 @@ def dump_strategy(named: Mapping[str, Any], as_json: bool = False) -> str:
     return json.dumps(named, indent=2) if as_json else yaml.safe_dump(dict(named), sort_keys=False)
 
 
-def write_strategy(path: str | os.PathLike[str], named: Mapping[str, Any]) -> None:
-    """Write a named strategy to ``path`` (JSON for ``.json``, else YAML)."""
+def with_model(named: Mapping[str, Any], pomdp: Pomdp) -> dict[str, Any]:
+    """The named strategy stamped with the model it was made for (name, fingerprint).
+
+    :func:`read_strategy` refuses a stamped strategy for a model with another fingerprint.
+    """
+    return {"model": {"name": pomdp.name, "fingerprint": pomdp.fingerprint()},
+            **{k: v for k, v in named.items() if k != "model"}}
+
+
+def write_strategy(path: str | os.PathLike[str], named: Mapping[str, Any], pomdp: Pomdp | None = None) -> None:
+    """Write a named strategy to ``path`` (JSON for ``.json``, else YAML), stamped with ``pomdp``'s fingerprint."""
+    if pomdp is not None:
+        named = with_model(named, pomdp)
     try:
         with open(path, "w", encoding="utf-8") as fh:
             fh.write(dump_strategy(named, _is_json(path)))
@@ -79,6 +91,14 @@ def read_strategy(path: str | os.PathLike[str], pomdp: Pomdp) -> Strategy:
         raise ModelError(f"not valid {'JSON' if _is_json(where) else 'YAML'}: {exc}", where, line) from None
     if not isinstance(data, dict):
         raise ModelError("a strategy file must hold a mapping with 'class' and 'actions'", where)
+    stamp = data.get("model")
+    if stamp is not None:
+        if not isinstance(stamp, dict) or not isinstance(stamp.get("fingerprint"), str):
+            raise ModelError("'model' must be a mapping with the model's 'fingerprint'", where)
+        if stamp["fingerprint"] != pomdp.fingerprint():
+            raise ModelError(f"the strategy was written for model {stamp.get('name')!r} with fingerprint "
+                             f"{stamp['fingerprint']}, not for this one ({pomdp.name!r}, fingerprint "
+                             f"{pomdp.fingerprint()})", where)
     try:
         return Strategy.from_named(data, pomdp, path=where)
     except ValueError as exc:

@@ -25,6 +25,7 @@ from pomsat.compiler.shrink import shrink
 from pomsat.compiler.strategy import Strategy, StrategyClass
 from pomsat.compiler.verify import Verdict, verify
 from pomsat.runners.executor import Limits
+from pomsat.runners.proof_check import ProofCheck, check_proof_file
 from pomsat.runners.registry import SolverEntry
 from pomsat.runners.solver_run import SolverResult, run_solver
 
@@ -49,6 +50,8 @@ class Attempt:
     strategy: Strategy | None = None
     verdict: Verdict | None = None
     verify_s: float = 0.0
+    #: the independent checker's verdict on the solver's UNSAT proof (``--certify``)
+    proof_check: ProofCheck | None = None
 
     @property
     def complete(self) -> bool:
@@ -77,10 +80,19 @@ class Attempt:
         """The solver's model checked against the CNF but its strategy failed the verifier (a bug)."""
         return self.status == SAT and self.verdict is not None and not self.verdict.ok
 
-    def solve(self, entry: SolverEntry, limits: Limits, workdir: Path) -> SolverResult:
-        """Run ``entry`` on the compiled CNF (the model is checked against it by the solver runner)."""
-        self.run = run_solver(entry, self.compiled.cnf_path, limits, workdir)
+    def solve(self, entry: SolverEntry, limits: Limits, workdir: Path, proof: Path | None = None) -> SolverResult:
+        """Run ``entry`` on the compiled CNF (the model is checked against it by the solver runner).
+
+        ``proof``: ask the solver for a proof there (checked by :meth:`certify`).
+        """
+        self.run = run_solver(entry, self.compiled.cnf_path, limits, workdir, proof=proof)
         return self.run
+
+    def certify(self, proof: Path, limits: Limits | None, workdir: Path) -> ProofCheck | None:
+        """Check an UNSAT run's ``proof`` with the independent checker (nothing to check otherwise)."""
+        if self.status == UNSAT:
+            self.proof_check = check_proof_file(self.compiled.cnf_path, proof, limits, workdir)
+        return self.proof_check
 
     def check(self, pomdp: Pomdp, run: SolverResult | None = None, *, shrink_strategy: bool = False) -> None:
         """Decode a SAT run's model into a strategy and verify it (shrunk and verified again if asked).
@@ -112,6 +124,8 @@ class Attempt:
         }
         if self.verdict is not None:
             out["verified"] = self.verdict.ok
+        if self.proof_check is not None:
+            out["proof_check"] = self.proof_check.as_dict()
         return out
 
 

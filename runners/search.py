@@ -33,6 +33,7 @@ from pomsat.compiler.strategy import Strategy, StrategyClass
 from pomsat.compiler.verify import verify
 from pomsat.runners.attempt import attempt
 from pomsat.runners.executor import Limits
+from pomsat.runners.proof_check import REJECTED, certificate, check_limits, require_proofs
 from pomsat.runners.registry import Registry, load_registry
 
 
@@ -52,6 +53,8 @@ class SolveRequest:
     shrink: bool = True
     solvers_file: str | None = None
     command_line: list[str] = field(default_factory=list)
+    #: ask the solver for a DRAT proof of each complete UNSAT and check it independently
+    certify: bool = False
 
     def __post_init__(self) -> None:
         if not self.classes:
@@ -85,6 +88,8 @@ class SolveResult:
     reason: str = ""
     attempts: list[dict[str, Any]] = field(default_factory=list)
     memory_minimal: bool | None = None
+    #: the answer carries its certificate (``certified``, ``certificate`` in :meth:`as_dict`)
+    certify: bool = False
 
     def as_dict(self) -> dict[str, Any]:
         """The result object as JSON holds it (strategy with the model's names).
@@ -103,6 +108,9 @@ class SolveResult:
         }
         if self.answer == WINNING:
             out["memory_minimal"] = self.memory_minimal
+        if self.certify:
+            out["certificate"] = certificate(self.answer, self.status, out["attempts"], out["model"]["fingerprint"])
+            out["certified"] = out["certificate"]["certified"]
         return out
 
     def to_json(self, indent: int | None = 2) -> str:
@@ -145,10 +153,12 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
     """Search ``req``'s classes in order for a verified winning strategy (see the module's text)."""
     registry = registry or load_registry(req.solvers_file)
     entry = registry.get(req.solver)
+    if req.certify:
+        require_proofs(entry, registry)
     say = progress or (lambda _msg: None)
     clock = _Clock(req.time_limit)
     result = SolveResult(pomdp=pomdp, strategy_class=req.classes[0], encoding=req.encoding,
-                         solver={"name": entry.name, "version": None})
+                         solver={"name": entry.name, "version": None}, certify=req.certify)
     times = result.times
     t0 = time.perf_counter()
     pre = preprocess_for(pomdp, req.encoding, req.preprocess)
@@ -195,13 +205,25 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
                 result.cnf = {"variables": comp.num_vars, "clauses": comp.num_clauses, "gbd_hash": comp.gbd_hash}
                 result.k = k
                 say(f"solving {comp.num_vars} variables, {comp.num_clauses} clauses with {entry.name}")
-                run = step.solve(entry, Limits(time_s=left, mem_mb=req.mem_limit_mb), workdir)
+                proof = workdir / (_safe(stem) + ".drat") if req.certify else None
+                run = step.solve(entry, Limits(time_s=left, mem_mb=req.mem_limit_mb), workdir, proof=proof)
                 step.check(pomdp, shrink_strategy=req.shrink)
                 times["solve_s"] += run.wall_s
                 times["verify_s"] += step.verify_s
                 result.solver["version"] = run.version
                 result.status = run.status
+                check = None
+                if proof is not None and run.status == UNSAT and step.complete:
+                    say(f"checking the solver's proof ({proof.stat().st_size if proof.exists() else 0} bytes)")
+                    check = step.certify(proof, check_limits(clock.remaining(), req.mem_limit_mb), workdir)
+                    times["check_s"] = times.get("check_s", 0.0) + check.check_s
+                elif proof is not None and proof.exists():
+                    proof.unlink()  # a proof of nothing the answer rests on (SAT, or UNSAT below the bound)
                 result.attempts.append(step.as_dict())
+                if check is not None and not check.ok:
+                    outcome = result.status = ERROR if check.status in (REJECTED, ERROR) else check.status
+                    unknown_reason = f"proof check {check.status}: {check.reason}"
+                    break
                 if step.verified:
                     outcome = WINNING
                     result.strategy, result.verified = step.strategy, True
@@ -227,7 +249,7 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
                 return result
             if outcome != NO_STRATEGY:
                 proven_below = False
-                if outcome == ERROR:
+                if outcome not in (ANSWER_UNKNOWN, NO_STRATEGY):  # an error, or a proof check stopped
                     break
                 remaining = clock.remaining()
                 if remaining is not None and remaining <= 0:

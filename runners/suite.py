@@ -48,7 +48,7 @@ SUITE_KEYS = ("name", "description", "solvers", "limits", "repetitions", "instan
 INSTANCE_KEYS = ("model", "name", "target", "avoid", "expected", "params")
 LIMIT_KEYS = ("time_s", "mem_mb")
 SAT_KEYS = ("solver", "encoding", "controller", "strategy", "memory", "max_memory", "k",
-            "deterministic", "preprocess", "symmetry")
+            "deterministic", "preprocess", "symmetry", "certify")
 CONFIG_KEYS = ("name", "explicit", "only", *SAT_KEYS)
 DEFAULT_LIMITS = {"time_s": 60.0, "mem_mb": None}
 
@@ -370,6 +370,8 @@ def _normalise_configuration(where: _Where, kp: list[str | int], entry: Mapping[
     )
     if cls.kind == "memoryless":
         conf["controller"] = "obs"
+    if _as_bool(where, [*kp, "certify"], entry.get("certify", False)):
+        conf["certify"] = True  # only when asked: configurations without it keep their old shape
     return conf
 
 
@@ -384,6 +386,13 @@ def _check_solvers(where: _Where, configurations: Sequence[Mapping[str, Any]], s
         if not c["explicit"] and c["solver"] not in registry:
             raise where.error(["configurations", i, "solver"],
                               f"unknown solver {c['solver']!r} (known: {', '.join(registry.names()) or 'none'})")
+        if c.get("certify"):
+            from pomsat.runners.proof_check import require_proofs
+
+            try:
+                require_proofs(registry.get(c["solver"]), registry)
+            except UsageError as exc:
+                raise where.error(["configurations", i, "certify"], str(exc)) from None
 
 
 # -- instances ----------------------------------------------------------------------------------

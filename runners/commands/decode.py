@@ -79,7 +79,7 @@ def run(args: argparse.Namespace) -> int:
     verdict = verify(pomdp, strategy)
     named = strategy.to_named(pomdp)
     if args.strategy_out:
-        write_strategy(args.strategy_out, named)
+        write_strategy(args.strategy_out, named, pomdp)
     if args.json:
         print(json.dumps({"verified": verdict.ok, "reason": verdict.reason, "strategy": named}, indent=2))
     else:

@@ -31,6 +31,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--time-limit", type=positive_number, default=None, metavar="S", help="wall-clock budget for all solver calls (--strategy auto: for the whole schedule, default 120)")
     p.add_argument("--mem-limit", type=positive_number, default=None, metavar="MB", help="memory limit per solver run")
     p.add_argument("--json", action="store_true", help="print the result object as JSON")
+    p.add_argument("--certify", action="store_true",
+                   help="an answer with its certificate: the solver's DRAT proof of each complete UNSAT, "
+                        "checked by an independent checker (dratify) under the same limits; a winning "
+                        "strategy verified and written with the model's fingerprint (--strategy-out)")
     p.add_argument("--strategy-out", default=None, metavar="FILE", help="write the strategy (YAML or .json)")
     p.add_argument("--export-chain", default=None, metavar="FILE.drn",
                    help="write the Markov chain the strategy induces (Storm DRN, label goal) for Storm to check")
@@ -50,7 +54,7 @@ def request_from_args(args: argparse.Namespace) -> SolveRequest:
         classes=classes, k=k_from_args(args), encoding=args.encoding or "layered", solver=args.solver, time_limit=args.time_limit,
         mem_limit_mb=args.mem_limit, preprocess=args.preprocess, symmetry=args.symmetry,
         workdir=Path(args.workdir) if args.workdir else None, shrink=args.shrink,
-        solvers_file=args.solvers, command_line=["pomsat", *sys.argv[1:]],
+        solvers_file=args.solvers, command_line=["pomsat", *sys.argv[1:]], certify=args.certify,
     )
 
 
@@ -65,9 +69,10 @@ def run(args: argparse.Namespace) -> int:
         outcome = solve_auto(pomdp, req, max_memory=max_memory, progress=progress)
     else:
         outcome = solve(pomdp, req, progress=progress)
+    outcome.certify = req.certify  # the auto schedule builds its own result
     result = outcome.as_dict()
     if args.strategy_out and result.get("strategy"):
-        write_strategy(args.strategy_out, result["strategy"])
+        write_strategy(args.strategy_out, result["strategy"], pomdp)
     for line in draw_from_args(args, pomdp, outcome.strategy):
         print(f"pomsat: {line}", file=sys.stderr)
     if args.export_chain:
@@ -108,6 +113,8 @@ def render_text(result: dict) -> str:
             lines.append(f"smallest memory: {'proven' if result['memory_minimal'] else 'not proven'}")
     if result.get("reason"):
         lines.append(f"reason: {result['reason']}")
+    if "certificate" in result:
+        lines.append(render_certificate(result["certificate"]))
     solver = result["solver"]
     t = result["times"]
     lines.append(f"encoding: {result['encoding']}, k: {result['k'] if result['k'] is not None else '-'}, "
@@ -118,3 +125,12 @@ def render_text(result: dict) -> str:
         lines.append("strategy:")
         lines.append("  " + dump_strategy(result["strategy"]).rstrip().replace("\n", "\n  "))
     return "\n".join(lines)
+
+
+def render_certificate(cert: dict) -> str:
+    """One line: whether the answer is certified, and by what (proof sizes and check times)."""
+    if cert["kind"] == "drat" or cert["proofs"]:
+        proofs = ", ".join(f"{p['proof_bytes']} bytes {p['status'].lower()} in {p['check_s']:.3f}s"
+                           for p in cert["proofs"]) or "none"
+        return f"certified: {'yes' if cert['certified'] else 'no'} ({cert['checker']}: {proofs})"
+    return f"certified: {'yes' if cert['certified'] else 'no'} ({cert['reason']})"
