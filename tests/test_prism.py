@@ -141,6 +141,11 @@ def test_names_come_from_the_model(walk: Path) -> None:
     assert {p.state_names[s] for s in p.avoid} == {"x=2&y=1&z=0"}
     maze = load_model(str(EXAMPLES / "maze_2.prism"), targets=["label:goal"])
     assert "o=7" in maze.obs_names and {"east", "west", "north", "south"} <= set(maze.action_names)
+    # observable "name" = expression: named by which of them hold
+    concise = load_model(str(EXAMPLES / "maze-concise.prism"), prop="F goal")
+    at = concise.state_names.index("clk=1&x=0&y=1")
+    assert concise.obs_names[concise.obs[at]] == "can_u&!can_r&can_d&!can_l&!obs_goal&!obs_bad"
+    assert len(set(concise.obs_names)) == concise.num_obs
     # --prop 'F "goal"' and --target label:goal select the same states
     same = load_model(str(EXAMPLES / "maze_2.prism"), prop='F "goal"')
     assert same.targets == maze.targets and same.state_names == maze.state_names

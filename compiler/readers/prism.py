@@ -106,16 +106,25 @@ def _valuation_name(valuations: Any, entity: int) -> str:
     return "&".join(p for p in parts if p) or str(entity)
 
 
-def _observation_names(model: Any) -> list[str]:
-    """``o=3`` from the valuations of the ``observables``; Storm's own observation numbers
-    (``obs3``) when those do not tell the observations apart (stormpy 2.0 gives every
-    ``observable "name" = expression`` the same few valuations)."""
+def _observation_names(model: Any, named: Sequence[tuple[str, set[int]]] = ()) -> list[str]:
+    """``o=3`` from the valuations of the ``observables``; for ``observable "can_u" = expr``
+    declarations ``can_u&!can_r`` from the states where each expression holds (stormpy 2.0's
+    valuations of those are wrong: the same few for every observation); Storm's own observation
+    numbers (``obs3``) when neither tells the observations apart."""
     count = model.nr_observations
     if model.has_observation_valuations():
         ov = model.observation_valuations
         names = [_valuation_name(ov, z) for z in range(count)]
         if len(set(names)) == count:
             return names
+    if named:
+        first: dict[int, int] = {}
+        for s in range(model.nr_states):
+            first.setdefault(model.get_observation(s), s)
+        if len(first) == count:
+            names = ["&".join(n if first[z] in holds else f"!{n}" for n, holds in named) for z in range(count)]
+            if len(set(names)) == count:
+                return names
     return [f"obs{z}" for z in range(count)]
 
 
@@ -143,6 +152,20 @@ class _PrismRead:
         """The first line that starts with ``word`` (a regex), followed on that line by ``rest``."""
         m = re.search(rf"^[ \t]*{word}\b{rest}", self.text, re.MULTILINE)
         return self.text.count("\n", 0, m.start()) + 1 if m else None
+
+    def named_observables(self, program: Any) -> list[tuple[str, Any]]:
+        """``observable "NAME" = EXPR;`` declarations as (NAME, state formula), parsed by Storm."""
+        clean = re.sub(r"//[^\n]*", "", self.text)
+        found = re.findall(r'\bobservable\s+"([^"]+)"\s*=\s*([^;]+);', clean)
+        out = []
+        for name, expr in found:
+            try:
+                with _quiet(self.stormpy):
+                    prop = self.stormpy.parse_properties(f"Pmax=? [F ({expr})]", program)[0]
+            except RuntimeError:
+                return []  # names are a convenience: Storm's numbers then
+            out.append((name, prop.get_raw_formula().subformula.subformula))
+        return out
 
     def parse(self) -> Any:
         stormpy = self.stormpy
@@ -209,6 +232,8 @@ def read(path: str, targets: Sequence[str] = (), avoid: Sequence[str] = (), *,
     # Built for the state formulas, not the property: Storm would make the property's target and
     # avoid states terminal and drop what lies behind them (same answer, a different model).
     state_formulas = [f for f in path_formula or () if f is not None]
+    named_observables = r.named_observables(program)
+    state_formulas += [f for _name, f in named_observables]
     options = stormpy.BuilderOptions(state_formulas) if state_formulas else stormpy.BuilderOptions()
     options.set_build_choice_labels()
     options.set_build_all_labels()
@@ -262,7 +287,7 @@ def read(path: str, targets: Sequence[str] = (), avoid: Sequence[str] = (), *,
     b.declare_states(names)
     obs_of: dict[str, str] = {}
     if is_pomdp:
-        obs_names = _observation_names(model)
+        obs_names = _observation_names(model, [(name, _states(stormpy, model, f)) for name, f in named_observables])
         for s in range(n):
             obs_of[names[s]] = obs_names[model.get_observation(s)]
             b.set_observation(names[s], obs_of[names[s]], r.keyword_line("observables?"))
