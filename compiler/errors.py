@@ -31,3 +31,8 @@ class ModelError(PomsatError):
 
 class UsageError(PomsatError):
     """A command-line or API argument is not of the expected form (exit 2)."""
+
+
+class StorageError(PomsatError):
+    """Writing a result failed (a full disk, a read-only folder): one line naming the path and
+    the errno; the command line exits 1, not 2 (the input was fine)."""

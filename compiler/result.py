@@ -42,15 +42,16 @@ STATUSES: Final = (*SOLVER_STATUSES, PREPROCESS, TRIVIAL, EXPLICIT)
 SOLVER_ANSWERS: Final = (SAT, UNSAT)
 
 #: the executor's name of the limit that stopped a process -> the status it means
-_LIMIT_STATUS: Final = {"time": TIMEOUT, "cpu": TIMEOUT, "memory": MEMOUT}
+#: a run stopped at the output limit printed too much to be trusted or read: an ERROR
+_LIMIT_STATUS: Final = {"time": TIMEOUT, "cpu": TIMEOUT, "memory": MEMOUT, "output": ERROR}
 LIMITS: Final = tuple(_LIMIT_STATUS)
 
 
 def status_for_limit(limit: str) -> str:
-    """The status of a run stopped at ``limit`` (``time``, ``cpu`` or ``memory``).
+    """The status of a run stopped at ``limit`` (``time``, ``cpu``, ``memory`` or ``output``).
 
-    >>> status_for_limit("cpu"), status_for_limit("memory")
-    ('TIMEOUT', 'MEMOUT')
+    >>> status_for_limit("cpu"), status_for_limit("memory"), status_for_limit("output")
+    ('TIMEOUT', 'MEMOUT', 'ERROR')
     """
     try:
         return _LIMIT_STATUS[limit]

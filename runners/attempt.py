@@ -121,6 +121,7 @@ class Attempt:
             "gbd_hash": comp.gbd_hash, "compile_s": round(comp.compile_s, 4),
             "solve_s": round(run.wall_s, 4) if run else None,
             "cpu_s": run.cpu_s if run else None, "peak_rss_mb": run.peak_rss_mb if run else None,
+            "containment": run.containment if run else None,
         }
         if self.verdict is not None:
             out["verified"] = self.verdict.ok

@@ -6,17 +6,27 @@ record exists exactly for each finished task. A task is one solver process at a 
 workers never use more than ``jobs`` cores; ``jobs`` is capped at the cores this process may use
 and at what the memory limit allows.
 
+Claims. A worker runs a task only under its claim (:func:`runners.records.claim`), and only if it
+still has no record then, so two benches on one results folder share the work: each task runs
+once, the second bench runs what the first has not claimed and counts the rest as done elsewhere.
+
+A dead worker. The pool (:mod:`runners.pool`) notices a worker that dies (SIGKILL, the OOM
+killer): its task gets an ERROR record saying so, its run is killed by the run's supervisor
+(which dies with its worker), a new worker takes its place and the other tasks go on.
+
+A file at a task's record path that is not that task's record is a warning naming the file, and
+the task runs again (its record replaces the file). A symbolic link there is an error.
+
 Interruption. Workers ignore SIGINT (a terminal's Ctrl-C reaches the whole foreground group): the
-parent alone decides. On Ctrl-C or SIGTERM the parent terminates the pool (SIGTERM to each
-worker); a worker then SIGKILLs the process groups of all its descendants (its solver or explicit
-child, which lead their own sessions, and whatever they started) and exits at once. Records
-already written stay; a worker killed while writing leaves only a hidden temporary file, which is
+parent alone decides. On Ctrl-C, SIGTERM or SIGHUP the parent terminates the pool (SIGTERM to
+each worker); a worker then stops its runs' supervisors (each kills its whole run) and exits at
+once. Workers also die with the parent, however it died (``PR_SET_PDEATHSIG``). Records already
+written stay; a worker killed while writing leaves only a hidden temporary file, which is
 removed. The next run skips every task that has a record.
 """
 
 from __future__ import annotations
 
-import multiprocessing
 import os
 import signal
 import time
@@ -28,11 +38,16 @@ from typing import Any, Callable, Iterator, Sequence
 import psutil
 
 from pomsat.compiler.result import WRONG
+from pomsat.runners.executor import STOP_SIGNALS
+from pomsat.runners.pool import JobFailed, Pool, WorkerDied
 from pomsat.runners.progress import progress_bar
-from pomsat.runners.records import (JSONL_NAME, RECORDS_DIR, RecordExists, append_jsonl, existing_record, read_record,
-                             record_path, regenerate_jsonl, remove_tmp_of, write_record)
+from pomsat.runners.records import (JSONL_NAME, RECORDS_DIR, RecordExists, claim, has_record, read_record,
+                                    record_path, regenerate_jsonl, remove_tmp_of, task_done, write_record)
 from pomsat.runners.suite import Suite, Task, expand
-from pomsat.runners.tasks import run_task
+from pomsat.runners.tasks import error_record, run_task
+
+#: seconds between two regenerations of ``records.jsonl`` while the bench runs
+JSONL_EVERY_S = 1.0
 
 
 @dataclass
@@ -46,6 +61,7 @@ class BenchSummary:
     statuses: Counter[str] = field(default_factory=Counter)
     verdicts: Counter[str] = field(default_factory=Counter)
     wrong: list[str] = field(default_factory=list)
+    elsewhere: int = 0  # tasks another bench on the same folder claimed or finished meanwhile
     interrupted: bool = False
     wall_s: float = 0.0
     notes: list[str] = field(default_factory=list)
@@ -74,11 +90,15 @@ def choose_jobs(requested: int | None, mem_mb: int | None, notes: list[str]) -> 
     return max(1, jobs)
 
 
-def pending_tasks(tasks: Sequence[Task], results: Path, force: bool) -> tuple[list[Task], int]:
-    """The tasks to run (those without a record, or all with ``force``) and how many are skipped."""
+def pending_tasks(tasks: Sequence[Task], results: Path, force: bool,
+                  warn: Callable[[str], None] | None = None) -> tuple[list[Task], int]:
+    """The tasks to run (those without a record, or all with ``force``) and how many are skipped.
+
+    A file at a record path that is not the task's record is reported to ``warn``; the task runs.
+    """
     if force:
         return list(tasks), 0
-    todo = [t for t in tasks if existing_record(results, t) is None]
+    todo = [t for t in tasks if not task_done(results, t, warn)]
     return todo, len(tasks) - len(todo)
 
 
@@ -87,25 +107,36 @@ def _init_worker() -> None:
     # A no-op handler rather than SIG_IGN: an ignored SIGINT would be inherited by the solvers
     # (and minisat needs SIGINT as its soft limit signal); a handled one is reset by exec.
     signal.signal(signal.SIGINT, lambda signum, frame: None)
-    signal.signal(signal.SIGTERM, _die_with_descendants)
+    for sig in STOP_SIGNALS:
+        signal.signal(sig, _die_with_descendants)
 
 
 def _die_with_descendants(signum: int, frame: object) -> None:
-    """SIGTERM in a worker (the pool is terminated): SIGKILL every process it started, then exit.
+    """SIGTERM in a worker (the pool is terminated, or the parent died): stop every run, exit.
 
-    This does not rely on the executor's own clean-up, which cannot see a child whose
-    ``subprocess.Popen`` call the signal interrupted (the child exists, Popen has not returned).
-    A solver leads its own session, but it stays this worker's child, so the worker's descendants
-    are exactly the trees to kill: their process groups first (a group kill also catches a process
-    being forked), then each descendant (those that left their group).
+    The worker's children are the supervisors of its runs (and a supervisor being started):
+    SIGTERM makes each kill its whole run and exit; whatever is left after a few seconds is
+    SIGKILLed. This does not rely on the executor's own clean-up, which the signal may interrupt
+    anywhere.
     """
     kill_descendants()
     os._exit(128 + signum)
 
 
-def kill_descendants() -> None:
-    """SIGKILL this process's descendants and their process groups (never its own group)."""
+def kill_descendants(timeout: float = 5.0) -> None:
+    """Stop this process's descendants: SIGTERM to its children (run supervisors kill their runs
+    then), then SIGKILL to every descendant and process group still there (never our own group)."""
     me = psutil.Process()
+    try:
+        children = me.children()
+    except psutil.Error:
+        children = []
+    for proc in children:
+        try:
+            proc.terminate()
+        except psutil.Error:
+            pass
+    psutil.wait_procs(children, timeout=timeout)
     own_group = os.getpgid(0)
     try:
         descendants = me.children(recursive=True)
@@ -129,25 +160,34 @@ def kill_descendants() -> None:
             pass
 
 
-def _work(job: tuple[Task, str, bool]) -> tuple[dict[str, Any], bool, int]:
-    """Run one task in a worker and write its record; returns (record, written, worker pid)."""
+def _work(job: tuple[Task, str, bool]) -> tuple[dict[str, Any] | None, bool, int]:
+    """Run one task in a worker and write its record; returns (record, written, worker pid).
+
+    The record is None when another bench holds the task's claim or finished it meanwhile.
+    """
     task, results, force = job
-    record = run_task(task)
     path = record_path(results, task)
-    try:
-        write_record(path, record, force=force)
-    except RecordExists:  # another run wrote it meanwhile: that record stands
-        return read_record(path), False, os.getpid()
+    with claim(path) as mine:
+        if not mine or (not force and task_done(results, task, warn=lambda message: None)):
+            return None, False, os.getpid()
+        replace = force or os.path.lexists(path)  # not a record of this task: it is replaced
+        record = run_task(task)
+        try:
+            write_record(path, record, force=replace)
+        except RecordExists:  # another run wrote it meanwhile: that record stands
+            return read_record(path), False, os.getpid()
     return record, True, os.getpid()
 
 
 # -- the parent side ------------------------------------------------------------------------------
 def bench(suite: Suite, results_root: str | os.PathLike[str] = "results", jobs: int | None = None,
           force: bool = False, filter_text: str | None = None, progress: bool = True,
-          on_record: Callable[[dict[str, Any]], None] | None = None) -> BenchSummary:
+          on_record: Callable[[dict[str, Any]], None] | None = None,
+          warn: Callable[[str], None] | None = None) -> BenchSummary:
     """Run the suite's tasks that have no record yet; see the module docstring.
 
-    Raises nothing on Ctrl-C: the summary says ``interrupted`` (the command exits 130).
+    Raises nothing on Ctrl-C: the summary says ``interrupted`` (the command exits 130). Raises
+    :class:`~compiler.errors.StorageError` if a record cannot be written (after stopping the pool).
     """
     results = Path(results_root)
     suite_dir = results / suite.name
@@ -155,14 +195,15 @@ def bench(suite: Suite, results_root: str | os.PathLike[str] = "results", jobs: 
     if filter_text:
         tasks = [t for t in tasks if filter_text in t.id]
     summary = BenchSummary(suite=suite.name, results=suite_dir, total=len(tasks))
-    todo, summary.skipped = pending_tasks(tasks, results, force)
+    todo, summary.skipped = pending_tasks(tasks, results, force, warn)
     summary.jobs = choose_jobs(jobs, suite.limits.mem_mb, summary.notes) if todo else 0
     start = time.monotonic()
     suite_dir.mkdir(parents=True, exist_ok=True)
+    quiet = (lambda message: None)  # the warnings were given once, by pending_tasks
     if todo:
-        regenerate_jsonl(suite_dir)  # start the append-only view from what is on disk
+        regenerate_jsonl(suite_dir, quiet)
         _run_pool(todo, results, force, summary, progress, on_record)
-    regenerate_jsonl(suite_dir)
+    regenerate_jsonl(suite_dir, quiet)
     summary.wall_s = time.monotonic() - start
     return summary
 
@@ -171,34 +212,57 @@ def _raise_interrupt(signum: int, frame: object) -> None:
     raise KeyboardInterrupt(f"signal {signum}")
 
 
+def _died_record(task: Task, results: Path, died: WorkerDied) -> dict[str, Any] | None:
+    """The ERROR record of a task whose worker died; None if a record exists meanwhile."""
+    record = error_record(task, f"the bench worker running the task was {died.describe()} "
+                                "(out of memory?); its run was killed")
+    path = record_path(results, task)
+    try:
+        write_record(path, record, force=os.path.lexists(path) and not has_record(path, task.id, lambda m: None))
+    except RecordExists:
+        return None
+    return record
+
+
 def _run_pool(todo: list[Task], results: Path, force: bool, summary: BenchSummary, progress: bool,
               on_record: Callable[[dict[str, Any]], None] | None) -> None:
     suite_dir = results / summary.suite
     # fork: workers start at once and inherit the imported modules. It happens here, before any
-    # thread exists in this process (the pool starts its own threads after its workers, and the
-    # progress bar's monitor thread is started below).
-    pool = multiprocessing.get_context("fork").Pool(summary.jobs, initializer=_init_worker)
-    worker_pids = {p.pid for p in multiprocessing.active_children()}
-    old_term = signal.signal(signal.SIGTERM, _raise_interrupt)
+    # thread exists in this process (the progress bar's monitor thread is started below).
+    pool: Pool[tuple[Task, str, bool]] = Pool(summary.jobs, _work, init=_init_worker)
+    old_handlers = {sig: signal.signal(sig, _raise_interrupt) for sig in STOP_SIGNALS}
     bar = progress_bar(len(todo), summary.suite, progress)
     finished = False
+    last_jsonl = time.monotonic()
     try:
         jobs = ((t, str(results), force) for t in todo)
-        for record, written, pid in pool.imap_unordered(_work, jobs, chunksize=1):
-            worker_pids.add(pid)
+        for (task, _, _), answer in pool.results(jobs):
+            if isinstance(answer, JobFailed):
+                raise answer.error
+            if isinstance(answer, WorkerDied):
+                record, written = _died_record(task, results, answer), True
+                if record is None:
+                    summary.elsewhere += 1
+                    continue
+            else:
+                record, written, pid = answer
+            if record is None:
+                summary.elsewhere += 1
+                bar.update(1)
+                continue
             summary.ran += 1
             summary.statuses[str(record.get("status"))] += 1
             summary.verdicts[str(record.get("verdict"))] += 1
             if record.get("verdict") == WRONG:
                 summary.wrong.append(str(record["task"]))
-            if written:
-                append_jsonl(suite_dir, [record])
+            if written and time.monotonic() - last_jsonl >= JSONL_EVERY_S:
+                regenerate_jsonl(suite_dir, lambda message: None)
+                last_jsonl = time.monotonic()
             if on_record:
                 on_record(record)
             bar.set_postfix_str(_counts(summary), refresh=False)
             bar.update(1)
         pool.close()
-        pool.join()
         finished = True
     except KeyboardInterrupt:
         summary.interrupted = True
@@ -207,14 +271,13 @@ def _run_pool(todo: list[Task], results: Path, force: bool, summary: BenchSummar
             # a second Ctrl-C must not cut the clean-up short
             old_int = signal.signal(signal.SIGINT, signal.SIG_IGN)
             try:
-                worker_pids |= {p.pid for p in multiprocessing.active_children()}
-                pool.terminate()  # SIGTERM: the executor in each worker kills its solver's tree
-                pool.join()
+                pool.terminate()  # SIGTERM: each worker stops its runs' supervisors
             finally:
                 signal.signal(signal.SIGINT, old_int)
-        signal.signal(signal.SIGTERM, old_term)
+        for sig, handler in old_handlers.items():
+            signal.signal(sig, handler)
         bar.close()
-        remove_tmp_of(suite_dir, worker_pids)
+        remove_tmp_of(suite_dir, pool.pids)
 
 
 def _counts(summary: BenchSummary) -> str:
@@ -231,6 +294,9 @@ def summary_lines(summary: BenchSummary) -> Iterator[str]:
     if summary.statuses:
         yield "status: " + ", ".join(f"{k} {v}" for k, v in sorted(summary.statuses.items()))
         yield "verdict: " + ", ".join(f"{k} {v}" for k, v in sorted(summary.verdicts.items()))
+    if summary.elsewhere:
+        yield (f"{summary.elsewhere} tasks were claimed or finished by another bench on the same "
+               "results folder")
     for task in summary.wrong:
         yield f"WRONG answer: {task}"
     for note in summary.notes:

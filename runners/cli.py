@@ -2,8 +2,9 @@
 
 Each command module exposes ``register(subparsers)``, which adds its parser and sets ``func``.
 Errors a user can fix (:class:`compiler.errors.PomsatError`) and usage mistakes print one line and
-exit 2; Ctrl-C exits 130 after the command's own clean-up; anything else is an internal error
-(exit 1). Every code is in :mod:`pomsat.runners.exit_codes`.
+exit 2 (a result that cannot be written, :class:`~compiler.errors.StorageError`, exits 1); Ctrl-C
+exits 130 after the command's own clean-up; anything else is an internal error (exit 1). Every
+code is in :mod:`pomsat.runners.exit_codes`.
 """
 
 from __future__ import annotations
@@ -14,9 +15,9 @@ import sys
 from typing import NoReturn, Sequence
 
 from pomsat.compiler import __version__
-from pomsat.compiler.errors import PomsatError
+from pomsat.compiler.errors import PomsatError, StorageError
 from pomsat.compiler.text import one_line
-from pomsat.runners.exit_codes import DONE, INTERRUPTED, USAGE
+from pomsat.runners.exit_codes import DONE, INTERRUPTED, USAGE, WRITE_FAILED
 
 COMMANDS = (
     "solve", "explicit", "compile", "run", "decode", "verify", "generate", "solvers",
@@ -57,6 +58,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return USAGE
     try:
         code = args.func(args)
+    except StorageError as exc:  # a result could not be written (a full disk): not bad input
+        print(f"pomsat: error: {one_line(exc)}", file=sys.stderr)
+        return WRITE_FAILED
     except PomsatError as exc:
         print(f"pomsat: error: {one_line(exc)}", file=sys.stderr)
         return USAGE

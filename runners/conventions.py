@@ -18,13 +18,19 @@ variable count) a literal beyond it is an error naming the line.
 
 A negative return code (killed by a signal) is never a contradiction here: the executor and
 :mod:`runners.solver_run` decide what a signal means.
+
+stdout may be given as its lines, read as they stream from the file (:func:`file_lines`), never
+whole: a line longer than :data:`LINE_CAP` is an error, and with ``max_var`` a model with more
+literals than the CNF has variables is an error found while reading, so what pomsat holds is
+bounded by the formula, not by what the solver prints.
 """
 
 from __future__ import annotations
 
+import os
 import re
 from dataclasses import dataclass
-from typing import Callable
+from typing import Callable, Iterable, Iterator
 
 from pomsat.compiler.errors import UsageError
 from pomsat.compiler.result import SAT, UNKNOWN, UNSAT
@@ -49,6 +55,29 @@ class Parsed:
 Parser = Callable[..., Parsed]  # (stdout, model file text, return code, *, max_var, stdout_name)
 
 _LITERAL = re.compile(r"-?[1-9][0-9]*|0")
+
+#: longest stdout line (bytes) pomsat reads; longer is an error, not a memory burden
+LINE_CAP = 1 << 20
+
+
+def file_lines(path: str | os.PathLike[str], cap: int = LINE_CAP) -> Iterator[str]:
+    """The lines of an output file, decoded, one at a time; ValueError on a line over ``cap``.
+
+    >>> import tempfile
+    >>> with tempfile.NamedTemporaryFile("w", suffix=".out") as f:
+    ...     _ = f.write("s SATISFIABLE\\nv 1 0\\n"); f.flush()
+    ...     list(file_lines(f.name))
+    ['s SATISFIABLE', 'v 1 0']
+    """
+    with open(path, "rb") as f:
+        for number, raw in enumerate(iter(lambda: f.readline(cap + 1), b""), 1):
+            if len(raw) > cap:
+                raise ValueError(f"stdout line {number}: longer than {cap // 1024} KB")
+            yield raw.rstrip(b"\r\n").decode(errors="replace")
+
+
+def _as_lines(text: str | Iterable[str]) -> Iterable[str]:
+    return text.splitlines() if isinstance(text, str) else text
 
 
 def _short(line: str) -> str:
@@ -107,16 +136,22 @@ def _contradiction(assignment: list[int]) -> str | None:
 _S_ANSWERS = {"SATISFIABLE": SAT, "UNSATISFIABLE": UNSAT, "UNKNOWN": UNKNOWN, "INDETERMINATE": UNKNOWN}
 
 
-def parse_competition(stdout: str, model_file: str | None, returncode: int, *, max_var: int | None = None,
-                      stdout_name: str = "stdout") -> Parsed:
-    """The ``competition`` convention (``model_file`` is not used). ``stdout_name`` names the text
-    in messages (``stdout line 3: ...``)."""
+def parse_competition(stdout: str | Iterable[str], model_file: str | None, returncode: int, *,
+                      max_var: int | None = None, stdout_name: str = "stdout") -> Parsed:
+    """The ``competition`` convention (``model_file`` is not used). ``stdout``: the text or its
+    lines. ``stdout_name`` names the text in messages (``stdout line 3: ...``).
+
+    >>> parse_competition("s SATISFIABLE\\nv 1 -2 0", None, 10).assignment
+    [1, -2]
+    >>> parse_competition(iter(["s SATISFIABLE", "v 1 1 1 0"]), None, 10, max_var=2).error
+    "stdout line 2: more literals than the CNF's 2 variables"
+    """
     where = f"{stdout_name} line" if stdout_name else "line"
     answers: list[str] = []
     model: list[int] = []
     has_v = terminated = False
     try:
-        for lineno, line in enumerate(stdout.splitlines(), 1):
+        for lineno, line in enumerate(_as_lines(stdout), 1):
             if not line.strip():
                 continue
             head = line[:2]
@@ -139,6 +174,8 @@ def parse_competition(stdout: str, model_file: str | None, returncode: int, *, m
                     lits.pop()
                     terminated = True
                 model.extend(lits)
+                if max_var is not None and len(model) > max_var:  # no model of the CNF is longer
+                    return Parsed(None, error=f"{where} {lineno}: more literals than the CNF's {max_var} variables")
                 continue
             return Parsed(None, error=f"{where} {lineno}: not a c, s or v line: {_short(line)!r}")
     except ValueError as exc:
@@ -175,10 +212,14 @@ _MINISAT_STDOUT = {"SATISFIABLE": SAT, "UNSATISFIABLE": UNSAT, "INDETERMINATE": 
 _MINISAT_FILE = {"SAT": SAT, "UNSAT": UNSAT, "INDET": UNKNOWN}
 
 
-def parse_minisat(stdout: str, model_file: str | None, returncode: int, *, max_var: int | None = None,
-                  stdout_name: str = "stdout") -> Parsed:
-    """The ``minisat`` convention: the result file, checked against stdout and the exit code."""
-    said = {_MINISAT_STDOUT[w] for w in (line.strip() for line in stdout.splitlines()) if w in _MINISAT_STDOUT}
+def parse_minisat(stdout: str | Iterable[str], model_file: str | None, returncode: int, *,
+                  max_var: int | None = None, stdout_name: str = "stdout") -> Parsed:
+    """The ``minisat`` convention: the result file, checked against stdout (the text or its
+    lines) and the exit code."""
+    try:
+        said = {_MINISAT_STDOUT[w] for w in (line.strip() for line in _as_lines(stdout)) if w in _MINISAT_STDOUT}
+    except ValueError as exc:
+        return Parsed(None, error=str(exc))
     if len(said) > 1:
         return Parsed(None, error=f"stdout says {' and '.join(sorted(said))}")
     tokens = (model_file or "").split()
@@ -207,6 +248,8 @@ def parse_minisat(stdout: str, model_file: str | None, returncode: int, *, max_v
             if words and not seen_head:  # the first word is the answer (SAT), literals may follow
                 words, seen_head = words[1:], True
             lits += _literals(words, f"result file line {lineno}", max_var)
+            if max_var is not None and len(lits) > max_var + 1:  # + the final 0
+                return Parsed(SAT, error=f"result file line {lineno}: more literals than the CNF's {max_var} variables")
     except ValueError as exc:
         return Parsed(SAT, error=str(exc))
     if not lits:
@@ -225,10 +268,11 @@ PARSERS: dict[str, Parser] = {
 }
 
 
-def parse(convention: str, stdout_text: str, model_file_text: str | None, returncode: int, *,
+def parse(convention: str, stdout_text: str | Iterable[str], model_file_text: str | None, returncode: int, *,
           max_var: int | None = None, stdout_name: str = "stdout") -> Parsed:
-    """Parse one run's output by its convention's parser; ``max_var``: the CNF's variable count
-    (a literal beyond it makes the output untrustworthy)."""
+    """Parse one run's output by its convention's parser; ``stdout_text``: the text or its lines
+    (:func:`file_lines`); ``max_var``: the CNF's variable count (a literal beyond it, or more
+    literals than that, makes the output untrustworthy)."""
     try:
         parser = PARSERS[convention]
     except KeyError:

@@ -1,60 +1,65 @@
 """The one code path that runs an external process under limits and measures it.
 
 Every solver run (and every version query) goes through :func:`execute`, so limits, measurements
-and clean-up are implemented, tested and trusted once:
+and clean-up are implemented, tested and trusted once. The work is done by a per-run supervisor
+process (:mod:`runners.supervisor`), which pomsat starts and waits for:
 
 * argv lists only, never a shell (paths with spaces or quotes are safe);
-* the child leads a new session and process group, so a terminal's Ctrl-C reaches pomsat only, and
-  pomsat can signal the whole group;
-* wall-clock and CPU-time limits: the entry's soft signal to the group first (SIGINT makes minisat
-  print its result, SIGTERM otherwise), SIGKILL to the group after a grace period;
-* a memory limit on the whole process tree: the tree's summed RSS and each process's high-water
-  RSS (``VmHWM``) are sampled (the main process alone at 0, 1, 2 and 4 ms, the whole tree with
-  psutil from 5 ms on, then every 50 ms) and the group is killed at once when the limit is
-  exceeded; an address-space rlimit (a generous multiple of the limit) in the child backs the
-  sampling up;
-* per-run CPU time and max RSS from ``os.wait4`` on the child itself (not the cumulative
-  RUSAGE_CHILDREN). CPU time is the larger of wait4's and the sampled tree's. Peak RSS is the
-  largest of the sampled tree sum, the sampled high-water marks and wait4's ``ru_maxrss`` -- the
-  latter only when it exceeds pomsat's own RSS at the fork, because Linux counts in it the pomsat
-  copy the child was before its exec (a 300 MB pomsat makes ``true`` report 300 MB). A run that
-  stays below pomsat's RSS and grows in its last few milliseconds is therefore under-reported;
+* the child leads a new session and process group, so a terminal's Ctrl-C reaches pomsat only;
+* containment: the supervisor is a child subreaper, so every process the solver starts stays
+  visible to it whatever it does to its session or parent (``setsid``, double fork); the run's
+  limits and figures cover all of them and all of them are killed when the run ends. The record
+  says which containment was in force (``containment``: "subreaper", or "process-group" where
+  ``prctl`` is unavailable);
+* wall-clock and CPU-time limits: the entry's soft signal to the solver's group first (SIGINT
+  makes minisat print its result, SIGTERM otherwise), SIGKILL to everything after a grace period;
+* a memory limit on the whole tree: summed RSS and each process's high-water RSS are sampled
+  (the solver alone at 0, 1, 2 and 4 ms, the whole tree from 5 ms on, then every 50 ms) and
+  everything is killed at once past the limit; an address-space rlimit (a generous multiple of
+  the limit) in the solver backs the sampling up;
+* an output limit (``max_output_mb``, default 64 MB, stdout and stderr together): the output goes
+  to files in the run folder and a solver printing more is killed (limit "output");
+* CPU time counts every process of the run, the reaped orphans too (they are the supervisor's
+  children); peak RSS is the largest of the sampled tree sum, the sampled high-water marks,
+  orphans' ``ru_maxrss`` and the solver's (the latter only above the supervisor's RSS at the
+  fork, which Linux counts in it);
 * no core dumps (RLIMIT_CORE 0 in the child);
-* after the child exits, every leftover member of its group and every descendant seen by the
-  sampler (even one that left the group) is killed;
-* if pomsat itself is interrupted (Ctrl-C, or SIGTERM while in the main thread), the child's
-  tree is killed and reaped before the exception propagates.
+* it dies with pomsat: the supervisor leads its own session, has ``PR_SET_PDEATHSIG`` and watches
+  a pipe from pomsat, so pomsat killed by any signal (SIGKILL of its process group included)
+  takes the whole run with it within milliseconds. If pomsat is interrupted (Ctrl-C, or SIGTERM /
+  SIGHUP while in the main thread) the run is killed and reaped before the exception propagates.
 
-The executor owns limit outcomes: a run whose measured wall time, CPU time or peak memory exceeds
-its limit reports that limit, even if the process exited by itself.
+The executor owns limit outcomes: a run whose measured wall time, CPU time, peak memory or output
+exceeds its limit reports that limit, even if the process exited by itself.
 """
 
 from __future__ import annotations
 
+import atexit
+import json
 import os
-import resource
-import select
 import signal
 import subprocess
+import sys
 import threading
-import time
 from contextlib import contextmanager
-from dataclasses import InitVar, dataclass, field
+from dataclasses import InitVar, dataclass
 from pathlib import Path
-from typing import Callable, Iterator, Sequence
-
-import psutil
+from typing import Any, Iterator, Sequence
 
 from pomsat.compiler.errors import UsageError
 
 MB = 1024 * 1024
-
-#: seconds between samples: dense at first (short runs still get a figure), then every 50 ms
-_SAMPLE_STEPS = (0.001, 0.001, 0.002, 0.001, 0.005, 0.01, 0.02, 0.05)
+#: the supervisor runs as a script (``python -I -S``): it imports the standard library only
+SUPERVISOR = Path(__file__).with_name("supervisor.py")
+#: default cap on what a run may print (stdout and stderr together), in MB
+DEFAULT_OUTPUT_MB = 64.0
+#: signals that stop pomsat cleanly while a run is under way (SIGHUP: the terminal went away)
+STOP_SIGNALS = (signal.SIGTERM, signal.SIGHUP)
 
 
 class Terminated(KeyboardInterrupt):
-    """pomsat received SIGTERM while a child ran; raised after the child's tree is killed."""
+    """pomsat received SIGTERM or SIGHUP while a child ran; raised after the child's tree is killed."""
 
 
 @dataclass(frozen=True)
@@ -64,7 +69,11 @@ class Limits:
     ``grace_s``: time between the soft signal and SIGKILL. ``address_space_factor``: the child's
     RLIMIT_AS is ``max(factor * mem_mb, mem_mb + 1024)`` MB, far above what the RSS sampling
     allows, so it only stops allocation bursts the sampling cannot see. ``time_s`` (constructor
-    only) sets both ``wall_s`` and ``cpu_s``, like :meth:`of`.
+    only) sets both ``wall_s`` and ``cpu_s``, like :meth:`of`. ``max_output_mb``: what the run may
+    print (stdout and stderr together) before it is killed with limit "output".
+
+    >>> Limits.of(10, 500).as_dict()["max_output_mb"]
+    64.0
     """
 
     wall_s: float | None = None
@@ -73,6 +82,7 @@ class Limits:
     grace_s: float = 1.0
     address_space_factor: float = 4.0
     time_s: InitVar[float | None] = None
+    max_output_mb: float | None = DEFAULT_OUTPUT_MB
 
     def __post_init__(self, time_s: float | None) -> None:
         if time_s is not None:
@@ -80,7 +90,7 @@ class Limits:
                 raise UsageError("give time_s, or wall_s and cpu_s, not both")
             object.__setattr__(self, "wall_s", time_s)
             object.__setattr__(self, "cpu_s", time_s)
-        for name in ("wall_s", "cpu_s", "mem_mb"):
+        for name in ("wall_s", "cpu_s", "mem_mb", "max_output_mb"):
             value = getattr(self, name)
             if value is not None and not value > 0:
                 raise UsageError(f"limit {name} must be positive, got {value}")
@@ -100,7 +110,8 @@ class Limits:
         return int(mb * MB)
 
     def as_dict(self) -> dict[str, float | None]:
-        return {"wall_s": self.wall_s, "cpu_s": self.cpu_s, "mem_mb": self.mem_mb, "grace_s": self.grace_s}
+        return {"wall_s": self.wall_s, "cpu_s": self.cpu_s, "mem_mb": self.mem_mb, "grace_s": self.grace_s,
+                "max_output_mb": self.max_output_mb}
 
 
 @dataclass(frozen=True)
@@ -108,9 +119,10 @@ class ProcessOutcome:
     """What happened to one process.
 
     ``returncode`` follows :mod:`subprocess` (``-N`` if killed by signal N); ``signal`` is N or
-    None. ``limit`` is None, "time" (wall clock), "cpu" or "memory". ``signalled`` is True if
-    pomsat sent the process any signal (limit or clean-up), so a death by signal without it is a
-    crash.
+    None. ``limit`` is None, "time" (wall clock), "cpu", "memory" or "output". ``signalled`` is
+    True if pomsat sent the process any signal (limit or clean-up), so a death by signal without
+    it is a crash. ``containment``: how the run's processes were kept together ("subreaper" or
+    "process-group"). ``output_bytes``: what it printed (stdout and stderr).
     """
 
     argv: list[str]
@@ -123,6 +135,8 @@ class ProcessOutcome:
     stdout_path: Path
     stderr_path: Path
     signalled: bool = False
+    containment: str = "subreaper"
+    output_bytes: int = 0
 
     def stdout_text(self) -> str:
         return self.stdout_path.read_text(errors="replace")
@@ -131,248 +145,167 @@ class ProcessOutcome:
         return self.stderr_path.read_text(errors="replace")
 
 
-def _memory(proc: psutil.Process) -> tuple[int, int]:
-    """(current RSS, high-water RSS since exec) of one process in bytes; (0, 0) if gone."""
-    try:
-        with open(f"/proc/{proc.pid}/status", "rb") as f:
-            data = f.read()
-    except (FileNotFoundError, ProcessLookupError):
-        return 0, 0
-    except PermissionError:
-        data = b""
-    rss = hwm = -1
-    for line in data.splitlines():
-        if line.startswith(b"VmRSS:"):
-            rss = int(line.split()[1]) * 1024
-        elif line.startswith(b"VmHWM:"):
-            hwm = int(line.split()[1]) * 1024
-    if rss < 0:  # a zombie (no memory left), or no /proc: ask psutil
-        try:
-            rss = proc.memory_info().rss
-        except (psutil.NoSuchProcess, psutil.AccessDenied):
-            return 0, 0
-    return rss, max(hwm, rss)
-
-
-class _Tree:
-    """Samples the child's process tree: summed RSS, per-process high water, CPU, members seen.
-
-    The first samples (under 5 ms) read the main process's memory only, which is cheap; later
-    ones scan the whole tree (about 1 ms with psutil) and its CPU times.
-    """
-
-    def __init__(self, pid: int, start: float) -> None:
-        self.root = psutil.Process(pid)
-        self.start = start
-        self.seen: set[psutil.Process] = {self.root}
-        self.peak_rss = 0  # largest summed RSS of the tree at one sample
-        self.peak_hwm = 0  # largest high-water RSS of a single process
-        self.cpu_s = 0.0
-
-    def sample(self, now: float) -> None:
-        members = [self.root]
-        full = now - self.start >= 0.005
-        if full:
-            try:
-                members += self.root.children(recursive=True)
-            except psutil.NoSuchProcess:
-                pass
-        rss = 0
-        cpu = 0.0
-        for proc in members:
-            current, high = _memory(proc)
-            rss += current
-            self.peak_hwm = max(self.peak_hwm, high)
-            if not full:
-                continue  # CPU time to the millisecond is not worth a second file read
-            try:
-                t = proc.cpu_times()
-            except (psutil.NoSuchProcess, psutil.AccessDenied):
-                continue
-            # children_* hold the time of descendants already reaped, so nothing is counted twice
-            cpu += t.user + t.system + t.children_user + t.children_system
-            self.seen.add(proc)
-        self.peak_rss = max(self.peak_rss, rss)
-        self.cpu_s = max(self.cpu_s, cpu)
-
-    def kill_escaped(self) -> None:
-        """SIGKILL every descendant seen so far that still runs (those that left the group too)."""
-        for proc in self.seen:
-            if proc.pid == self.root.pid:
-                continue
-            try:
-                if proc.is_running():  # compares the creation time: a reused pid is left alone
-                    proc.kill()
-            except psutil.NoSuchProcess:
-                continue
-
-
-def _killpg(pgid: int, sig: int) -> None:
-    try:
-        os.killpg(pgid, sig)
-    except ProcessLookupError:
-        pass  # nobody left in the group
-
-
-def _exited(pid: int) -> bool:
-    """Has the child exited? (It stays a zombie, so its pid and group id cannot be reused yet.)"""
-    return os.waitid(os.P_PID, pid, os.WEXITED | os.WNOHANG | os.WNOWAIT) is not None
-
-
-class _ExitWaiter:
-    """Sleeps until the child exits or a timeout passes (a pidfd wakes up at once on exit)."""
-
-    def __init__(self, pid: int) -> None:
-        self.poll: select.poll | None = None
-        self.fd: int | None = None
-        try:
-            self.fd = os.pidfd_open(pid)
-        except (AttributeError, OSError):
-            return  # old kernel: plain sleeping, exit noticed at the next wake-up
-        self.poll = select.poll()
-        self.poll.register(self.fd, select.POLLIN)
-
-    def wait(self, timeout: float) -> None:
-        timeout = max(timeout, 0.0)
-        if self.poll is None:
-            time.sleep(timeout)
-        else:
-            self.poll.poll(max(1, int(timeout * 1000 + 0.999)))
-
-    def close(self) -> None:
-        if self.fd is not None:
-            os.close(self.fd)
-            self.fd = None
-
-
 @contextmanager
 def _sigterm_raises() -> Iterator[None]:
-    """While a child runs, SIGTERM to pomsat raises :class:`Terminated` instead of killing pomsat.
+    """While a child runs, SIGTERM or SIGHUP to pomsat raises :class:`Terminated` instead of
+    killing pomsat (which would leave the clean-up to the supervisor alone).
 
-    Only in the main thread and only if nobody installed a SIGTERM handler already.
+    Only in the main thread and only for the signals nobody installed a handler for already.
     """
-    if threading.current_thread() is not threading.main_thread() or \
-            signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL:
+    if threading.current_thread() is not threading.main_thread():
         yield
         return
+    mine = [sig for sig in STOP_SIGNALS if signal.getsignal(sig) is signal.SIG_DFL]
 
     def handler(signum: int, frame: object) -> None:
         raise Terminated(f"pomsat received signal {signum}")
 
-    signal.signal(signal.SIGTERM, handler)
+    for sig in mine:
+        signal.signal(sig, handler)
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        for sig in mine:
+            signal.signal(sig, signal.SIG_DFL)
 
 
-#: held back while the child is being started, so that Ctrl-C cannot arrive after fork but
-#: before Popen returns (the child would then run on with nobody left to kill it)
-_START_SIGNALS = {signal.SIGINT, signal.SIGTERM}
+#: held back while the supervisor is being started, so that Ctrl-C cannot arrive after fork but
+#: before Popen returns (the run would then start with nobody waiting for it)
+_START_SIGNALS = {signal.SIGINT, *STOP_SIGNALS}
 
 
-def _preexec(limits: Limits) -> Callable[[], None]:
-    """Runs in the child between fork and exec.
-
-    Always given, even without a memory limit: it makes subprocess fork rather than vfork, and a
-    forked child's pre-exec memory (which Linux folds into its ``ru_maxrss``) is at most pomsat's
-    current RSS, whereas a vforked one's is pomsat's all-time peak.
-    """
-    limit = limits.address_space_bytes()
-
-    def apply() -> None:
-        # execute() blocks SIGINT/SIGTERM around Popen; the solver must get them again.
-        signal.pthread_sigmask(signal.SIG_UNBLOCK, _START_SIGNALS)
-        # A crashing solver in a suite must not fill the disk with core files.
-        resource.setrlimit(resource.RLIMIT_CORE, (0, resource.getrlimit(resource.RLIMIT_CORE)[1]))
-        if limit is not None:
-            resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
-
-    return apply
+def _spec(args: list[str], limits: Limits, soft_signal: int, stdout_path: Path, stderr_path: Path,
+          env: dict[str, str] | None) -> dict[str, Any]:
+    return {
+        "argv": args, "env": env, "stdout": str(stdout_path), "stderr": str(stderr_path),
+        "wall_s": limits.wall_s, "cpu_s": limits.cpu_s, "mem_mb": limits.mem_mb,
+        "grace_s": limits.grace_s, "soft_signal": int(soft_signal),
+        "as_bytes": limits.address_space_bytes(),
+        "max_output_bytes": None if limits.max_output_mb is None else int(limits.max_output_mb * MB),
+        "parent": os.getpid(),
+    }
 
 
-def _own_rss() -> int:
-    """pomsat's current resident set size in bytes."""
-    try:
-        with open("/proc/self/statm", "rb") as f:
-            return int(f.read().split()[1]) * resource.getpagesize()
-    except FileNotFoundError:  # no /proc
-        return psutil.Process().memory_info().rss
+class _Supervisor:
+    """One supervisor process and its two pipes; see :mod:`runners.supervisor`."""
 
-
-@dataclass
-class _Watch:
-    """The limit-enforcement state of one running child."""
-
-    proc: subprocess.Popen[bytes]
-    limits: Limits
-    soft_signal: int
-    start: float
-    tree: _Tree
-    limit: str | None = None
-    kill_at: float | None = None
-    signalled: bool = False
-    steps: Iterator[float] = field(default_factory=lambda: iter(_SAMPLE_STEPS))
-
-    def next_step(self) -> float:
-        return next(self.steps, _SAMPLE_STEPS[-1])
-
-    def kill(self) -> None:
-        self.signalled = True
-        _killpg(self.proc.pid, signal.SIGKILL)
-        self.tree.kill_escaped()
-
-    def fire(self, which: str, now: float) -> None:
-        """A limit was hit: memory kills at once, time and CPU get the soft signal first."""
-        if self.limit is not None:
-            return
-        self.limit = which
-        if which == "memory" or self.limits.grace_s == 0:
-            self.kill()
-            return
-        self.signalled = True
-        _killpg(self.proc.pid, self.soft_signal)
-        self.kill_at = now + self.limits.grace_s
-
-    def run(self) -> float:
-        """Enforce the limits until the child exits; return the time it was seen to exit."""
-        limits = self.limits
-        waiter = _ExitWaiter(self.proc.pid)
+    def __init__(self) -> None:
+        self.owner = os.getpid()
+        old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, _START_SIGNALS)
         try:
-            self.tree.sample(self.start)  # Popen returns after exec, so this is the solver
-            next_sample = self.start + self.next_step()
-            wall_deadline = self.start + limits.wall_s if limits.wall_s is not None else None
-            while True:
-                if _exited(self.proc.pid):
-                    return time.monotonic()
-                now = time.monotonic()
-                if now >= next_sample:
-                    self.tree.sample(now)
-                    next_sample = now + self.next_step()
-                    peak = max(self.tree.peak_rss, self.tree.peak_hwm)
-                    if limits.mem_mb is not None and peak > limits.mem_mb * MB:
-                        self.fire("memory", now)
-                    if limits.cpu_s is not None and self.tree.cpu_s > limits.cpu_s:
-                        self.fire("cpu", now)
-                if wall_deadline is not None and now >= wall_deadline:
-                    self.fire("time", now)
-                if self.kill_at is not None and now >= self.kill_at:
-                    self.kill()
-                    self.kill_at = None
-                wake = next_sample
-                if wall_deadline is not None and self.limit is None:
-                    wake = min(wake, wall_deadline)
-                if self.kill_at is not None:
-                    wake = min(wake, self.kill_at)
-                waiter.wait(wake - now)
+            self.proc = subprocess.Popen(
+                [sys.executable, "-I", "-S", str(SUPERVISOR)], stdin=subprocess.PIPE,
+                stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, start_new_session=True,
+                close_fds=True)
         finally:
-            waiter.close()
+            # a signal that arrived meanwhile is delivered here, with the supervisor known
+            signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)
+
+    def usable(self) -> bool:
+        return self.owner == os.getpid() and self.proc.poll() is None
+
+    def run(self, spec: dict[str, Any]) -> dict[str, Any]:
+        """One run: send the spec, wait for the figures ({} if the supervisor died)."""
+        assert self.proc.stdin is not None and self.proc.stdout is not None
+        self.proc.stdin.write(json.dumps(spec).encode() + b"\n")
+        self.proc.stdin.flush()  # stdin stays open: its end closing tells that pomsat died
+        line = self.proc.stdout.readline()
+        try:
+            figures = json.loads(line) if line else {}
+        except json.JSONDecodeError:
+            figures = {}
+        return figures if isinstance(figures, dict) else {}
+
+    def stop(self) -> None:
+        """Ask it to kill its run (SIGTERM) and wait until it has; SIGKILL it if it is stuck."""
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGTERM)
+            try:
+                self.proc.wait(timeout=15)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()  # the solver's own PDEATHSIG still takes the solver along
+                self.proc.wait()
+        self.close()
+
+    def close(self) -> None:
+        """Close the pipes (an idle supervisor then exits) and reap it."""
+        for pipe in (self.proc.stdin, self.proc.stdout):
+            if pipe is not None:
+                try:
+                    pipe.close()
+                except BrokenPipeError:
+                    pass
+        if self.owner == os.getpid():
+            try:
+                self.proc.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+
+    def forget(self) -> None:
+        """In a forked child: drop the parent's pipes without touching its supervisor."""
+        for pipe in (self.proc.stdin, self.proc.stdout):
+            if pipe is not None:
+                try:
+                    os.close(pipe.fileno())
+                except (OSError, ValueError):
+                    pass
 
 
-def _reap(proc: subprocess.Popen[bytes]) -> tuple[int, resource.struct_rusage]:
-    _, status, usage = os.wait4(proc.pid, 0)
-    proc.returncode = -os.WTERMSIG(status) if os.WIFSIGNALED(status) else os.WEXITSTATUS(status)
-    return proc.returncode, usage
+#: the supervisor this process reuses (one run at a time; a concurrent run gets its own)
+_shared: _Supervisor | None = None
+_shared_lock = threading.Lock()
+
+
+def _forget_after_fork() -> None:
+    global _shared, _shared_lock
+    if _shared is not None:
+        _shared.forget()
+    _shared = None
+    _shared_lock = threading.Lock()
+
+
+def _close_shared() -> None:
+    if _shared is not None and _shared.usable():
+        _shared.close()
+
+
+os.register_at_fork(after_in_child=_forget_after_fork)
+atexit.register(_close_shared)
+
+
+def _supervised(spec: dict[str, Any]) -> dict[str, Any]:
+    """Run one spec through the shared supervisor (or a private one if it is busy)."""
+    global _shared
+    shared = _shared_lock.acquire(blocking=False)
+    try:
+        for attempt in (1, 2):
+            if shared:
+                if _shared is None or not _shared.usable():
+                    _shared = _Supervisor()
+                supervisor = _shared
+            else:
+                supervisor = _Supervisor()
+            try:
+                figures = supervisor.run(spec)
+            except BrokenPipeError:
+                figures = {}  # it died between two runs (its starting thread ended): start anew
+            except BaseException:
+                supervisor.stop()
+                if shared:
+                    _shared = None
+                raise
+            if not shared:
+                supervisor.close()
+            if figures or attempt == 2:
+                return figures
+            if shared:
+                _shared.close()
+                _shared = None
+        return {}
+    finally:
+        if shared:
+            _shared_lock.release()
 
 
 def execute(argv: Sequence[str | os.PathLike[str]], limits: Limits, workdir: Path,
@@ -381,7 +314,13 @@ def execute(argv: Sequence[str | os.PathLike[str]], limits: Limits, workdir: Pat
     """Run ``argv`` under ``limits``; stdout and stderr go to ``workdir/NAME.out`` and ``.err``.
 
     Raises OSError if the program cannot be started (e.g. FileNotFoundError); re-raises
-    KeyboardInterrupt / :class:`Terminated` after killing the child's tree.
+    KeyboardInterrupt / :class:`Terminated` after killing the run.
+
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     out = execute(["true"], Limits.of(10, 100), Path(tmp))
+    >>> (out.returncode, out.limit, out.containment)
+    (0, None, 'subreaper')
     """
     args = [os.fspath(a) for a in argv]
     if not args:
@@ -390,49 +329,19 @@ def execute(argv: Sequence[str | os.PathLike[str]], limits: Limits, workdir: Pat
     workdir.mkdir(parents=True, exist_ok=True)
     stdout_path = workdir / f"{name}.out"
     stderr_path = workdir / f"{name}.err"
-    proc: subprocess.Popen[bytes] | None = None
-    watch: _Watch | None = None
+    spec = _spec(args, limits, soft_signal, stdout_path, stderr_path, env)
     with _sigterm_raises():
-        try:
-            own_rss = _own_rss()
-            with open(stdout_path, "wb") as out, open(stderr_path, "wb") as err:
-                start = time.monotonic()
-                old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, _START_SIGNALS)
-                try:
-                    proc = subprocess.Popen(args, stdin=subprocess.DEVNULL, stdout=out, stderr=err,
-                                            start_new_session=True, preexec_fn=_preexec(limits),
-                                            env=env, close_fds=True)
-                finally:
-                    # a signal that arrived meanwhile is delivered here, with proc known
-                    signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)
-            watch = _Watch(proc, limits, soft_signal, start, _Tree(proc.pid, start))
-            end = watch.run()
-            signalled = watch.signalled  # before the clean-up below, which only hits leftovers
-            watch.kill()  # leftovers of the group and escaped descendants
-            returncode, usage = _reap(proc)
-        except BaseException:
-            if proc is not None and proc.returncode is None:
-                _killpg(proc.pid, signal.SIGKILL)
-                if watch is not None:
-                    watch.tree.kill_escaped()
-                _reap(proc)
-            raise
-    wall = end - start
-    tree = watch.tree
-    cpu = max(usage.ru_utime + usage.ru_stime, tree.cpu_s)
-    # wait4's ru_maxrss also counts the pomsat copy the child was before exec (less than pomsat's
-    # RSS at the fork): above that it is exact, below it the samples must do.
-    waited = usage.ru_maxrss * 1024  # KiB on Linux
-    peak = max(tree.peak_rss, tree.peak_hwm, waited if waited > own_rss else 0) / MB
-    limit = watch.limit
-    if limit is None:  # exited by itself, but over a limit between two samples
-        if limits.mem_mb is not None and peak > limits.mem_mb:
-            limit = "memory"
-        elif limits.cpu_s is not None and cpu > limits.cpu_s:
-            limit = "cpu"
-        elif limits.wall_s is not None and wall > limits.wall_s:
-            limit = "time"
-    sig = -returncode if returncode < 0 else None
-    return ProcessOutcome(argv=args, returncode=returncode, signal=sig, wall_s=wall, cpu_s=cpu,
-                          peak_rss_mb=peak, limit=limit, stdout_path=stdout_path,
-                          stderr_path=stderr_path, signalled=signalled)
+        figures = _supervised(spec)
+    if "exec_error" in figures:
+        number, text, filename = figures["exec_error"]
+        raise OSError(number, text, filename)
+    if "returncode" not in figures:
+        detail = figures.get("internal_error") or "it exited without a report"
+        raise RuntimeError(f"the run supervisor of {args[0]} failed: {detail}")
+    returncode = int(figures["returncode"])
+    return ProcessOutcome(
+        argv=args, returncode=returncode, signal=-returncode if returncode < 0 else None,
+        wall_s=float(figures["wall_s"]), cpu_s=float(figures["cpu_s"]),
+        peak_rss_mb=figures["peak_rss_bytes"] / MB, limit=figures["limit"],
+        stdout_path=stdout_path, stderr_path=stderr_path, signalled=bool(figures["signalled"]),
+        containment=str(figures["containment"]), output_bytes=int(figures["output_bytes"]))

@@ -4,7 +4,8 @@
 code    meaning
 ======  ==========================================================================================
 0       done (any answer, ``unknown`` included)
-1       a check failed (``verify`` / ``decode`` of a losing strategy) or an internal error
+1       a check failed (``verify`` / ``decode`` of a losing strategy), a result could not be
+        written (a full disk: one line naming the path and errno) or an internal error
 2       bad input or usage (one line on stderr naming the file, line or option)
 10      ``run``: SAT (a checked model); ``solve`` / ``explicit --exit-status``: winning
 20      ``run``: UNSAT; ``solve`` / ``explicit --exit-status``: no strategy / losing
@@ -25,6 +26,7 @@ from pomsat.compiler.result import LOSING, NO_STRATEGY, SAT, UNSAT, WINNING
 DONE: Final = 0
 CHECK_FAILED: Final = 1
 INTERNAL_ERROR: Final = 1
+WRITE_FAILED: Final = 1
 USAGE: Final = 2
 SATISFIABLE: Final = 10
 UNSATISFIABLE: Final = 20

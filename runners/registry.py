@@ -226,9 +226,9 @@ class SolverEntry:
         from pomsat.runners.executor import Limits, execute  # the executor imports nothing from here
 
         with tempfile.TemporaryDirectory(prefix="pomsat-version-") as tmp:
-            outcome = execute([path, *self.version_args], Limits(wall_s=VERSION_TIMEOUT_S),
+            outcome = execute([path, *self.version_args], Limits(wall_s=VERSION_TIMEOUT_S, max_output_mb=1),
                               Path(tmp), name="version")
-            text = outcome.stdout_text() + "\n" + outcome.stderr_text()
+            text = "" if outcome.limit else outcome.stdout_text() + "\n" + outcome.stderr_text()
         if outcome.limit is not None:
             return None
         if self.version_regex:

@@ -21,7 +21,7 @@ from pomsat.compiler.cnfcheck import check_model_detail, open_cnf, read_header
 from pomsat.compiler.errors import UsageError
 from pomsat.compiler.result import (CRASH, ERROR, SAT, SOLVER_ANSWERS, UNKNOWN, UNSAT, solver_verdict,
                                     status_for_limit)
-from pomsat.runners.conventions import parse
+from pomsat.runners.conventions import Parsed, file_lines, parse
 from pomsat.runners.executor import Limits, ProcessOutcome, execute
 from pomsat.runners.registry import SolverEntry
 
@@ -44,6 +44,7 @@ class SolverResult:
     message: str = ""
     model_checked: bool = False
     limits: dict[str, float | None] = field(default_factory=dict)
+    containment: str = ""
     assignment: list[int] | None = field(default=None, repr=False)
 
     @property
@@ -82,6 +83,9 @@ def _signal_name(number: int) -> str:
 
 def limit_message(outcome: ProcessOutcome, limits: Limits) -> str:
     """Which limit stopped the run, and what it used ("wall-clock limit 10 s (ran 10.02 s)")."""
+    if outcome.limit == "output":
+        return (f"output limit {limits.max_output_mb:g} MB (printed {outcome.output_bytes / 2**20:.1f} MB "
+                "or more)")
     if outcome.limit == "memory":
         return f"memory limit {limits.mem_mb:g} MB (peak {outcome.peak_rss_mb:.1f} MB)"
     if outcome.limit == "cpu":
@@ -107,6 +111,33 @@ def _header_vars(cnf: Path) -> int | None:
         return None
 
 
+def _model_text(model_file: Path, nvars: int | None) -> str | None:
+    """The result file's text, unless it is larger than any model of the CNF can be (then a
+    ValueError, before reading it)."""
+    if not model_file.exists():
+        return None
+    if nvars is not None:
+        bound = (len(str(nvars)) + 2) * (nvars + 1) + (1 << 16)
+        size = model_file.stat().st_size
+        if size > bound:
+            raise ValueError(f"result file: {size} bytes, more than any model of the CNF's {nvars} variables")
+    return model_file.read_text(errors="replace")
+
+
+def _parse_output(entry: SolverEntry, cnf: Path, outcome: ProcessOutcome, model_file: Path, check: bool) -> Parsed:
+    """The run's output, read as it streams from the files and bounded by the formula's size
+    (nothing at all when the run hit the output limit)."""
+    if outcome.limit == "output":
+        return Parsed(None)
+    nvars = _header_vars(cnf)
+    try:
+        model_text = _model_text(model_file, nvars)
+    except ValueError as exc:
+        return Parsed(None, error=str(exc))
+    return parse(entry.convention, file_lines(outcome.stdout_path), model_text, outcome.returncode,
+                 max_var=nvars if check else None)
+
+
 def run_solver(entry: SolverEntry, cnf_path: str | os.PathLike[str], limits: Limits,
                workdir: str | os.PathLike[str], seed: int = 0, check: bool = True, *,
                proof: str | os.PathLike[str] | None = None,
@@ -130,14 +161,12 @@ def run_solver(entry: SolverEntry, cnf_path: str | os.PathLike[str], limits: Lim
                       time_limit=solver_time_limit, seed=seed)
     version = entry.version()
     outcome = execute(argv, limits, work, soft_signal=entry.soft_signal, name="solver")
-    model_text = model_file.read_text(errors="replace") if model_file.exists() else None
-    parsed = parse(entry.convention, outcome.stdout_text(), model_text, outcome.returncode,
-                   max_var=_header_vars(cnf) if check else None)
+    parsed = _parse_output(entry, cnf, outcome, model_file, check)
 
     result = SolverResult(status=ERROR, solver=entry.name, version=version, argv=argv,
                           wall_s=outcome.wall_s, cpu_s=outcome.cpu_s, peak_rss_mb=outcome.peak_rss_mb,
                           returncode=outcome.returncode, signal=outcome.signal, limit=outcome.limit,
-                          limits=limits.as_dict())
+                          limits=limits.as_dict(), containment=outcome.containment)
     check_text = ""
     model_ok = False
     if parsed.answer == SAT and parsed.error is None and parsed.assignment is not None and check:

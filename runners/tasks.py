@@ -8,7 +8,8 @@ happened to the last solver process (SAT, UNSAT, UNKNOWN, TIMEOUT, MEMOUT, CRASH
 PREPROCESS / TRIVIAL when no solver was needed, or EXPLICIT when the belief-support algorithm
 finished; ``verdict`` compares the answer with the suite's ``expected``: right, wrong,
 unverified (nothing expected) or unknown (no answer). A task that cannot even load its model gets
-status ERROR and the message; the suite goes on.
+status ERROR and the message; the suite goes on. Loading runs under the task's memory limit
+(:func:`runners.inprocess.memory_ceiling`): a model that needs more is a MEMOUT record.
 """
 
 from __future__ import annotations
@@ -27,8 +28,9 @@ from pomsat.compiler import __version__
 from pomsat.compiler.errors import PomsatError
 from pomsat.compiler.load import load_model
 from pomsat.compiler.model import Pomdp
-from pomsat.compiler.result import (ANSWER_UNKNOWN, CRASH, DECIDED, ERROR, EXPLICIT, UNKNOWN, VERDICT_UNKNOWN,
+from pomsat.compiler.result import (ANSWER_UNKNOWN, CRASH, DECIDED, ERROR, EXPLICIT, MEMOUT, UNKNOWN, VERDICT_UNKNOWN,
                                     status_for_limit, verdict)
+from pomsat.runners.inprocess import memory_ceiling
 from pomsat.runners.records import (RECORD_SCHEMA, RecordExists, load_records, read_record, record_path,
                              write_record)
 from pomsat.runners.child import call_in_child
@@ -59,12 +61,17 @@ def _base_record(task: Task) -> dict[str, Any]:
         "status": None, "answer": ANSWER_UNKNOWN, "complete": False, "verified": False,
         "expected": task.expected, "verdict": VERDICT_UNKNOWN, "reason": "",
         "times": {"load_s": 0.0, "compile_s": 0.0, "solve_s": 0.0, "verify_s": 0.0, "total_s": 0.0},
-        "cpu_s": 0.0, "peak_rss_mb": 0.0, "cnf": {"variables": 0, "clauses": 0},
+        "cpu_s": 0.0, "peak_rss_mb": 0.0, "containment": None, "cnf": {"variables": 0, "clauses": 0},
         "attempts": [], "memory_minimal": None, "strategy": None,
         "host": socket.gethostname(), "pomsat_version": __version__,
         "python": platform.python_version(), "pid": os.getpid(),
         "started": _now(), "finished": None,
     }
+
+
+def error_record(task: Task, reason: str) -> dict[str, Any]:
+    """The ERROR record of a task that could not run to its end (e.g. its worker was killed)."""
+    return _finish(_base_record(task), time.perf_counter(), status="ERROR", reason=reason)
 
 
 def run_task(task: Task, workdir: Path | None = None) -> dict[str, Any]:
@@ -76,9 +83,13 @@ def run_task(task: Task, workdir: Path | None = None) -> dict[str, Any]:
     record = _base_record(task)
     t0 = time.perf_counter()
     try:
-        pomdp = load_model(task.instance, targets=task.targets, avoid=task.avoid)
+        with memory_ceiling(task.limits.mem_mb):  # loading runs in pomsat: the task's limit holds too
+            pomdp = load_model(task.instance, targets=task.targets, avoid=task.avoid)
     except (PomsatError, OSError) as exc:
         return _finish(record, t0, status=ERROR, reason=f"cannot load the model: {exc}")
+    except MemoryError:
+        return _finish(record, t0, status=MEMOUT,
+                       reason=f"loading the model took more than the memory limit of {task.limits.mem_mb} MB")
     except Exception as exc:  # a reader bug must not stop the suite; the record says what happened
         return _finish(record, t0, status=ERROR, reason=f"internal error loading the model: {exc!r}",
                        traceback=traceback.format_exc())
@@ -128,6 +139,7 @@ def _run_sat(task: Task, pomdp: Pomdp, record: dict[str, Any], workdir: Path | N
     record["times"].update({k: float(v) for k, v in result["times"].items()})
     record["cpu_s"] = round(sum(float(a.get("cpu_s") or 0.0) for a in attempts), 6)
     record["peak_rss_mb"] = round(max([float(a.get("peak_rss_mb") or 0.0) for a in attempts], default=0.0), 3)
+    record["containment"] = attempts[-1].get("containment") if attempts else None
 
 
 def _run_explicit(task: Task, record: dict[str, Any], workdir: Path | None) -> None:
@@ -138,7 +150,7 @@ def _run_explicit(task: Task, record: dict[str, Any], workdir: Path | None) -> N
                                              "avoid": list(task.avoid)},
                              limits, Path(workdir) if workdir else Path(tmp), name="explicit")
     out = call.outcome
-    record.update(cpu_s=round(out.cpu_s, 6), peak_rss_mb=round(out.peak_rss_mb, 3))
+    record.update(cpu_s=round(out.cpu_s, 6), peak_rss_mb=round(out.peak_rss_mb, 3), containment=out.containment)
     record["times"]["solve_s"] = out.wall_s
     record["times"]["process_s"] = out.wall_s
     if out.limit is not None:

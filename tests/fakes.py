@@ -6,7 +6,9 @@ under ``tmp_path`` (which is also how a user adds a solver: a YAML edit, no code
 
 from __future__ import annotations
 
+import os
 import sys
+import time
 import uuid
 from pathlib import Path
 from typing import Any, Iterable, Sequence
@@ -74,3 +76,26 @@ def pigeonhole(pigeons: int, holes: int) -> tuple[int, list[list[int]]]:
 def small_sat() -> tuple[int, list[list[int]]]:
     """A satisfiable 4-variable formula that the all-false assignment falsifies."""
     return 4, [[1, 2], [-1, 3], [-2, -3, 4], [2, 4], [-4, 1, 3]]
+
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+def wait_for(predicate, timeout: float, what: str) -> None:  # type: ignore[no-untyped-def]
+    """Poll ``predicate`` until it holds; AssertionError naming ``what`` after ``timeout`` s."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if predicate():
+            return
+        time.sleep(0.01)
+    raise AssertionError(f"timed out waiting for {what}")
+
+
+def run_env(tmp_path: Path, **extra: str) -> dict[str, str]:
+    """The environment of a pomsat subprocess: its own TMPDIR, this checkout, no user registry."""
+    tmp = tmp_path / "tmp"
+    tmp.mkdir(exist_ok=True)
+    env = {**os.environ, "TMPDIR": str(tmp), "PYTHONPATH": str(REPO)}
+    env.pop("POMSAT_SOLVERS", None)
+    env.update(extra)
+    return env

@@ -22,7 +22,7 @@ import psutil
 import pytest
 import yaml
 
-from fakes import survivors
+from fakes import run_env, survivors, wait_for
 from pomsat.runners.bench import bench, choose_jobs, usable_cores
 from pomsat.runners.records import (JSONL_NAME, RecordExists, load_records, read_record, record_files,
                              remove_tmp_of, write_record)
@@ -44,15 +44,6 @@ def solver_paths(*names: str) -> dict[str, str]:
     return {n: str(p) for n, p in found.items()}
 
 
-def run_env(tmp_path: Path, **extra: str) -> dict[str, str]:
-    tmp = tmp_path / "tmp"
-    tmp.mkdir(exist_ok=True)
-    env = {**os.environ, "TMPDIR": str(tmp), "PYTHONPATH": str(REPO)}
-    env.pop("POMSAT_SOLVERS", None)
-    env.update(extra)
-    return env
-
-
 def slow_registry(tmp_path: Path, marker: str, real: str, delay: float = 0.4) -> Path:
     """Override kissat (via $POMSAT_SOLVERS, a YAML edit) by the slow stand-in for the real one."""
     wrap = [str(SLOW), "--marker", marker, "--real", real]
@@ -71,15 +62,6 @@ def default_sigint() -> None:
 
 def bench_cmd(suite: Path, results: Path, *extra: str) -> list[str]:
     return [sys.executable, "-m", "pomsat", "bench", str(suite), "--jobs", "2", "--results", str(results), "-q", *extra]
-
-
-def wait_for(predicate, timeout: float, what: str) -> None:  # type: ignore[no-untyped-def]
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return
-        time.sleep(0.02)
-    raise AssertionError(f"timed out waiting for {what}")
 
 
 def solver_runs(marker: str) -> int:

@@ -13,9 +13,11 @@ index.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 from pomsat.compiler.errors import UsageError
+from pomsat.runners.records import has_record
 from pomsat.runners.rundir import RunDir
 from pomsat.runners.slurm import parse_index_list
 from pomsat.runners.suite import Task
@@ -49,12 +51,13 @@ def run(args: argparse.Namespace) -> int:
 
 def _run_one(run_dir: RunDir, index: int, task: Task) -> None:
     path = run_dir.record(task)
-    if path.exists():
+    if has_record(path, task.id):
         print(f"pomsat task {index} ({task.id}): record exists already, nothing to do", flush=True)
         return
+    replace = os.path.lexists(path)  # a file there that is not this task's record (warned about)
     record = run_task(task)
     try:
-        write_record(path, record)
+        write_record(path, record, force=replace)
     except RecordExists:
         print(f"pomsat task {index} ({task.id}): another element wrote the record first; "
               "keeping that one", flush=True)

@@ -1,0 +1,466 @@
+"""The per-run supervisor: one small process per solver run that contains the solver's whole tree.
+
+Why a separate process. A solver may fork, ``setsid()`` and double-fork; a process found through
+parent pids from pomsat is lost as soon as its parent exits (it is reparented to init), and its
+memory, CPU time and life then escape the run's limits. The supervisor makes itself a *child
+subreaper* (``PR_SET_CHILD_SUBREAPER``), so every orphan of the solver's tree is reparented to it
+and stays visible; the run's processes are exactly those whose parent chain reaches the
+supervisor. Making pomsat itself the subreaper would do the same for one run at a time only, and
+would adopt the orphans of everything else pomsat starts. cgroups (BenchExec's way) need a
+delegated cgroup v2 subtree, which most users do not have; the subreaper needs nothing.
+
+It dies with pomsat. It leads its own session (a SIGKILL of pomsat's process group does not reach
+it), asks for ``PR_SET_PDEATHSIG`` (SIGTERM when pomsat dies, by any signal), and also watches
+its stdin, a pipe from pomsat whose end closes when pomsat dies. On SIGTERM, SIGHUP, SIGINT or
+end of stdin it SIGKILLs every process of the run, reaps them and exits. (If the supervisor
+itself is SIGKILLed, the run is left to its fate: the solver is started by ``posix_spawn``, which
+cannot set a death signal for it, for speed.)
+
+One supervisor serves the runs of one pomsat process one after the other (a new Python process
+per run would cost its start-up, ~20 ms, on every run). What it does for one run (the spec is
+one JSON line on stdin, the figures one JSON line on stdout):
+
+* starts the solver in a new session with RLIMIT_CORE 0 and RLIMIT_AS (when a memory limit is
+  set), stdin from /dev/null and stdout / stderr to the given files (created without following
+  a symbolic link);
+* samples the whole run (the solver at first, then every process whose parent chain reaches the
+  supervisor): summed RSS, each process's high-water RSS, CPU time of live processes plus that of
+  the reaped ones (``RUSAGE_CHILDREN`` of the supervisor, which every orphan ends up in), and
+  the size of the output files;
+* enforces the wall-clock, CPU-time, memory and output limits (the soft signal to the solver's
+  group first for time, SIGKILL to everything at once for memory and output);
+* when the solver exits, SIGKILLs what is left of the run and reaps it all, so nothing outlives
+  the run.
+
+It imports the standard library only and is run as ``python -I -S supervisor.py`` (a few ms to
+start). It is Linux-first: without ``prctl`` it still tracks the tree through parent pids
+(``containment`` "process-group" in the figures instead of "subreaper").
+"""
+
+from __future__ import annotations
+
+import ctypes
+import json
+import os
+import resource
+import select
+import signal
+import sys
+import time
+import traceback
+from typing import Any
+
+PR_SET_PDEATHSIG = 1
+PR_SET_CHILD_SUBREAPER = 36
+MB = 1024 * 1024
+
+#: seconds between samples: dense at first (short runs still get a figure), then every 50 ms
+SAMPLE_STEPS = (0.001, 0.001, 0.002, 0.001, 0.005, 0.01, 0.02, 0.05)
+#: a full scan of /proc must not cost more CPU time than this share of the time between scans
+#: (on a host with thousands of processes a scan costs milliseconds)
+SCAN_SHARE = 0.1
+_CLOCK_TICKS = os.sysconf("SC_CLK_TCK")
+_PAGE = resource.getpagesize()
+_STOP_SIGNALS = (signal.SIGTERM, signal.SIGHUP, signal.SIGINT)
+
+try:
+    _LIBC: Any = ctypes.CDLL(None, use_errno=True)
+except OSError:  # pragma: no cover - no C library to ask
+    _LIBC = None
+
+
+def prctl(option: int, value: int) -> bool:
+    """``prctl(option, value)``; False where it is unavailable (not Linux) or refused."""
+    if _LIBC is None or not hasattr(_LIBC, "prctl"):
+        return False
+    return _LIBC.prctl(option, ctypes.c_ulong(value), ctypes.c_ulong(0), ctypes.c_ulong(0),
+                       ctypes.c_ulong(0)) == 0
+
+
+def _stat(pid: int) -> tuple[int, float, int, str] | None:
+    """(parent pid, CPU seconds of the process and its reaped children, RSS bytes, state)."""
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as f:
+            data = f.read()
+    except OSError:
+        return None
+    fields = data[data.rindex(b")") + 2:].split()
+    # after "pid (comm)": state ppid pgrp session tty tpgid flags minflt cminflt majflt cmajflt
+    # utime stime cutime cstime priority nice threads itrealvalue starttime vsize rss
+    cpu = sum(int(x) for x in fields[11:15]) / _CLOCK_TICKS
+    return int(fields[1]), cpu, int(fields[21]) * _PAGE, fields[0].decode()
+
+
+def _high_water(pid: int) -> int:
+    """The process's high-water RSS (``VmHWM``) in bytes, 0 if gone or a zombie."""
+    try:
+        with open(f"/proc/{pid}/status", "rb") as f:
+            for line in f:
+                if line.startswith(b"VmHWM:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return 0
+
+
+def descendants(root: int) -> dict[int, tuple[int, float, int, str]]:
+    """Every process whose parent chain reaches ``root`` (not ``root`` itself), with its stat.
+
+    >>> descendants(os.getpid()) == {} or isinstance(descendants(os.getpid()), dict)
+    True
+    """
+    table: dict[int, tuple[int, float, int, str]] = {}
+    children: dict[int, list[int]] = {}
+    for name in os.listdir("/proc"):
+        if not name.isdigit():
+            continue
+        info = _stat(int(name))
+        if info is not None:
+            table[int(name)] = info
+            children.setdefault(info[0], []).append(int(name))
+    found: dict[int, tuple[int, float, int, str]] = {}
+    stack = [root]
+    while stack:
+        for pid in children.get(stack.pop(), ()):
+            if pid not in found:
+                found[pid] = table[pid]
+                stack.append(pid)
+    return found
+
+
+def _own_rss() -> int:
+    with open("/proc/self/statm", "rb") as f:
+        return int(f.read().split()[1]) * _PAGE
+
+
+def _open_output(path: str) -> int:
+    """Create (truncate) an output file; a symbolic link there is refused, not followed."""
+    return os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644)
+
+
+def _start(spec: dict[str, Any], out: int, err: int) -> int:
+    """Start the solver in a new session; raises OSError if it cannot be executed.
+
+    ``posix_spawn`` (a vfork and exec, no Python in the child) keeps the start as cheap as a bare
+    ``subprocess.run``. The child's resource limits are inherited, so the supervisor lowers its
+    own soft limits for the spawn and raises them back afterwards (its own memory is far below).
+    """
+    argv = spec["argv"]
+    env = spec.get("env")
+    address_space = spec.get("as_bytes")
+    saved = {res: resource.getrlimit(res) for res in (resource.RLIMIT_CORE, resource.RLIMIT_AS)}
+    null = os.open(os.devnull, os.O_RDONLY | os.O_CLOEXEC)
+    try:
+        resource.setrlimit(resource.RLIMIT_CORE, (0, saved[resource.RLIMIT_CORE][1]))
+        if address_space is not None:
+            hard = saved[resource.RLIMIT_AS][1]
+            if hard != resource.RLIM_INFINITY:
+                address_space = min(address_space, hard)
+            resource.setrlimit(resource.RLIMIT_AS, (address_space, hard))
+        actions = [(os.POSIX_SPAWN_DUP2, null, 0), (os.POSIX_SPAWN_DUP2, out, 1),
+                   (os.POSIX_SPAWN_DUP2, err, 2)]
+        everything = set(range(1, signal.NSIG)) - {signal.SIGKILL, signal.SIGSTOP}
+        spawn = os.posix_spawnp if os.sep not in argv[0] else os.posix_spawn
+        return spawn(argv[0], argv, os.environ if env is None else env, file_actions=actions,
+                     setsid=True, setsigmask=(), setsigdef=everything)
+    finally:
+        os.close(null)
+        for res, value in saved.items():
+            resource.setrlimit(res, value)
+
+
+class Run:
+    """The state of one supervised run; see the module docstring."""
+
+    def __init__(self, spec: dict[str, Any], subreaper: bool) -> None:
+        self.spec = spec
+        self.subreaper = subreaper
+        self.cpu_base = 0.0
+        self.me = os.getpid()
+        self.wall_s = spec.get("wall_s")
+        self.cpu_s_limit = spec.get("cpu_s")
+        mem_mb = spec.get("mem_mb")
+        self.mem_bytes = None if mem_mb is None else mem_mb * MB
+        self.output_bytes = spec.get("max_output_bytes")
+        self.grace_s = float(spec.get("grace_s", 1.0))
+        self.soft_signal = int(spec.get("soft_signal", signal.SIGTERM))
+        self.pid = 0
+        self.limit: str | None = None
+        self.signalled = False
+        self.kill_at: float | None = None
+        self.peak_rss = 0  # largest summed RSS of the run at one sample
+        self.peak_hwm = 0  # largest high-water RSS of one process (sampled or from wait4)
+        self.live_cpu = 0.0
+        self.cpu = 0.0
+        self.solver_status: int | None = None
+        self.solver_maxrss = 0
+        self.end: float | None = None
+        self.stop: str | None = None
+        self.scan_every = SAMPLE_STEPS[-1]
+        self.last_scan = 0.0
+        self.out_fds: list[int] = []
+        self.output_size = 0
+
+    # -- measuring -----------------------------------------------------------------------------
+    def _reaped_cpu(self) -> float:
+        usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return usage.ru_utime + usage.ru_stime - self.cpu_base
+
+    def sample(self, now: float, full: bool) -> None:
+        if full:
+            t0 = time.process_time()  # CPU time: a scan preempted on a busy host costs nothing more
+            members = descendants(self.me)
+            cost = time.process_time() - t0
+            self.scan_every = max(SAMPLE_STEPS[-1], cost / SCAN_SHARE)
+            self.last_scan = now
+            rss = sum(info[2] for info in members.values())
+            for pid, info in members.items():
+                if info[3] != "Z":
+                    self.peak_hwm = max(self.peak_hwm, _high_water(pid))
+            live = sum(info[1] for info in members.values())
+            self.cpu = max(self.cpu, live + self._reaped_cpu())
+        else:  # the first milliseconds: the solver alone, cheaply
+            info = _stat(self.pid) if self.solver_status is None else None
+            rss = info[2] if info else 0
+            if info:
+                self.peak_hwm = max(self.peak_hwm, _high_water(self.pid))
+        self.peak_rss = max(self.peak_rss, rss)
+        self.output_size = 0
+        for fd in self.out_fds:
+            try:
+                self.output_size += os.fstat(fd).st_size
+            except OSError:
+                pass
+
+    def reap(self) -> None:
+        """Collect every exited child (the solver and adopted orphans) without blocking."""
+        while True:
+            try:
+                pid, status, usage = os.wait4(-1, os.WNOHANG)
+            except ChildProcessError:
+                return
+            if pid == 0:
+                return
+            if pid == self.pid:
+                self.solver_status = status
+                self.solver_maxrss = usage.ru_maxrss * 1024
+                if self.end is None:
+                    self.end = time.monotonic()
+            else:  # an orphan: its own high-water mark counts
+                self.peak_hwm = max(self.peak_hwm, usage.ru_maxrss * 1024)
+
+    # -- acting --------------------------------------------------------------------------------
+    def kill_all(self, deadline_s: float = 10.0) -> None:
+        """SIGKILL every process of the run until none is left, reaping them all."""
+        self.signalled = self.signalled or self.solver_status is None
+        give_up = time.monotonic() + deadline_s
+        while True:
+            try:
+                os.killpg(self.pid, signal.SIGKILL)
+            except (ProcessLookupError, PermissionError):
+                pass
+            members = descendants(self.me)
+            for pid, info in members.items():
+                if info[3] != "Z":
+                    try:
+                        os.kill(pid, signal.SIGKILL)
+                    except (ProcessLookupError, PermissionError):
+                        pass
+            self.reap()
+            if not members or time.monotonic() > give_up:
+                return
+            time.sleep(0.001)
+
+    def fire(self, which: str, now: float) -> None:
+        """A limit was hit: memory and output kill at once, time and CPU get the soft signal."""
+        if self.limit is not None:
+            return
+        self.limit = which
+        if which in ("memory", "output") or self.grace_s == 0:
+            self.kill_all()
+            return
+        self.signalled = True
+        try:
+            os.killpg(self.pid, self.soft_signal)
+        except (ProcessLookupError, PermissionError):
+            pass
+        self.kill_at = now + self.grace_s
+
+    def check(self, now: float, start: float) -> None:
+        peak = max(self.peak_rss, self.peak_hwm)
+        if self.mem_bytes is not None and peak > self.mem_bytes:
+            self.fire("memory", now)
+        if self.output_bytes is not None and self.output_size > self.output_bytes:
+            self.fire("output", now)
+        if self.cpu_s_limit is not None and self.cpu > self.cpu_s_limit:
+            self.fire("cpu", now)
+        if self.wall_s is not None and now - start >= self.wall_s:
+            self.fire("time", now)
+        if self.kill_at is not None and now >= self.kill_at:
+            self.kill_at = None
+            self.kill_all()
+
+    # -- the run -------------------------------------------------------------------------------
+    def run(self, stdin_fd: int, wake_fd: int) -> dict[str, Any]:
+        self.cpu_base = self._reaped_cpu()  # earlier runs of this supervisor, all reaped
+        out = _open_output(self.spec["stdout"])
+        err = _open_output(self.spec["stderr"])
+        self.out_fds = [out, err]
+        own_rss = _own_rss()
+        start = time.monotonic()
+        try:
+            self.pid = _start(self.spec, out, err)
+        except OSError as exc:
+            return {"exec_error": [exc.errno, exc.strerror, exc.filename]}
+        poller = select.poll()
+        try:
+            pidfd: int | None = os.pidfd_open(self.pid)
+            poller.register(pidfd, select.POLLIN)
+        except (AttributeError, OSError):
+            pidfd = None  # an old kernel: the exit is noticed at the next wake-up
+        poller.register(stdin_fd, select.POLLIN | select.POLLHUP)
+        poller.register(wake_fd, select.POLLIN)
+        steps = iter(SAMPLE_STEPS)
+        self.sample(start, full=False)
+        next_sample = start + next(steps)
+        while self.solver_status is None and self.stop is None:
+            now = time.monotonic()
+            if now >= next_sample:
+                full = now - start >= 0.005
+                self.sample(now, full=full and now - self.last_scan >= self.scan_every)
+                next_sample = now + next(steps, SAMPLE_STEPS[-1])
+            self.check(now, start)
+            if self.solver_status is not None:
+                break
+            wake = next_sample
+            if self.wall_s is not None and self.limit is None:
+                wake = min(wake, start + self.wall_s)
+            if self.kill_at is not None:
+                wake = min(wake, self.kill_at)
+            for fd, _ in poller.poll(max(1, int((wake - time.monotonic()) * 1000 + 0.999))):
+                if fd == stdin_fd and not os.read(stdin_fd, 4096):
+                    self.stop = "pomsat went away"
+                    poller.unregister(stdin_fd)
+                elif fd == wake_fd:
+                    os.read(wake_fd, 4096)
+            self.reap()
+        end = self.end if self.end is not None else time.monotonic()
+        if self.solver_status is None:
+            self.sample(time.monotonic(), full=True)
+        self.kill_all()
+        if pidfd is not None:
+            os.close(pidfd)
+        if self.solver_status is None:  # stopped, and the solver could not even be killed
+            returncode = -signal.SIGKILL
+        elif os.WIFSIGNALED(self.solver_status):
+            returncode = -os.WTERMSIG(self.solver_status)
+        else:
+            returncode = os.WEXITSTATUS(self.solver_status)
+        self.sample_output()
+        # wait4's ru_maxrss also counts the supervisor copy the solver was before exec (at most
+        # the supervisor's RSS at the fork): above that it is exact, below it the samples must do.
+        waited = self.solver_maxrss if self.solver_maxrss > own_rss else 0
+        peak = max(self.peak_rss, self.peak_hwm, waited)
+        cpu = max(self.cpu, self._reaped_cpu())
+        wall = end - start
+        limit = self.limit
+        if limit is None and self.stop is None:  # exited by itself, over a limit between samples
+            if self.mem_bytes is not None and peak > self.mem_bytes:
+                limit = "memory"
+            elif self.output_bytes is not None and self.output_size > self.output_bytes:
+                limit = "output"
+            elif self.cpu_s_limit is not None and cpu > self.cpu_s_limit:
+                limit = "cpu"
+            elif self.wall_s is not None and wall > self.wall_s:
+                limit = "time"
+        return {"pid": self.pid, "returncode": returncode, "wall_s": wall, "cpu_s": cpu,
+                "peak_rss_bytes": peak, "limit": limit, "signalled": self.signalled,
+                "containment": "subreaper" if self.subreaper else "process-group",
+                "output_bytes": self.output_size, "stopped": self.stop}
+
+    def sample_output(self) -> None:
+        self.output_size = 0
+        for fd in self.out_fds:
+            try:
+                self.output_size += os.fstat(fd).st_size
+            finally:
+                os.close(fd)
+        self.out_fds = []
+
+
+def _read_spec(fd: int, wake_fd: int, signals: "_Signals") -> dict[str, Any] | None:
+    """The next run's spec (one JSON line), or None at end of input or on a stop signal."""
+    poller = select.poll()
+    poller.register(fd, select.POLLIN | select.POLLHUP)
+    poller.register(wake_fd, select.POLLIN)
+    data = b""
+    while not data.endswith(b"\n"):
+        if signals.early is not None:
+            return None
+        ready = {f for f, _ in poller.poll()}
+        if wake_fd in ready:
+            os.read(wake_fd, 4096)
+        if fd in ready:
+            chunk = os.read(fd, 1 << 16)
+            if not chunk:
+                return None
+            data += chunk
+    spec = json.loads(data)
+    return spec if isinstance(spec, dict) else None
+
+
+class _Signals:
+    """Where a stop signal is noted: the run once it exists, before that a flag."""
+
+    def __init__(self) -> None:
+        self.run: Run | None = None
+        self.early: str | None = None  # a stop signal between runs
+
+    def handler(self, signum: int, frame: object) -> None:
+        name = f"signal {signal.Signals(signum).name}"
+        if self.run is None:
+            self.early = name
+        elif self.run.stop is None:
+            self.run.stop = name  # the main loop sees it at its next wake-up (the wakeup fd)
+
+
+def main() -> int:
+    """Serve runs one after the other until stdin ends (pomsat closed it or died) or a signal."""
+    signals = _Signals()
+    for sig in _STOP_SIGNALS:
+        signal.signal(sig, signals.handler)
+    wake_r, wake_w = os.pipe()
+    os.set_blocking(wake_w, False)
+    signal.set_wakeup_fd(wake_w, warn_on_full_buffer=False)
+    # pomsat blocks SIGINT / SIGTERM while it starts this process; handlers are in place now
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)
+    subreaper = prctl(PR_SET_CHILD_SUBREAPER, 1)
+    checked_parent = False
+    while True:
+        spec = _read_spec(0, wake_r, signals)
+        if spec is None:
+            return 0
+        if not checked_parent:
+            prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+            if os.getppid() != spec.get("parent", os.getppid()):
+                return 1  # pomsat is gone already
+            checked_parent = True
+        run = Run(spec, subreaper)
+        signals.run = run
+        try:
+            figures = run.run(0, wake_r)
+        except BaseException:  # noqa: BLE001 - report, and never leave the run behind
+            if run.pid:
+                run.kill_all()
+            figures = {"internal_error": traceback.format_exc()}
+        signals.run = None
+        try:
+            os.write(1, (json.dumps(figures) + "\n").encode())
+        except OSError:
+            return 1  # pomsat is gone
+        if run.stop is not None or signals.early is not None:
+            return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

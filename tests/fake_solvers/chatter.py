@@ -1,0 +1,18 @@
+#!/usr/bin/env python3
+"""Fake solver: prints --mb MB of --kind lines ("v": value lines of growing literals, "c":
+comments), as fast as it can, then "s SATISFIABLE" and exits 10."""
+import sys
+
+from _common import options
+
+args = options(mb=100.0, kind="v")
+lits = " ".join(str(i) for i in range(1, 12000))
+line = (f"v {lits}\n" if args.kind == "v" else "c " + "x" * 78 + "\n").encode()
+out = sys.stdout.buffer
+written = 0
+while written < args.mb * 1024 * 1024:
+    out.write(line)
+    written += len(line)
+out.write(b"s SATISFIABLE\n")
+out.flush()
+sys.exit(10)
