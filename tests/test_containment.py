@@ -201,7 +201,7 @@ def test_a_sigkilled_bench_worker_is_an_error_record_and_the_bench_ends(tmp_path
     assert victim_runs and not any(psutil.pid_exists(p) and psutil.Process(p).status() != "zombie"
                                    for p in victim_runs)
     assert gone < 1.0
-    records = sorted((json.loads(p.read_text()) for p in (results / "hold").glob("*.json")), key=lambda r: r["status"])
+    records = sorted((json.loads(p.read_text()) for p in (results / "hold" / "records").glob("*.json")), key=lambda r: r["status"])
     assert [r["status"] for r in records] == ["ERROR", "TIMEOUT"], records
     assert "killed by SIGKILL" in records[0]["reason"]
     assert "ERROR 1" in out and "TIMEOUT 1" in out
@@ -273,7 +273,7 @@ def test_model_loading_in_a_task_runs_under_the_tasks_memory_limit(tmp_path: Pat
     out = subprocess.run([PY, "-m", "pomsat", "bench", str(path), "--jobs", "1", "--results", str(tmp_path / "r"), "-q"],
                          capture_output=True, text=True, timeout=300, env={**os.environ, "PYTHONPATH": str(REPO)})
     assert out.returncode == 0, out.stderr
-    (record_file,) = (tmp_path / "r" / "bigload").glob("*.json")
+    (record_file,) = (tmp_path / "r" / "bigload" / "records").glob("*.json")
     record = json.loads(record_file.read_text())
     assert record["status"] == "MEMOUT", record["reason"]
     assert "loading the model took more than the memory limit of 32 MB" in record["reason"]

@@ -86,7 +86,7 @@ def test_records_jsonl_swapped_for_a_link_mid_run_is_replaced_not_written_throug
 
 def test_a_dangling_link_at_a_record_path_is_an_error_naming_it(tmp_path: Path) -> None:
     results = tmp_path / "results"
-    folder = results / "smoke"
+    folder = results / "smoke" / "records"
     folder.mkdir(parents=True)
     link = folder / "paper-m1__kissat-layered__r1.json"
     link.symlink_to(tmp_path / "nowhere")
@@ -165,7 +165,7 @@ def test_a_full_disk_is_one_line_exit_1_whole_records_and_no_leftovers(tmp_path:
     assert len(lines) == 1 and "No space left on device" in lines[0] and "errno 28" in lines[0], out.stderr
     assert str(results / "smoke") in lines[0]
     folder = results / "smoke"
-    for path in folder.glob("*.json"):
+    for path in folder.rglob("*.json"):
         json.loads(path.read_text())  # whole
     jsonl = folder / JSONL_NAME
     if jsonl.exists():
@@ -193,7 +193,7 @@ def test_a_full_disk_in_pomsat_task_is_one_line_exit_1(tmp_path: Path, small_tmp
 # -- 8. records that are not records ----------------------------------------------------------------
 def test_json_that_is_not_a_record_is_a_warning_and_the_task_runs(tmp_path: Path) -> None:
     results = tmp_path / "results"
-    folder = results / "smoke"
+    folder = results / "smoke" / "records"
     folder.mkdir(parents=True)
     bad = {"paper-m1__kissat-layered__r1": "[1, 2]\n", "paper-m2__kissat-layered__r1": '{"task": 5}\n'}
     for task, text in bad.items():
@@ -205,7 +205,7 @@ def test_json_that_is_not_a_record_is_a_warning_and_the_task_runs(tmp_path: Path
     assert "3 tasks, 0 skipped (record exists), 3 run" in out.stdout, out.stdout
     records = {r["task"]: r for r in load_records(folder)}
     assert set(bad) <= set(records) and all(records[t]["verdict"] == "right" for t in bad)
-    merged = [json.loads(line)["task"] for line in (folder / JSONL_NAME).read_text().splitlines()]
+    merged = [json.loads(line)["task"] for line in (folder.parent / JSONL_NAME).read_text().splitlines()]
     assert sorted(merged) == sorted(records)
 
 
