@@ -224,7 +224,7 @@ def pomsat_run_peak(tmp_path: Path, cnf: Path, *fake_args: str) -> tuple[float, 
     out = subprocess.run([PY, "-c", _MAXRSS, PY, "-m", "pomsat", "run", str(cnf), "--solver", "chatter",
                           "--solvers", str(registry), "--time-limit", "120", "--json", "--workdir", str(tmp_path / "w")],
                          capture_output=True, text=True, timeout=600)
-    assert out.returncode == 0, out.stderr
+    assert out.returncode in (0, 10, 20), out.stderr  # pomsat run exits like a competition solver
     return int(out.stderr.strip().splitlines()[-1]) / 1024, json.loads(out.stdout)
 
 

@@ -1,12 +1,12 @@
 #!/usr/bin/env python3
-"""Fake solver: prints --mb MB of --kind lines ("v": value lines of growing literals, "c":
-comments), as fast as it can, then "s SATISFIABLE" and exits 10."""
+"""Fake solver: prints --mb MB of --kind lines ("v": value lines repeating the literals 1 and 2,
+"c": comments), as fast as it can, then "s SATISFIABLE" and exits 10."""
 import sys
 
 from _common import options
 
 args = options(mb=100.0, kind="v")
-lits = " ".join(str(i) for i in range(1, 12000))
+lits = " ".join(["1", "2"] * 6000)
 line = (f"v {lits}\n" if args.kind == "v" else "c " + "x" * 78 + "\n").encode()
 out = sys.stdout.buffer
 written = 0
