@@ -19,7 +19,7 @@ disk, a read-only folder) raises :class:`~compiler.errors.StorageError` naming t
 errno, after removing its temporary file.
 
 Two benches may share a results folder: a task is run under its *claim*, an ``flock`` on
-``<suite>/.claims/<task id>.lock`` (released by the kernel when its holder dies), so each task
+``<folder of the record>/.claims/<task id>.lock`` (released by the kernel when its holder dies), so each task
 runs once.
 """
 
