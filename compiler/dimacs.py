@@ -20,6 +20,7 @@ from typing import IO, Iterable, Protocol, Sequence
 
 import numpy as np
 
+from pomsat.compiler.errors import UsageError
 from pomsat.compiler.text import one_line
 
 #: rows formatted per string-formatting call: bounds the memory of one chunk of text
@@ -80,7 +81,10 @@ class DimacsWriter:
         self.label = "other"
         self._md5 = hashlib.md5()
         self._started = False
-        self._out = open_output(self.path)
+        try:
+            self._out = open_output(self.path)
+        except OSError as exc:
+            raise UsageError(f"{self.path}: cannot write the CNF: {exc.strerror or exc}") from None
         # a comment is one line whatever it holds: a newline in a name must not start a clause
         head = "".join(f"c {one_line(line, ascii=True)}\n" if line else "c\n" for line in comments)
         self._out.write(head.encode() + f"p cnf {num_vars} {num_clauses}\n".encode())

@@ -13,7 +13,7 @@ from typing import Any
 
 from pomsat.compiler import __version__
 from pomsat.compiler.encodings.base import EncodingInfo
-from pomsat.compiler.errors import ModelError
+from pomsat.compiler.errors import ModelError, UsageError
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.strategy import StrategyClass
 from pomsat.compiler.varpool import Family
@@ -96,8 +96,11 @@ def build_map(pomdp: Pomdp, info: EncodingInfo, num_clauses: int, gbd_hash: str)
 
 def write_map(path: Path, symmap: SymbolMap) -> None:
     tmp = Path(str(path) + ".tmp")
-    tmp.write_text(json.dumps(symmap.data, indent=1) + "\n")
-    tmp.replace(path)
+    try:
+        tmp.write_text(json.dumps(symmap.data, indent=1) + "\n")
+        tmp.replace(path)
+    except OSError as exc:
+        raise UsageError(f"{path}: cannot write the symbol map: {exc.strerror or exc}") from None
 
 
 def read_map(path: Path) -> SymbolMap:

@@ -19,6 +19,11 @@ DEFAULT_MAX_MEMORY = 4
 
 
 # -- argparse types: a usage mistake is caught while parsing (exit 2, one line), never later ------
+#: the largest --memory / --k taken (far beyond any instance a SAT solver could read; larger
+#: numbers overflow the 64-bit variable ids)
+LARGEST = 10**9
+
+
 def positive_int(text: str) -> int:
     """A whole number >= 1 (``--max-memory``, ``--jobs``, ...).
 
@@ -52,8 +57,8 @@ def positive_int_or_auto(text: str) -> int | str:
     if text == "auto":
         return text
     value = _whole(text)
-    if value is None or value < 1:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 1 or 'auto', got {text!r}")
+    if value is None or value < 1 or value > LARGEST:
+        raise argparse.ArgumentTypeError(f"expected a whole number from 1 to {LARGEST} or 'auto', got {text!r}")
     return value
 
 

@@ -123,11 +123,13 @@ def k_schedule(k: int | str, encoding: str, k0: int, k_complete: int) -> list[in
 
     >>> k_schedule("auto", "layered", 3, 20), k_schedule(5, "layered", 3, 20), k_schedule("auto", "rank", 3, 20)
     ([3, 6, 12, 20], [5], [None])
+    >>> k_schedule(10**20, "paper", 3, 20)
+    [20]
     """
     if encoding not in NEEDS_K:
         return [None]
-    if k != "auto":
-        return [int(k)]
+    if k != "auto":  # beyond the completeness bound a longer k adds variables, never answers
+        return [min(int(k), k_complete)]
     ks: list[int | None] = []
     cur = max(1, k0)
     while cur < k_complete:

@@ -43,6 +43,9 @@ CASES = {
     "compile --max-memory 0": ["compile", M3, "--memory", "auto", "--max-memory", "0", "-o", "OUT/x.cnf"],
     "compile --memory 0": ["compile", M3, "--memory", "0", "-o", "OUT/x.cnf"],
     "compile no output": ["compile", M3],
+    "compile --k 10^20": ["compile", M3, "--k", "1" + "0" * 20, "-o", "OUT/x.cnf"],
+    "compile unwritable output": ["compile", M3, "-o", "OUT/no/such/folder/x.cnf"],
+    "solve unmakeable workdir": ["solve", M3, "--workdir", "/proc/no-such-folder"],
     "explicit --target empty": ["explicit", M3, "--target", ""],
     "run --time-limit -5": ["run", "OUT/x.cnf", "--time-limit", "-5"],
     "run --mem-limit -1": ["run", "OUT/x.cnf", "--mem-limit", "-1"],
@@ -74,3 +77,10 @@ def test_usage_mistake_exits_2_with_one_line(argv: list[str], tmp_path: Path) ->
     if argv:  # bare `pomsat` prints the help
         errors = [line for line in proc.stderr.splitlines() if "error" in line]
         assert len(errors) == 1 and proc.stderr.count("\n") == 1, proc.stderr
+
+
+def test_a_k_beyond_the_completeness_bound_answers(tmp_path: Path) -> None:
+    """solve with --k far beyond the completeness bound solves at the bound (same answer)."""
+    proc = subprocess.run([sys.executable, "-m", "pomsat", "solve", M3, "--k", "1000000", "--encoding", "paper",
+                           "--json"], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0 and '"answer": "winning"' in proc.stdout, proc.stderr

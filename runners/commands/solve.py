@@ -53,9 +53,20 @@ def request_from_args(args: argparse.Namespace) -> SolveRequest:
     return SolveRequest(
         classes=classes, k=k_from_args(args), encoding=args.encoding or "layered", solver=args.solver, time_limit=args.time_limit,
         mem_limit_mb=args.mem_limit, preprocess=args.preprocess, symmetry=args.symmetry,
-        workdir=Path(args.workdir) if args.workdir else None, shrink=args.shrink,
+        workdir=_workdir(args.workdir), shrink=args.shrink,
         solvers_file=args.solvers, command_line=["pomsat", *sys.argv[1:]], certify=args.certify,
     )
+
+
+def _workdir(text: str | None) -> Path | None:
+    """``--workdir``, created now: a folder that cannot be made is a usage error, not a traceback."""
+    if not text:
+        return None
+    try:
+        Path(text).mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"{text}: cannot create the work folder: {exc.strerror or exc}") from None
+    return Path(text)
 
 
 def run(args: argparse.Namespace) -> int:
