@@ -21,7 +21,7 @@ from pomsat.runners.exit_codes import DONE, INTERRUPTED, USAGE, WRITE_FAILED
 
 COMMANDS = (
     "solve", "explicit", "compile", "run", "decode", "verify", "generate", "solvers",
-    "bench", "report", "array", "task", "collect", "instances",
+    "bench", "report", "array", "task", "collect", "instances", "check-proof",
 )
 
 
@@ -41,9 +41,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in COMMANDS:
         try:
-            module = importlib.import_module(f"pomsat.runners.commands.{name}")
+            module = importlib.import_module(f"pomsat.runners.commands.{name.replace('-', '_')}")
         except ModuleNotFoundError as exc:
-            if exc.name != f"pomsat.runners.commands.{name}":
+            if exc.name != f"pomsat.runners.commands.{name.replace('-', '_')}":
                 raise
             continue  # a command not written yet
         module.register(sub)

@@ -18,6 +18,10 @@ from __future__ import annotations
 
 import csv
 import io
+import json
+import lzma
+import os
+import shutil
 import platform
 import tempfile
 import time
@@ -33,7 +37,11 @@ from pomsat.compiler.load import load_model
 from pomsat.compiler.result import INSTANCE_UNKNOWN, SAT, UNSAT
 from pomsat.compiler.strategy import StrategyClass
 from pomsat.compiler.text import one_line
-from pomsat.runners.attempt import attempt, fixed_k
+from pomsat.compiler.model import Pomdp
+from pomsat.compiler.strategy_file import write_strategy
+from pomsat.compiler.writers import write_native
+from pomsat.runners.attempt import Attempt, attempt, fixed_k
+from pomsat.runners.proof_check import ProofCheck, require_proofs
 from pomsat.runners.executor import Limits
 from pomsat.runners.records import write_atomic
 from pomsat.runners.registry import load_registry
@@ -41,11 +49,24 @@ from pomsat.runners.suite import Suite, config_classes, expand
 
 CSV_FIELDS = ("file", "map", "duplicate_of", "gbd_hash", "instance", "model", "states", "config", "strategy", "memory", "controller",
               "deterministic", "encoding", "k", "complete", "variables", "clauses", "expected", "evidence",
-              "solver", "solve_s", "compile_s")
+              "solver", "solve_s", "compile_s", "proof", "proof_bytes", "check_s", "strategy_file",
+              "model_file")
+
+#: the expected status of a certified instance (``--certify``): the CNF's status and how it was earned
+SAT_CERTIFIED = "sat (strategy verified)"
+UNSAT_CERTIFIED = "unsat (drat-checked)"
 
 
 def write_instances(suite: Suite, out_dir: Path, solve: bool = True,
-                    progress: Callable[[str], None] | None = None) -> list[dict[str, Any]]:
+                    progress: Callable[[str], None] | None = None, certify: bool = False) -> list[dict[str, Any]]:
+    """Write the suite's instances, CSV and description into ``out_dir``; the CSV's rows.
+
+    ``certify`` (or a configuration's ``certify: true``): each UNSAT instance's text DRAT proof is
+    checked (:mod:`pomsat.runners.proof_check`) and stored beside it (``KEY.drat.xz`` and
+    ``KEY.drat.check.json``), each winning strategy is written stamped with its model
+    (``KEY.strategy.yaml``, the model beside it as ``INSTANCE.model.yaml``), and the expected
+    status says how it was earned.
+    """
     out_dir.mkdir(parents=True, exist_ok=True)
     say = progress or (lambda _m: None)
     registry = load_registry(suite.solvers_file)
@@ -78,14 +99,24 @@ def write_instances(suite: Suite, out_dir: Path, solve: bool = True,
                "controller": cls.controller, "deterministic": cls.deterministic, "encoding": c["encoding"],
                "k": "" if k is None else k, "complete": comp.info.complete, "variables": comp.num_vars,
                "clauses": comp.num_clauses, "expected": INSTANCE_UNKNOWN, "evidence": "not solved", "solver": "",
-               "solve_s": "", "compile_s": round(comp.compile_s, 3)}
+               "solve_s": "", "compile_s": round(comp.compile_s, 3), "proof": "", "proof_bytes": "",
+               "check_s": "", "strategy_file": "", "model_file": ""}
         run = None if first is None else first["run"]
+        check = None if first is None else first.get("check")
+        certified = certify or bool(c.get("certify"))
         if solve:
             if run is None:
                 entry = registry.get(c["solver"])
+                if certified:
+                    require_proofs(entry, registry)
                 say(f"solving {path.name} with {entry.name}")
+                limits = Limits.of(suite.limits.time_s, suite.limits.mem_mb)
                 with tempfile.TemporaryDirectory(prefix="pomsat-inst-") as tmp:
-                    run = step.solve(entry, Limits.of(suite.limits.time_s, suite.limits.mem_mb), Path(tmp))
+                    proof = Path(tmp) / "proof.drat" if certified else None
+                    run = step.solve(entry, limits, Path(tmp), proof=proof)
+                    if proof is not None and run.status == UNSAT:
+                        say(f"checking the proof of {path.name} ({proof.stat().st_size if proof.exists() else 0} bytes)")
+                        check = store_proof(step.certify(proof, limits, Path(tmp)), path, out_dir, comp.gbd_hash)
                 row.update(solver=f"{entry.name} {run.version or ''}".strip(), solve_s=round(run.wall_s, 3))
             else:
                 row.update(solver=first["row"]["solver"], solve_s=first["row"]["solve_s"])
@@ -102,8 +133,10 @@ def write_instances(suite: Suite, out_dir: Path, solve: bool = True,
                            else f"solver UNSAT below the completeness bound (k={k})")
             else:
                 row["evidence"] = f"solver status {run.status}"
+            if certified:
+                _certified_row(row, run.status, step, check, pomdp, out_dir / f"{key}.strategy.yaml")
         if first is None:
-            firsts[comp.gbd_hash] = {"row": row, "key": key, "run": run}
+            firsts[comp.gbd_hash] = {"row": row, "key": key, "run": run, "check": check}
         rows.append(row)
     buf = io.StringIO()
     writer = csv.DictWriter(buf, fieldnames=CSV_FIELDS)
@@ -112,6 +145,47 @@ def write_instances(suite: Suite, out_dir: Path, solve: bool = True,
     write_atomic(out_dir / "instances.csv", buf.getvalue(), force=True)
     write_atomic(out_dir / "README.md", render_description(suite, rows), force=True)
     return rows
+
+
+def _stem(cnf: Path) -> str:
+    """``KEY`` of ``KEY.cnf.xz``."""
+    return cnf.name[: cnf.name.lower().rfind(".cnf")]
+
+
+def store_proof(check: ProofCheck | None, cnf: Path, out_dir: Path, gbd_hash: str) -> ProofCheck | None:
+    """Keep a checked proof beside its instance: ``KEY.drat.xz`` and the check's ``KEY.drat.check.json``."""
+    if check is None:
+        return None
+    stem = _stem(cnf)
+    record = {**check.as_dict(), "cnf": cnf.name, "gbd_hash": gbd_hash, "proof": f"{stem}.drat.xz"}
+    if os.path.isfile(check.proof):
+        with open(check.proof, "rb") as src, lzma.open(out_dir / f"{stem}.drat.xz", "wb", preset=6) as dst:
+            shutil.copyfileobj(src, dst, 1 << 20)
+        check.proof = str(out_dir / f"{stem}.drat.xz")
+    write_atomic(out_dir / f"{stem}.drat.check.json", json.dumps(record, indent=2) + "\n", force=True)
+    return check
+
+
+def _certified_row(row: dict[str, Any], status: str, step: Attempt, check: ProofCheck | None, pomdp: Pomdp,
+                   strategy_path: Path) -> None:
+    """The expected status of a certified instance: the CNF's status, and how it was earned."""
+    if status == SAT and step.verified and step.strategy is not None:
+        write_strategy(strategy_path, step.strategy.to_named(pomdp), pomdp)
+        model_path = strategy_path.with_name(f"{row['instance']}.model.yaml")
+        if not model_path.exists():  # the model too, so the strategy is re-checked from the folder alone
+            write_native(pomdp, model_path)
+        row.update(expected=SAT_CERTIFIED, strategy_file=strategy_path.name, model_file=model_path.name)
+    elif status == UNSAT and check is not None:
+        row.update(proof=Path(check.proof).name, proof_bytes=check.proof_bytes, check_s=round(check.check_s, 3))
+        if check.ok:  # the proof is about the CNF: UNSAT whether or not the instance is complete
+            row["expected"] = UNSAT_CERTIFIED
+            row["evidence"] += f"; DRAT proof checked by {check.checker}"
+        else:
+            row["expected"] = INSTANCE_UNKNOWN
+            row["evidence"] = f"ERROR: proof check {check.status}: {check.reason}"
+    elif row["expected"] != INSTANCE_UNKNOWN:
+        row["expected"] = INSTANCE_UNKNOWN  # earned, but without a certificate
+        row["evidence"] += "; no certificate"
 
 
 def _one_class(suite: Suite, config: Mapping[str, Any]) -> StrategyClass:

@@ -86,8 +86,11 @@ def check_drat(cnf: str, proof: str) -> dict[str, Any]:
     started = time.perf_counter()
     with open_cnf(cnf) as fh:
         formula = dratify.parse_dimacs(fh.read().decode("ascii", errors="replace"))
-    steps = dratify.parse_proof(_read_text(proof))
-    result = dratify.check_proof(formula, steps)
+    try:
+        result = dratify.check_proof(formula, dratify.parse_proof(_read_text(proof)))
+    except ValueError as exc:  # a step that does not fit the formula (or is no DRAT at all)
+        return {"ok": False, "reason": f"not a proof of this formula: {exc}", "steps": None, "rup_steps": None,
+                "rat_steps": None, "deletions": None, "failed_step": None, "check_s": time.perf_counter() - started}
     return {"ok": bool(result.ok), "reason": str(result.reason), "steps": result.steps,
             "rup_steps": result.rup_steps, "rat_steps": result.rat_steps, "deletions": result.deletions,
             "failed_step": result.failed_step, "check_s": time.perf_counter() - started}

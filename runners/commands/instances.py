@@ -18,6 +18,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "README.md (created if missing)")
     p.add_argument("--no-solve", dest="solve", action="store_false",
                    help="do not solve the instances (expected status stays unknown)")
+    p.add_argument("--certify", action="store_true",
+                   help="store each UNSAT instance's DRAT proof (KEY.drat.xz), checked by dratify "
+                        "(KEY.drat.check.json), and each winning strategy (KEY.strategy.yaml); the "
+                        "expected status says 'unsat (drat-checked)', 'sat (strategy verified)' or 'unknown'")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress lines on stderr")
     p.set_defaults(func=run)
 
@@ -25,7 +29,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     suite = load_suite(args.suite)
     say = None if args.quiet else (lambda m: print(f"pomsat: {m}", file=sys.stderr))
-    rows = write_instances(suite, Path(args.output), solve=args.solve, progress=say)
+    rows = write_instances(suite, Path(args.output), solve=args.solve, progress=say, certify=args.certify)
     counts: dict[str, int] = {}
     for r in rows:
         counts[r["expected"]] = counts.get(r["expected"], 0) + 1
