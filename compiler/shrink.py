@@ -3,25 +3,53 @@
 A SAT model may play more actions (and allow more memory moves) than needed; dropping one is
 kept only if the verifier still accepts the result, so shrinking never turns a winning strategy
 into a losing one. The work is bounded (``max_trials`` verifier calls), so on large models only
-the first keys are tried; the answer is winning either way.
+the first keys are tried, and after a solver run the CPU time is bounded by a share of the solver's
+(:func:`shrink_budget`); the answer is winning either way.
 """
 
 from __future__ import annotations
+
+import time
 
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.strategy import Strategy
 from pomsat.compiler.verify import verify
 
 
-def shrink(pomdp: Pomdp, strategy: Strategy, max_trials: int = 200) -> Strategy:
+#: shrinking may spend this share of the solver's CPU time (at least SHRINK_FLOOR_S): the
+#: answer is the solver's, a smaller strategy is a nicety (RockSample spent 53 % of a task here)
+SHRINK_SHARE = 0.1
+SHRINK_FLOOR_S = 0.25
+
+
+def shrink_budget(solver_cpu_s: float | None) -> float:
+    """CPU seconds shrinking may take after a solver run of ``solver_cpu_s`` CPU seconds.
+
+    >>> shrink_budget(100.0), shrink_budget(0.5), shrink_budget(None)
+    (10.0, 0.25, 0.25)
+    """
+    return max(SHRINK_FLOOR_S, SHRINK_SHARE * (solver_cpu_s or 0.0))
+
+
+def shrink(pomdp: Pomdp, strategy: Strategy, max_trials: int = 200, budget_s: float | None = None) -> Strategy:
+    """Drop actions and memory moves one at a time while the verifier accepts the result.
+
+    At most ``max_trials`` verifier calls, and none started after ``budget_s`` CPU seconds of
+    this process (None: no time bound), so the result may depend on the machine's speed; it is
+    winning either way.
+    """
     trials = 0
     cur = strategy
+    stop = None if budget_s is None else time.process_time() + budget_s
+
+    def spent() -> bool:
+        return trials >= max_trials or (stop is not None and time.process_time() >= stop)
     paper = cur.cls.paper_controller
     # action keys first (paper controller: one set per memory state, shared by all observations)
     keys = sorted({(m, 0 if paper else z) for (m, z) in cur.actions})
     for m, z in keys:
         for a in sorted(cur.act(m, z)):
-            if trials >= max_trials or len(cur.act(m, z)) <= 1:
+            if spent() or len(cur.act(m, z)) <= 1:
                 break
             smaller = cur.act(m, z) - {a}
             acts = dict(cur.actions)
@@ -33,7 +61,7 @@ def shrink(pomdp: Pomdp, strategy: Strategy, max_trials: int = 200) -> Strategy:
                 cur = cand
     for key in sorted(cur.update):
         for m2 in sorted(cur.update[key]):
-            if trials >= max_trials or len(cur.update[key]) <= 1:
+            if spent() or len(cur.update[key]) <= 1:
                 break
             upd = dict(cur.update)
             upd[key] = upd[key] - {m2}

@@ -21,7 +21,7 @@ from pomsat.compiler.encodings import NEEDS_K
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.preprocess import Preprocessed
 from pomsat.compiler.result import ANSWER_UNKNOWN, NO_STRATEGY, SAT, UNSAT, WINNING
-from pomsat.compiler.shrink import shrink
+from pomsat.compiler.shrink import shrink, shrink_budget
 from pomsat.compiler.strategy import Strategy, StrategyClass
 from pomsat.compiler.verify import Verdict, verify
 from pomsat.runners.executor import Limits
@@ -107,7 +107,7 @@ class Attempt:
         strategy = decode(self.compiled.symmap, pomdp, self.run.assignment or ())
         verdict = verify(pomdp, strategy)
         if verdict.ok and shrink_strategy:
-            strategy = shrink(pomdp, strategy)
+            strategy = shrink(pomdp, strategy, budget_s=shrink_budget(self.run.cpu_s))
             verdict = verify(pomdp, strategy)
         self.strategy, self.verdict = strategy, verdict
         self.verify_s += time.perf_counter() - t0

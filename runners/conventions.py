@@ -55,6 +55,8 @@ class Parsed:
 Parser = Callable[..., Parsed]  # (stdout, model file text, return code, *, max_var, stdout_name)
 
 _LITERAL = re.compile(r"-?[1-9][0-9]*|0")
+#: a line of literals that need no further check (at most 18 digits, as below), one regex match
+_LITERALS = re.compile(r"(?:-?[1-9][0-9]{0,17}|0)(?: (?:-?[1-9][0-9]{0,17}|0))*")
 
 #: longest stdout line (bytes) pomsat reads; longer is an error, not a memory burden
 LINE_CAP = 1 << 20
@@ -111,6 +113,10 @@ def _literals(tokens: list[str], where: str, max_var: int | None = None) -> list
     ...
     ValueError: line 2: literal 44 beyond the CNF's 39 variables
     """
+    if tokens and _LITERALS.fullmatch(" ".join(tokens)):  # the common case in one match
+        out = list(map(int, tokens))
+        if max_var is None or max(max(out), -min(out)) <= max_var:
+            return out
     out = []
     for t in tokens:
         if not _LITERAL.fullmatch(t):

@@ -390,3 +390,24 @@ def test_verdict_is_frozen() -> None:
     v = Verdict(True, "x")
     with pytest.raises(dataclasses.FrozenInstanceError):
         v.ok = False  # type: ignore[misc]
+
+
+def test_shrinking_is_bounded_by_its_budget() -> None:
+    """Shrinking stops when its CPU budget is spent (a share of the solver's time), still winning."""
+    from pomsat.compiler.model import PomdpBuilder
+    from pomsat.compiler.shrink import shrink, shrink_budget
+    from pomsat.compiler.strategy import Strategy, StrategyClass
+
+    b = PomdpBuilder(name="two-ways")
+    for a in ("left", "right"):
+        b.add_transition("s", a, "s", "1/2")
+        b.add_transition("s", a, "G", "1/2")
+    b.set_initial({"s": 1})
+    b.add_target("G")
+    p = b.build()
+    both = Strategy(StrategyClass("memoryless", 1), {(0, 0): frozenset({0, 1})}, {})
+    assert verify(p, both).ok
+    assert shrink(p, both).act(0, 0) == frozenset({1})  # no budget: one action dropped
+    unshrunk = shrink(p, both, budget_s=0.0)
+    assert unshrunk.act(0, 0) == frozenset({0, 1}) and verify(p, unshrunk).ok
+    assert shrink_budget(1000.0) == 100.0
