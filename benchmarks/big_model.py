@@ -30,7 +30,9 @@ import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
+import checkouts  # benchmarks/checkouts.py, beside this script
+
+ROOT = checkouts.ROOT
 
 
 def write_model(path: Path, states: int = 60_000, actions: int = 3, seed: int = 1, fmt: str = "json") -> None:
@@ -86,7 +88,7 @@ def _run_rusage(argv: list[str], env: dict[str, str]) -> tuple[dict, float, floa
     """Run to completion, reading peak RSS of that child alone from wait4."""
     start = time.perf_counter()
     with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:
-        proc = subprocess.Popen(argv, stdout=out, stderr=err, env=env)
+        proc = subprocess.Popen(argv, stdout=out, stderr=err, env=env, cwd=checkouts.NEUTRAL_CWD)
         _, status, usage = os.wait4(proc.pid, 0)
         proc.returncode = os.waitstatus_to_exitcode(status)
         wall = time.perf_counter() - start
@@ -99,13 +101,17 @@ def _run_rusage(argv: list[str], env: dict[str, str]) -> tuple[dict, float, floa
         return summary, wall, usage.ru_maxrss / 1024
 
 
-def measure(model: Path, code: Path, reps: int, tmp: Path, label: str, compile_args: list[str]) -> dict:
-    env = dict(os.environ, PYTHONPATH=str(code) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+def measure(model: Path, code: Path, reps: int, tmp: Path, label: str, compile_args: list[str],
+            compile_reps: int) -> dict:
+    env = checkouts.env_for(code)
     loads, compiles = [], []
     for _ in range(reps):
         summary, wall, rss = _run_rusage([sys.executable, "-c", _LOAD, str(model)], env)
         loads.append({"wall_s": wall, "load_s": summary["load_s"], "cpu_s": summary["cpu_s"], "peak_rss_mb": rss,
                       "code": summary["code"]})
+        if len(compiles) >= compile_reps:
+            print(label, loads[-1], flush=True)
+            continue
         cnf = tmp / f"{label}.cnf"
         argv = [sys.executable, "-m", "pomsat", "compile", str(model), "-o", str(cnf), "--json", *compile_args]
         summary, wall, rss = _run_rusage(argv, env)
@@ -131,22 +137,6 @@ def measure(model: Path, code: Path, reps: int, tmp: Path, label: str, compile_a
     }
 
 
-def _pomsat_tree(ref: str, tmp: Path) -> Path:
-    """A checkout of ``ref`` laid out so that ``import pomsat`` finds it (package-dir mapping)."""
-    tree = tmp / "baseline"
-    subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(tree), ref], check=True,
-                   capture_output=True)
-    shim = tmp / "baseline-path"
-    pkg = shim / "pomsat"
-    pkg.mkdir(parents=True)
-    # the installed layout: pomsat/ with compiler/ and runners/ inside it
-    for part in ("compiler", "runners"):
-        (pkg / part).symlink_to(tree / part)
-    for item in (tree / "pomsat").iterdir():
-        (pkg / item.name).symlink_to(item)
-    return shim
-
-
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--reps", type=int, default=3)
@@ -155,33 +145,32 @@ def main() -> int:
     ap.add_argument("--out", default="results/big-model")
     ap.add_argument("--write-only", default=None, metavar="FILE", help="write the model file and stop")
     ap.add_argument("--compile-args", default="", help="extra arguments of pomsat compile")
+    ap.add_argument("--compile-reps", type=int, default=None, help="compile runs (default: --reps)")
     args = ap.parse_args()
     if args.write_only:
         path = Path(args.write_only)
         write_model(path, args.states, fmt="yaml" if path.suffix in (".yaml", ".yml") else "json")
         return 0
     compile_args = args.compile_args.split()
+    if args.compile_reps is None:
+        args.compile_reps = args.reps
     with tempfile.TemporaryDirectory() as tmpdir:
         tmp = Path(tmpdir)
         model = tmp / "big.json"
         write_model(model, args.states)
         size_mb = model.stat().st_size / 2**20
         rows = []
+        tree = None
         try:
             if args.baseline:
-                rows.append(measure(model, _pomsat_tree(args.baseline, tmp), args.reps, tmp,
-                                    f"baseline {args.baseline}", compile_args))
-            shim = tmp / "this-path"
-            (shim / "pomsat").mkdir(parents=True)
-            for part in ("compiler", "runners"):
-                (shim / "pomsat" / part).symlink_to(ROOT / part)
-            for item in (ROOT / "pomsat").iterdir():
-                (shim / "pomsat" / item.name).symlink_to(item)
-            rows.append(measure(model, shim, args.reps, tmp, "this checkout", compile_args))
+                tree = checkouts.checkout(args.baseline, tmp / "baseline")
+                rows.append(measure(model, checkouts.import_path(tree, tmp / "baseline-path"), args.reps, tmp,
+                                    f"baseline {args.baseline}", compile_args, args.compile_reps))
+            rows.append(measure(model, checkouts.import_path(ROOT, tmp / "this-path"), args.reps, tmp,
+                                "this checkout", compile_args, args.compile_reps))
         finally:
-            if args.baseline:
-                subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(tmp / "baseline")],
-                               capture_output=True)
+            if tree is not None:
+                checkouts.remove(tree)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     meta = {"command": "python benchmarks/big_model.py " + " ".join(sys.argv[1:]),
@@ -193,7 +182,7 @@ def main() -> int:
         f"Command: `{meta['command']}`  ",
         f"Machine: {meta['machine']}, {meta['date']} (shared with other jobs: noisy)  ",
         f"Model: {args.states:,} states, {args.states * 6:,} transitions, {size_mb:.1f} MB JSON. "
-        f"Medians of {args.reps} runs, each in a fresh process; CPU time (user + system) and peak RSS "
+        f"Medians of {args.reps} loads and {args.compile_reps} compiles, each in a fresh process; CPU time (user + system) and peak RSS "
         "of that process from wait4 (the machine is shared: wall times are noisy, CPU times less so).\n",
         "| code | load CPU s | load wall s | load peak RSS MB | RSS / file | compile end-to-end CPU s | wall s | clauses "
         "| clauses per CPU s end to end | compile peak RSS MB |",

@@ -1,0 +1,44 @@
+"""Two versions of pomsat side by side, for benchmarks that measure a baseline in the same run.
+
+A git revision is checked out into a temporary worktree, and a folder with ``pomsat/`` laid out as
+the installed package (``compiler/`` and ``runners/`` inside it) is put first on ``PYTHONPATH`` of
+the measured child. Children must not run inside a checkout: ``python -c`` and ``-m`` put the
+current folder first on ``sys.path`` (:data:`NEUTRAL_CWD`).
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+NEUTRAL_CWD = tempfile.gettempdir()
+
+
+def import_path(tree: Path, dest: Path) -> Path:
+    """A folder that makes ``import pomsat`` load the code of checkout ``tree``."""
+    pkg = dest / "pomsat"
+    pkg.mkdir(parents=True)
+    for part in ("compiler", "runners"):
+        (pkg / part).symlink_to(tree / part)
+    for item in (tree / "pomsat").iterdir():
+        (pkg / item.name).symlink_to(item)
+    return dest
+
+
+def checkout(ref: str, dest: Path) -> Path:
+    """A detached worktree of revision ``ref`` at ``dest`` (remove it with :func:`remove`)."""
+    subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(dest), ref], check=True,
+                   capture_output=True)
+    return dest
+
+
+def remove(dest: Path) -> None:
+    subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(dest)], capture_output=True)
+
+
+def env_for(path: Path) -> dict[str, str]:
+    """The environment of a child that runs the code at ``path`` (from :func:`import_path`)."""
+    return dict(os.environ, PYTHONPATH=str(path) + os.pathsep + os.environ.get("PYTHONPATH", ""))
