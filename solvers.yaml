@@ -69,3 +69,16 @@ solvers:
     time_limit_args: ["-cpu-lim={time_limit}"]
     seed_args: ["-rnd-seed={seed}"]
     compressed: [gz]
+
+  pysat-cadical:
+    # python-sat's CaDiCaL 1.9.5 (newer than Debian's 1.5.3) through pomsat-pysat (runners/pysat_solve.py)
+    description: "CaDiCaL 1.9.5 of python-sat, as a child program (pomsat-pysat; python-sat installed)"
+    binary: [pomsat-pysat]
+    args: ["--solver", "cadical195", "{cnf}"]
+    convention: competition
+
+  pysat-glucose:
+    description: "Glucose 4 of python-sat, as a child program (pomsat-pysat; python-sat installed)"
+    binary: [pomsat-pysat]
+    args: ["--solver", "glucose4", "{cnf}"]
+    convention: competition
