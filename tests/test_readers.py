@@ -6,7 +6,6 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
-import time
 from fractions import Fraction
 from pathlib import Path
 
@@ -293,7 +292,8 @@ def test_drn_mdp_every_state_its_own_observation(tmp_path: Path) -> None:
     assert p.num_obs == p.num_states == 3 and len(set(p.obs)) == 3
 
 
-def test_drn_50k_states_in_seconds(tmp_path: Path) -> None:
+def test_drn_50k_states(tmp_path: Path) -> None:
+    """A 50,000-state DRN reads whole (its speed is measured by benchmarks, never asserted here)."""
     n = 50_000
     path = tmp_path / "big.drn"
     with path.open("w") as fh:
@@ -305,11 +305,9 @@ def test_drn_50k_states_in_seconds(tmp_path: Path) -> None:
             fh.write(f"state {s} {{{s % 9}}}{' init' if s == 0 else ''}\n")
             for a in ("n", "s", "e", "w"):
                 fh.write(f"\taction {a}\n\t\t{(s * 7 + 3) % n} : 0.25\n\t\t{s + 1} : 0.75\n")
-    start = time.perf_counter()
     p = load_model(str(path), targets=["label:goal"])
-    elapsed = time.perf_counter() - start
     assert p.num_states == n and p.num_obs == 10
-    assert elapsed < 15, f"reading {n} DRN states took {elapsed:.1f} s"
+    assert p.targets == {n - 1} or set(p.targets) == {n - 1}
 
 
 # -- Cassandra --------------------------------------------------------------------------------
