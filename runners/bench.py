@@ -19,8 +19,8 @@ the task runs again (its record replaces the file). A symbolic link there is an 
 
 Interruption. Workers ignore SIGINT (a terminal's Ctrl-C reaches the whole foreground group): the
 parent alone decides. On Ctrl-C, SIGTERM or SIGHUP the parent terminates the pool (SIGTERM to
-each worker); a worker then stops its runs' supervisors (each kills its whole run) and exits at
-once. Workers also die with the parent, however it died (``PR_SET_PDEATHSIG``). Records already
+each worker); a worker then unwinds its task (the executor stops the run's supervisor, which
+kills the whole run; temporary folders are removed) and exits. Workers also die with the parent, however it died (``PR_SET_PDEATHSIG``). Records already
 written stay; a worker killed while writing leaves only a hidden temporary file, which is
 removed. The next run skips every task that has a record.
 """
@@ -38,7 +38,7 @@ from typing import Any, Callable, Iterator, Sequence
 import psutil
 
 from pomsat.compiler.result import WRONG
-from pomsat.runners.executor import STOP_SIGNALS
+from pomsat.runners.executor import STOP_SIGNALS, Terminated
 from pomsat.runners.pool import JobFailed, Pool, WorkerDied
 from pomsat.runners.progress import progress_bar
 from pomsat.runners.records import (JSONL_NAME, RECORDS_DIR, RecordExists, claim, has_record, read_record,
@@ -108,19 +108,25 @@ def _init_worker() -> None:
     # (and minisat needs SIGINT as its soft limit signal); a handled one is reset by exec.
     signal.signal(signal.SIGINT, lambda signum, frame: None)
     for sig in STOP_SIGNALS:
-        signal.signal(sig, _die_with_descendants)
+        signal.signal(sig, _stop_worker)
 
 
-def _die_with_descendants(signum: int, frame: object) -> None:
-    """SIGTERM in a worker (the pool is terminated, or the parent died): stop every run, exit.
+#: seconds a stopped worker has for its clean-up before SIGALRM's default action ends it
+STOP_GRACE_S = 10
 
-    The worker's children are the supervisors of its runs (and a supervisor being started):
-    SIGTERM makes each kill its whole run and exit; whatever is left after a few seconds is
-    SIGKILLed. This does not rely on the executor's own clean-up, which the signal may interrupt
-    anywhere.
+
+def _stop_worker(signum: int, frame: object) -> None:
+    """SIGTERM in a worker (the pool is terminated, or the parent died): unwind the task.
+
+    :class:`~runners.executor.Terminated` propagates through the task, so the executor stops its
+    run's supervisor (which kills the whole run) and the task's temporary folders are removed;
+    the pool then ends the worker, after :func:`kill_descendants` as a safety net. Further stop
+    signals are ignored, and an alarm ends the worker if the clean-up hangs.
     """
-    kill_descendants()
-    os._exit(128 + signum)
+    for sig in STOP_SIGNALS:
+        signal.signal(sig, signal.SIG_IGN)
+    signal.alarm(STOP_GRACE_S)
+    raise Terminated(f"bench worker received signal {signum}")
 
 
 def kill_descendants(timeout: float = 5.0) -> None:
@@ -229,7 +235,7 @@ def _run_pool(todo: list[Task], results: Path, force: bool, summary: BenchSummar
     suite_dir = results / summary.suite
     # fork: workers start at once and inherit the imported modules. It happens here, before any
     # thread exists in this process (the progress bar's monitor thread is started below).
-    pool: Pool[tuple[Task, str, bool]] = Pool(summary.jobs, _work, init=_init_worker)
+    pool: Pool[tuple[Task, str, bool]] = Pool(summary.jobs, _work, init=_init_worker, on_stop=kill_descendants)
     old_handlers = {sig: signal.signal(sig, _raise_interrupt) for sig in STOP_SIGNALS}
     bar = progress_bar(len(todo), summary.suite, progress)
     finished = False

@@ -51,12 +51,21 @@ class JobFailed:
 
 
 def _worker_main(conn: Connection, work: Callable[[Any], Any], init: Callable[[], None] | None,
-                 parent: int) -> None:
+                 on_stop: Callable[[], None] | None, parent: int) -> None:
     prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
     if os.getppid() != parent:  # the parent died before the death signal was asked for
         os._exit(1)
     if init is not None:
         init()
+    try:
+        _serve(conn, work)
+    except KeyboardInterrupt:  # a stop signal turned into an exception: the job has unwound
+        if on_stop is not None:
+            on_stop()
+        os._exit(130)
+
+
+def _serve(conn: Connection, work: Callable[[Any], Any]) -> None:
     while True:
         try:
             job = conn.recv()
@@ -75,9 +84,11 @@ def _worker_main(conn: Connection, work: Callable[[Any], Any], init: Callable[[]
 
 
 class _Worker:
-    def __init__(self, ctx: Any, work: Callable[[Any], Any], init: Callable[[], None] | None) -> None:
+    def __init__(self, ctx: Any, work: Callable[[Any], Any], init: Callable[[], None] | None,
+                 on_stop: Callable[[], None] | None) -> None:
         self.conn, child = ctx.Pipe()
-        self.process = ctx.Process(target=_worker_main, args=(child, work, init, os.getpid()), daemon=True)
+        self.process = ctx.Process(target=_worker_main, args=(child, work, init, on_stop, os.getpid()),
+                                   daemon=True)
         self.process.start()
         child.close()
         self.job: Any = None
@@ -87,16 +98,22 @@ class _Worker:
 class Pool(Generic[J]):
     """``jobs`` forked workers running ``work(job)``; see the module docstring.
 
+    ``init`` runs first in each worker. A stop signal that the worker turns into
+    ``KeyboardInterrupt`` (e.g. in ``init``'s handlers) unwinds the job; ``on_stop`` then runs
+    and the worker exits.
+
     >>> with Pool(2, abs) as pool:
     ...     sorted(result for _, result in pool.results([-1, -2, 3]))
     [1, 2, 3]
     """
 
-    def __init__(self, jobs: int, work: Callable[[J], Any], init: Callable[[], None] | None = None) -> None:
+    def __init__(self, jobs: int, work: Callable[[J], Any], init: Callable[[], None] | None = None,
+                 on_stop: Callable[[], None] | None = None) -> None:
         self.ctx = multiprocessing.get_context("fork")
         self.work = work
         self.init = init
-        self.workers = [_Worker(self.ctx, work, init) for _ in range(max(1, jobs))]
+        self.on_stop = on_stop
+        self.workers = [_Worker(self.ctx, work, init, on_stop) for _ in range(max(1, jobs))]
         self.pids: set[int] = {w.process.pid for w in self.workers}
 
     def __enter__(self) -> "Pool[J]":
@@ -142,7 +159,7 @@ class Pool(Generic[J]):
 
     def _replace(self, worker: _Worker) -> None:
         worker.conn.close()
-        fresh = _Worker(self.ctx, self.work, self.init)
+        fresh = _Worker(self.ctx, self.work, self.init, self.on_stop)
         self.workers[self.workers.index(worker)] = fresh
         self.pids.add(fresh.process.pid)
 
