@@ -9,7 +9,7 @@ import time
 from _common import options
 
 args = options(children=4, seconds=0.5)
-done_dir = f"/tmp/.orphan-cpu-{os.getpid()}"
+done_dir = os.path.join(os.path.dirname(os.path.abspath(args.cnf)), f".orphan-cpu-{os.getpid()}")  # beside the CNF
 os.mkdir(done_dir)
 for i in range(args.children):
     if os.fork() == 0:
