@@ -76,10 +76,11 @@ def write_model(path: Path, states: int = 60_000, actions: int = 3, seed: int = 
 
 
 _LOAD = (
-    "import sys, time, json; t = time.perf_counter(); "
-    "from pomsat.compiler.load import load_model; m = load_model(sys.argv[1]); "
+    "import sys, time, json; from pomsat.compiler.load import load_model; "
+    "t = time.perf_counter(); c = time.process_time(); m = load_model(sys.argv[1]); c = time.process_time() - c; "
     "import pomsat.compiler.readers.native as nat; "
-    "print(json.dumps({'load_s': time.perf_counter() - t, 'states': m.num_states, 'code': nat.__file__, "
+    "print(json.dumps({'load_s': time.perf_counter() - t, 'load_call_cpu_s': c, 'states': m.num_states, "
+    "'code': nat.__file__, "
     "'transitions': sum(len(r) for row in m.trans for r in row.values())}))"
 )
 
@@ -108,6 +109,7 @@ def measure(model: Path, code: Path, reps: int, tmp: Path, label: str, compile_a
     for _ in range(reps):
         summary, wall, rss = _run_rusage([sys.executable, "-c", _LOAD, str(model)], env)
         loads.append({"wall_s": wall, "load_s": summary["load_s"], "cpu_s": summary["cpu_s"], "peak_rss_mb": rss,
+                      "load_call_cpu_s": summary["load_call_cpu_s"],
                       "code": summary["code"]})
         if len(compiles) >= compile_reps:
             print(label, loads[-1], flush=True)
@@ -120,21 +122,26 @@ def measure(model: Path, code: Path, reps: int, tmp: Path, label: str, compile_a
                          "load_s": summary.get("load_s"), "compile_s": summary.get("compile_s")})
         print(label, loads[-1], compiles[-1], flush=True)
     med = lambda rows, key: statistics.median(r[key] for r in rows)  # noqa: E731
-    clauses = compiles[0]["clauses"]
-    return {
+    out = {
         "code": label,
         "load_s": med(loads, "load_s"),
         "load_wall_s": med(loads, "wall_s"),
         "load_cpu_s": med(loads, "cpu_s"),
-        "compile_cpu_s": med(compiles, "cpu_s"),
-        "clauses_per_cpu_s_end_to_end": clauses / med(compiles, "cpu_s"),
+        "load_call_cpu_s": med(loads, "load_call_cpu_s"),
         "load_peak_rss_mb": med(loads, "peak_rss_mb"),
-        "compile_wall_s": med(compiles, "wall_s"),
-        "compile_peak_rss_mb": med(compiles, "peak_rss_mb"),
-        "clauses": clauses,
-        "clauses_per_s_end_to_end": clauses / med(compiles, "wall_s"),
         "runs": {"load": loads, "compile": compiles},
     }
+    if compiles:  # --compile-reps 0: loads only
+        clauses = compiles[0]["clauses"]
+        out.update({
+            "compile_cpu_s": med(compiles, "cpu_s"),
+            "clauses_per_cpu_s_end_to_end": clauses / med(compiles, "cpu_s"),
+            "compile_wall_s": med(compiles, "wall_s"),
+            "compile_peak_rss_mb": med(compiles, "peak_rss_mb"),
+            "clauses": clauses,
+            "clauses_per_s_end_to_end": clauses / med(compiles, "wall_s"),
+        })
+    return out
 
 
 def main() -> int:
@@ -183,16 +190,19 @@ def main() -> int:
         f"Machine: {meta['machine']}, {meta['date']} (shared with other jobs: noisy)  ",
         f"Model: {args.states:,} states, {args.states * 6:,} transitions, {size_mb:.1f} MB JSON. "
         f"Medians of {args.reps} loads and {args.compile_reps} compiles, each in a fresh process; CPU time (user + system) and peak RSS "
-        "of that process from wait4 (the machine is shared: wall times are noisy, CPU times less so).\n",
-        "| code | load CPU s | load wall s | load peak RSS MB | RSS / file | compile end-to-end CPU s | wall s | clauses "
+        "of that process from wait4 (the machine is shared: wall times are noisy, CPU times less so); "
+        "load_model CPU: the call alone (process_time), without starting Python and importing pomsat.\n",
+        "| code | load_model CPU s | load process CPU s | load wall s | load peak RSS MB | RSS / file | compile end-to-end CPU s | wall s | clauses "
         "| clauses per CPU s end to end | compile peak RSS MB |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rows:
+        comp = (f"{r['compile_cpu_s']:.2f} | {r['compile_wall_s']:.2f} | {r['clauses']:,} | "
+                f"{r['clauses_per_cpu_s_end_to_end']:,.0f} | {r['compile_peak_rss_mb']:.0f} |") if "clauses" in r else \
+            "- | - | - | - | - |"
         lines.append(
-            f"| {r['code']} | {r['load_cpu_s']:.2f} | {r['load_wall_s']:.2f} | {r['load_peak_rss_mb']:.0f} | "
-            f"{r['load_peak_rss_mb'] / size_mb:.1f} | {r['compile_cpu_s']:.2f} | {r['compile_wall_s']:.2f} | {r['clauses']:,} | "
-            f"{r['clauses_per_cpu_s_end_to_end']:,.0f} | {r['compile_peak_rss_mb']:.0f} |"
+            f"| {r['code']} | {r['load_call_cpu_s']:.2f} | {r['load_cpu_s']:.2f} | {r['load_wall_s']:.2f} | "
+            f"{r['load_peak_rss_mb']:.0f} | {r['load_peak_rss_mb'] / size_mb:.1f} | " + comp
         )
     Path(str(out) + ".md").write_text("\n".join(lines) + "\n")
     print(f"wrote {out}.md and {out}.json")
