@@ -7,7 +7,6 @@ import os
 import re
 import shutil
 import signal
-import statistics
 import sys
 import threading
 import time
@@ -190,13 +189,12 @@ def test_large_output_goes_to_files(tmp_path: Path) -> None:
     assert out.returncode == 0 and out.stdout_path.stat().st_size == 6_000_000
 
 
-def test_overhead_on_a_trivial_run_is_small(tmp_path: Path, cnf: Path) -> None:
-    """Wall time of execute() minus the child's own CPU time: well under 50 ms (median of 10)."""
+def test_many_trivial_runs_in_a_row(tmp_path: Path, cnf: Path) -> None:
+    """Ten runs one after another each come back whole (the overhead per run is measured by
+    benchmarks/executor_overhead.py; timings are never asserted in tests)."""
     binary = shutil.which("cadical") or shutil.which("picosat")
     argv = [binary, str(cnf)] if binary else [PY, "-S", "-c", "pass"]
-    overheads = []
     for _ in range(10):
-        start = time.perf_counter()
         out = execute(argv, Limits(wall_s=10, mem_mb=1000), tmp_path)
-        overheads.append(time.perf_counter() - start - out.cpu_s)
-    assert statistics.median(overheads) < 0.05, overheads
+        assert out.limit is None and out.returncode in (0, 10, 20)
+        assert out.wall_s > 0 and out.cpu_s >= 0
