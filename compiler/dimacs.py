@@ -63,10 +63,10 @@ class ClauseCounter:
 
 def open_output(path: Path) -> IO[bytes]:
     name = path.name
-    if name.endswith(".gz"):
-        return gzip.open(path, "wb", compresslevel=6)
+    if name.endswith(".gz"):  # no time stamp: the same clauses give the same bytes
+        return gzip.GzipFile(path, "wb", compresslevel=6, mtime=0)  # type: ignore[return-value]
     if name.endswith(".xz"):
-        return lzma.open(path, "wb", preset=3)
+        return lzma.open(path, "wb", format=lzma.FORMAT_XZ, check=lzma.CHECK_CRC64, preset=3)
     return open(path, "wb", buffering=1 << 20)
 
 

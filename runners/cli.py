@@ -21,7 +21,7 @@ from pomsat.runners.exit_codes import DONE, INTERRUPTED, USAGE, WRITE_FAILED
 
 COMMANDS = (
     "solve", "explicit", "compile", "run", "decode", "verify", "generate", "solvers",
-    "bench", "report", "array", "task", "collect", "instances", "check-proof",
+    "bench", "report", "array", "task", "collect", "instances", "check-proof", "generate-cnf",
 )
 
 

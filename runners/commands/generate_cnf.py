@@ -1,0 +1,133 @@
+"""``pomsat generate-cnf FAMILY:PARAMS --seed S -o X.cnf.xz``: a CNF instance a competition can regenerate.
+
+The output depends on the arguments alone: the same arguments give a byte-identical file (and GBD
+hash) on any machine with the same pomsat. The provenance header names the pomsat version, the
+model's fingerprint, the class, the encoding and the canonical generator command (the output by
+its file name only); no time, host or absolute path. ``.xz`` and ``.gz`` are written with fixed
+settings (gzip with no time stamp).
+
+``PARAMS`` is a preset of the family (``hallway:HW3``, ``escape:5``), a preset with fields
+changed (``hallway:HW3,stairs=1``), or every field of the family's parameters
+(``escape:size=7``). ``--seed`` sets the ``seed`` field of a family that has one (hallway, comb);
+for a family without randomness only ``--seed 0`` is accepted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import sys
+from pathlib import Path
+from typing import Any
+
+from pomsat.compiler.compile import preprocess_for
+from pomsat.compiler.errors import UsageError
+from pomsat.compiler.families import family, params_for
+from pomsat.compiler.model import Pomdp
+from pomsat.runners.attempt import attempt, fixed_k
+from pomsat.runners.options import add_class_options, classes_from_args, k_from_args
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("generate-cnf", help="write a family instance's CNF, deterministically (competition generator)",
+                       description="Generate FAMILY:PARAMS and compile it for one strategy class; the "
+                                   "same arguments give a byte-identical file on any machine.")
+    p.add_argument("spec", metavar="FAMILY:PARAMS",
+                   help="a family and its parameters: a preset (hallway:HW3), a preset with fields "
+                        "changed (hallway:HW3,stairs=1) or every field (escape:size=7)")
+    p.add_argument("--seed", type=int, default=None, metavar="S",
+                   help="the seed of a family with randomness (default: the preset's); 0 for the others")
+    add_class_options(p)
+    p.add_argument("-o", "--output", required=True, metavar="OUT.cnf[.gz|.xz]",
+                   help="the CNF to write (the symbol map goes beside it as OUT.map.json)")
+    p.set_defaults(func=run)
+
+
+def _value(text: str, like: Any, where: str) -> Any:
+    if isinstance(like, bool) or not isinstance(like, int):
+        return text
+    try:
+        return int(text)
+    except ValueError:
+        raise UsageError(f"{where}: expected a whole number, got {text!r}") from None
+
+
+def family_params(spec: str, seed: int | None) -> tuple[str, Any]:
+    """The family name and parameter object of ``FAMILY:PARAMS`` (see the module's text).
+
+    >>> family_params("escape:size=7", None)
+    ('escape', EscapeParams(size=7))
+    >>> family_params("hallway:HW1,stairs=1", 5)[1].seed
+    5
+    """
+    name, sep, rest = spec.partition(":")
+    if not sep or not rest:
+        raise UsageError(f"{spec}: expected FAMILY:PARAMS (e.g. hallway:HW3 or escape:size=7)")
+    module = family(name)
+    parts = [p.strip() for p in rest.split(",") if p.strip()]
+    base = None if "=" in parts[0] else params_for(name, parts.pop(0))
+    if base is None:
+        params_cls = type(next(iter(module.PRESETS.values())))
+    else:
+        params_cls = type(base)
+    fields = {f.name: f for f in dataclasses.fields(params_cls)}
+    changes: dict[str, Any] = {}
+    example = base if base is not None else next(iter(module.PRESETS.values()))
+    for part in parts:
+        key, eq, text = part.partition("=")
+        if not eq or key not in fields:
+            raise UsageError(f"{spec}: {part!r} is not FIELD=VALUE with a field of {name} "
+                             f"({', '.join(fields)})")
+        changes[key] = _value(text, getattr(example, key), f"{spec}: {key}")
+    if seed is not None:
+        if "seed" in fields:
+            changes["seed"] = seed
+        elif seed != 0:
+            raise UsageError(f"{spec}: family {name} has no randomness; only --seed 0 is accepted")
+    try:
+        params = dataclasses.replace(base, **changes) if base is not None else params_cls(**changes)
+    except TypeError as exc:
+        raise UsageError(f"{spec}: {exc}") from None
+    except ValueError as exc:
+        raise UsageError(f"{spec}: {exc}") from None
+    return module.__name__.rsplit(".", 1)[-1], params
+
+
+def canonical_command(args: argparse.Namespace) -> list[str]:
+    """The generator command as the header records it: every option spelt out, the output by name."""
+    out = ["pomsat", "generate-cnf", args.spec]
+    if args.seed is not None:
+        out += ["--seed", str(args.seed)]
+    if args.strategy is not None:
+        out += ["--strategy", args.strategy]
+    if args.memory is not None:
+        out += ["--memory", str(args.memory)]
+    out += ["--controller", args.controller, "--encoding", args.encoding, "--k", str(args.k)]
+    out += ["--deterministic"] * bool(args.deterministic) + ["--no-preprocess"] * (not args.preprocess)
+    out += ["--no-symmetry"] * (not args.symmetry)
+    return out + ["-o", Path(args.output).name]
+
+
+def generate_model(spec: str, seed: int | None) -> Pomdp:
+    """The POMDP of ``FAMILY:PARAMS`` with ``seed``."""
+    name, params = family_params(spec, seed)
+    try:
+        return family(name).generate(params)
+    except ValueError as exc:  # parameters the family's layout cannot realise
+        raise UsageError(f"{spec}: {exc}") from None
+
+
+def run(args: argparse.Namespace) -> int:
+    classes = classes_from_args(args)
+    if len(classes) != 1:
+        raise UsageError("generate-cnf writes one instance: give --memory N, not auto")
+    cls = classes[0]
+    pomdp = generate_model(args.spec, args.seed)
+    pre = preprocess_for(pomdp, args.encoding, args.preprocess)
+    k = fixed_k(k_from_args(args), args.encoding, pre, cls.memory)
+    comp = attempt(pomdp, cls, args.encoding, k, Path(args.output), pre=pre, symmetry=args.symmetry,
+                   command_line=canonical_command(args)).compiled
+    print(f"wrote {comp.cnf_path} ({comp.num_vars} variables, {comp.num_clauses} clauses, "
+          f"k={k if k is not None else '-'}, complete={str(comp.info.complete).lower()}); "
+          f"gbd hash {comp.gbd_hash}", file=sys.stdout)
+    return 0
