@@ -21,8 +21,8 @@ import io
 import json
 import lzma
 import os
-import shutil
 import platform
+import shutil
 import tempfile
 import time
 from pathlib import Path
@@ -31,18 +31,19 @@ from typing import Any, Callable, Mapping
 import jinja2
 
 from pomsat.compiler import __version__
-from pomsat.compiler.compile import preprocess_for
+from pomsat.compiler.compile import Compiled, preprocess_for
 from pomsat.compiler.errors import UsageError
+from pomsat.compiler.families import FAMILIES
 from pomsat.compiler.load import load_model
+from pomsat.compiler.model import Pomdp
 from pomsat.compiler.result import INSTANCE_UNKNOWN, SAT, UNSAT
 from pomsat.compiler.strategy import StrategyClass
-from pomsat.compiler.text import one_line
-from pomsat.compiler.model import Pomdp
 from pomsat.compiler.strategy_file import write_strategy
+from pomsat.compiler.text import one_line, token
 from pomsat.compiler.writers import write_native
 from pomsat.runners.attempt import Attempt, attempt, fixed_k
-from pomsat.runners.proof_check import ProofCheck, require_proofs
 from pomsat.runners.executor import Limits
+from pomsat.runners.proof_check import ProofCheck, require_proofs
 from pomsat.runners.records import write_atomic
 from pomsat.runners.registry import load_registry
 from pomsat.runners.suite import Suite, config_classes, expand
@@ -71,6 +72,7 @@ def write_instances(suite: Suite, out_dir: Path, solve: bool = True,
     say = progress or (lambda _m: None)
     registry = load_registry(suite.solvers_file)
     rows: list[dict[str, Any]] = []
+    details: list[dict[str, Any]] = []  # per row, for the description only (not in the CSV)
     seen: set[str] = set()
     firsts: dict[str, dict[str, Any]] = {}  # gbd hash -> the first row, its key and its solver run
     for task in expand(suite):
@@ -138,13 +140,45 @@ def write_instances(suite: Suite, out_dir: Path, solve: bool = True,
         if first is None:
             firsts[comp.gbd_hash] = {"row": row, "key": key, "run": run, "check": check}
         rows.append(row)
+        details.append(_details(task.instance, pomdp, cls, c, k, comp))
     buf = io.StringIO()
     writer = csv.DictWriter(buf, fieldnames=CSV_FIELDS)
     writer.writeheader()
     writer.writerows(rows)
     write_atomic(out_dir / "instances.csv", buf.getvalue(), force=True)
-    write_atomic(out_dir / "README.md", render_description(suite, rows), force=True)
+    write_atomic(out_dir / "README.md", render_description(suite, rows, details), force=True)
+    write_atomic(out_dir / "instances.tex", render_description(suite, rows, details, "instances.tex.j2"), force=True)
     return rows
+
+
+def _details(source: str, pomdp: Pomdp, cls: StrategyClass, config: Mapping[str, Any], k: int | None,
+             comp: Compiled) -> dict[str, Any]:
+    """What the description says of one instance beyond its CSV row: what the model is, what the CNF
+    encodes (variables and clauses per group), and the command that regenerates the file."""
+    options = ["--memory", str(cls.memory), "--controller", cls.controller, "--encoding", config["encoding"],
+               "--k", "auto" if k is None else str(k)]
+    if cls.kind == "memoryless":
+        options = ["--strategy", "memoryless", *options]
+    options += ["--deterministic"] * cls.deterministic + ["--no-preprocess"] * (not config["preprocess"])
+    options += ["--no-symmetry"] * (not config["symmetry"])
+    fam, sep, _params = source.partition(":")
+    is_family = bool(sep) and not os.path.exists(source) and fam.lower() in FAMILIES
+    command = ["pomsat", "generate-cnf" if is_family else "compile",
+               source if is_family else os.path.basename(source), *options, "-o", comp.cnf_path.name]
+    return {"about": _first_paragraph(FAMILIES[fam.lower()].__doc__) if is_family else
+            f"the model {pomdp.name} ({os.path.basename(source)})",
+            "variables_by_family": dict(comp.variables_by_family),
+            "clauses_by_family": dict(sorted(comp.clauses_by_family.items())),
+            "command": " ".join(token(a) for a in command)}
+
+
+def _first_paragraph(doc: str | None) -> str:
+    """The first paragraph of a docstring, on one line.
+
+    >>> _first_paragraph("Escape: a robot flees.\\n\\nMore text.")
+    'Escape: a robot flees.'
+    """
+    return " ".join((doc or "").strip().split("\n\n")[0].split())
 
 
 def _stem(cnf: Path) -> str:
@@ -197,10 +231,19 @@ def _one_class(suite: Suite, config: Mapping[str, Any]) -> StrategyClass:
     return classes[0]
 
 
-def render_description(suite: Suite, rows: list[dict[str, Any]]) -> str:
+#: characters of the families' descriptions that pdflatex's utf8 input may not know, as math
+_TEX_MATH = {"×": r"$\times$", "μ": r"$\mu$", "≤": r"$\le$", "≥": r"$\ge$", "→": r"$\to$", "·": r"$\cdot$"}
+
+
+def render_description(suite: Suite, rows: list[dict[str, Any]], details: list[dict[str, Any]] | None = None,
+                       template: str = "instances.md.j2") -> str:
+    """The family's description (Markdown, or LaTeX with ``instances.tex.j2``) of the CSV's ``rows``."""
+    from pomsat.runners.report import tex_escape
+
     env = jinja2.Environment(loader=jinja2.PackageLoader("pomsat.runners", "templates"), autoescape=False,
                              trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True)
     env.filters["line"] = one_line
-    return env.get_template("instances.md.j2").render(
-        suite=suite, rows=rows, version=__version__, date=time.strftime("%Y-%m-%d"),
-        machine=f"{platform.machine()}, Python {platform.python_version()}")
+    env.filters["tex"] = lambda text: "".join(_TEX_MATH.get(ch, ch) for ch in tex_escape(text))
+    return env.get_template(template).render(
+        suite=suite, rows=rows, details=details or [{} for _ in rows], version=__version__,
+        date=time.strftime("%Y-%m-%d"), machine=f"{platform.machine()}, Python {platform.python_version()}")

@@ -60,6 +60,14 @@ def test_certified_family_rechecked_from_the_files(tmp_path: Path) -> None:
         else:
             again = pomsat("verify", str(out / row.model_file), str(out / row.strategy_file))
             assert again.returncode == 0 and again.stdout.startswith("verified"), again.stdout + again.stderr
+    tex = (out / "instances.tex").read_text()
+    for row in df.itertuples():
+        assert row.gbd_hash in tex and f"generator: `pomsat" in readme
+    assert "generate-cnf corridor:5" in readme  # a family instance names the deterministic generator
+    if shutil.which("pdflatex"):
+        built = subprocess.run(["pdflatex", "-interaction=nonstopmode", "-halt-on-error", "instances.tex"],
+                               cwd=out, capture_output=True, text=True, timeout=120)
+        assert built.returncode == 0, built.stdout[-2000:]
     # a proof is checked against its own CNF only: another instance's CNF rejects it
     unsat = df[df.expected == UNSAT_CERTIFIED]
     sat = df[df.expected == SAT_CERTIFIED]

@@ -38,5 +38,5 @@ def run(args: argparse.Namespace) -> int:
     same = (f" in {kept} file{'' if kept == 1 else 's'} ({dups} the same CNF as another, see duplicate_of)"
             if dups else "")
     print(f"wrote {len(rows)} instances to {args.output}{same} ("
-          + ", ".join(f"{n} {k}" for k, n in sorted(counts.items())) + "); instances.csv, README.md")
+          + ", ".join(f"{n} {k}" for k, n in sorted(counts.items())) + "); instances.csv, README.md, instances.tex")
     return 0
