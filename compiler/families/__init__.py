@@ -14,15 +14,22 @@ from types import ModuleType
 from typing import Any, Sequence
 
 from pomsat.compiler.errors import UsageError
-from pomsat.compiler.families import comb, corridor, escape, hallway, rocksample
+from pomsat.compiler.families import (avoidance, comb, corridor, escape, evade, hallway, intercept, obstacle, refuel,
+                                      rocks, rocksample)
 from pomsat.compiler.model import Pomdp
 
 #: family name -> module with PRESETS, ALIASES and generate(params, targets, avoid)
 FAMILIES: dict[str, ModuleType] = {
+    "avoid": avoidance,
     "comb": comb,
     "corridor": corridor,
     "escape": escape,
+    "evade": evade,
     "hallway": hallway,
+    "intercept": intercept,
+    "obstacle": obstacle,
+    "refuel": refuel,
+    "rocks": rocks,
     "rocksample": rocksample,
 }
 
