@@ -48,7 +48,7 @@ configurations:
     proc = subprocess.run([sys.executable, "-m", "pomsat", "bench", str(suite), "--jobs", "2",
                            "--results", str(results)], capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr[-2000:]
-    records = [json.loads(p.read_text()) for p in sorted((results / "newsolver").glob("*.json"))]
+    records = [json.loads(p.read_text()) for p in sorted((results / "newsolver" / "records").glob("*.json"))]
     assert len(records) == 6
     for rec in records:
         assert rec["solver"]["name"] == "my-sat"
