@@ -162,3 +162,24 @@ def test_suite_key_certify(tmp_path: Path) -> None:
     bad.write_text(suite.read_text().replace("certify: true", "certify: true, solver: minisat"))
     r = pomsat("run", str(bad), "-o", str(tmp_path / "out"))
     assert r.returncode == 2 and "certify" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_an_answer_without_a_sat_proof_is_not_certified() -> None:
+    """The default schedule answers corridor:5 with the explicit algorithm: no DRAT proof of that."""
+    r = pomsat("solve", "corridor:5", "--certify", "--json")
+    out = json.loads(r.stdout)
+    assert out["answer"] == NO_STRATEGY and out["certified"] is False
+    assert "no SAT proof" in out["certificate"]["reason"]
+    text = pomsat("solve", "corridor:5", "--certify").stdout
+    assert "certified: no" in text and "no SAT proof" in text
+
+
+def test_a_proof_check_out_of_time_is_no_answer(tmp_path: Path) -> None:
+    from pomsat.runners.proof_check import check_limits
+
+    assert check_limits(-1.0, None) is None
+    cnf = tmp_path / "f.cnf"
+    cnf.write_text("p cnf 1 2\n1 0\n-1 0\n")
+    (tmp_path / "f.drat").write_text("0\n")
+    check = check_proof_file(cnf, tmp_path / "f.drat", None, tmp_path)
+    assert check.status == "TIMEOUT" and not check.ok

@@ -143,5 +143,6 @@ def render_certificate(cert: dict) -> str:
     if cert["kind"] == "drat" or cert["proofs"]:
         proofs = ", ".join(f"{p['proof_bytes']} bytes {p['status'].lower()} in {p['check_s']:.3f}s"
                            for p in cert["proofs"]) or "none"
-        return f"certified: {'yes' if cert['certified'] else 'no'} ({cert['checker']}: {proofs})"
+        why = "" if cert["certified"] else f"; {cert['reason']}"
+        return f"certified: {'yes' if cert['certified'] else 'no'} ({cert['checker']}: {proofs}{why})"
     return f"certified: {'yes' if cert['certified'] else 'no'} ({cert['reason']})"
