@@ -136,7 +136,7 @@ def test_preset_aliases_name_the_same_instance() -> None:
 
 
 @pytest.mark.parametrize("family, preset, fragment", [
-    ("nosuch", "1", "known families: comb, .*escape, hallway, rocksample"),
+    ("nosuch", "1", "known families: .*comb, .*escape, .*hallway, .*rocksample"),
     ("escape", "13", "Escape3"),
     ("rocksample", "RS3", "RS4"),
     ("hallway", "HW10", "HW9"),

@@ -22,6 +22,12 @@ SMALL = {
     "rocksample": "rocksample:RS4",
     "hallway": "hallway:HW1,free_cells=120,k=12",
     "comb": "comb:HW1,free_cells=40,width=20",
+    "obstacle": "obstacle:4",
+    "refuel": "refuel:4-4",
+    "rocks": "rocks:3",
+    "evade": "evade:4-1",
+    "intercept": "intercept:5-1",
+    "avoid": "avoid:4-1",
 }
 SEEDED = ("hallway", "comb")
 

@@ -14,13 +14,13 @@ from types import ModuleType
 from typing import Any, Sequence
 
 from pomsat.compiler.errors import UsageError
-from pomsat.compiler.families import (avoidance, comb, corridor, escape, evade, hallway, intercept, obstacle, refuel,
+from pomsat.compiler.families import (avoid, comb, corridor, escape, evade, hallway, intercept, obstacle, refuel,
                                       rocks, rocksample)
 from pomsat.compiler.model import Pomdp
 
 #: family name -> module with PRESETS, ALIASES and generate(params, targets, avoid)
 FAMILIES: dict[str, ModuleType] = {
-    "avoid": avoidance,
+    "avoid": avoid,
     "comb": comb,
     "corridor": corridor,
     "escape": escape,
