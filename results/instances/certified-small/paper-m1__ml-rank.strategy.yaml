@@ -1,0 +1,13 @@
+model:
+  name: paper-m1
+  fingerprint: eaa400aea366f4b9
+class:
+  kind: memoryless
+  memory: 1
+  controller: obs
+  deterministic: false
+initial_memory: m0
+actions:
+  m0:
+    s0:
+    - go
