@@ -27,7 +27,8 @@ def solve(model: Pomdp | str | os.PathLike[str], strategy: str | None = None, me
           encoding: str = "layered", solver: str = "kissat", time_limit: float | None = None,
           mem_limit_mb: int | None = None, preprocess: bool = True, symmetry: bool = True, shrink: bool = True,
           targets: Sequence[str] = (), avoid: Sequence[str] = (), workdir: str | os.PathLike[str] | None = None,
-          solvers_file: str | None = None, progress: Callable[[str], None] | None = None) -> SolveResult:
+          solvers_file: str | None = None, progress: Callable[[str], None] | None = None,
+          certify: bool = False) -> SolveResult:
     """Search for a verified winning strategy of the asked class, or prove that none exists.
 
     ``model``: a :class:`Pomdp`, a model file or a family spec (``escape:5``; ``targets`` and
@@ -58,6 +59,8 @@ def solve(model: Pomdp | str | os.PathLike[str], strategy: str | None = None, me
     True
     >>> sorted(r.times), r.k, r.cnf["variables"] > 0, r.to_json().splitlines()[1]
     (['compile_s', 'solve_s', 'verify_s'], 3, True, '  "answer": "winning",')
+    >>> pomsat.solve(fork, certify=True).as_dict()["certified"]   # UNSAT with a checked DRAT proof
+    True
     >>> r = pomsat.solve(fork, "auto")                      # the command line's default schedule
     >>> r.answer, r.strategy_class.memory, r.memory_minimal
     ('winning', 2, True)
@@ -71,8 +74,10 @@ def solve(model: Pomdp | str | os.PathLike[str], strategy: str | None = None, me
     request = SolveRequest(classes=classes, k=k, encoding=encoding, solver=solver, time_limit=time_limit,
                            mem_limit_mb=mem_limit_mb, preprocess=preprocess, symmetry=symmetry,
                            workdir=Path(workdir) if workdir is not None else None, shrink=shrink,
-                           solvers_file=solvers_file, command_line=["pomsat.solve"])
+                           solvers_file=solvers_file, command_line=["pomsat.solve"], certify=certify)
     if auto:
-        return solve_auto(pomdp, request, max_memory=AUTO_MAX_MEMORY if max_memory is None else max_memory,
-                          progress=progress)
+        result = solve_auto(pomdp, request, max_memory=AUTO_MAX_MEMORY if max_memory is None else max_memory,
+                            progress=progress)
+        result.certify = certify  # the auto schedule builds its own result
+        return result
     return _search(pomdp, request, progress=progress)
