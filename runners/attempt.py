@@ -24,7 +24,7 @@ from pomsat.compiler.result import ANSWER_UNKNOWN, NO_STRATEGY, SAT, UNSAT, WINN
 from pomsat.compiler.shrink import shrink, shrink_budget
 from pomsat.compiler.strategy import Strategy, StrategyClass
 from pomsat.compiler.verify import Verdict, verify
-from pomsat.runners.executor import Limits
+from pomsat.runners.executor import Cancel, Limits
 from pomsat.runners.proof_check import ProofCheck, check_proof_file
 from pomsat.runners.registry import SolverEntry
 from pomsat.runners.solver_run import SolverResult, run_solver
@@ -80,12 +80,14 @@ class Attempt:
         """The solver's model checked against the CNF but its strategy failed the verifier (a bug)."""
         return self.status == SAT and self.verdict is not None and not self.verdict.ok
 
-    def solve(self, entry: SolverEntry, limits: Limits, workdir: Path, proof: Path | None = None) -> SolverResult:
+    def solve(self, entry: SolverEntry, limits: Limits, workdir: Path, proof: Path | None = None,
+              cancel: Cancel | None = None) -> SolverResult:
         """Run ``entry`` on the compiled CNF (the model is checked against it by the solver runner).
 
-        ``proof``: ask the solver for a proof there (checked by :meth:`certify`).
+        ``proof``: ask the solver for a proof there (checked by :meth:`certify`). ``cancel``: a
+        token another thread may use to kill the run (:class:`~pomsat.runners.executor.Cancelled`).
         """
-        self.run = run_solver(entry, self.compiled.cnf_path, limits, workdir, proof=proof)
+        self.run = run_solver(entry, self.compiled.cnf_path, limits, workdir, proof=proof, cancel=cancel)
         return self.run
 
     def certify(self, proof: Path, limits: Limits | None, workdir: Path) -> ProofCheck | None:

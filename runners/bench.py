@@ -38,7 +38,7 @@ from typing import Any, Callable, Iterator, Sequence
 import psutil
 
 from pomsat.compiler.result import WRONG
-from pomsat.runners.executor import STOP_SIGNALS, Terminated
+from pomsat.runners.executor import STOP_SIGNALS, Terminated, usable_cores
 from pomsat.runners.pool import JobFailed, Pool, WorkerDied
 from pomsat.runners.progress import progress_bar
 from pomsat.runners.records import (JSONL_NAME, RECORDS_DIR, RecordExists, claim, has_record, read_record,
@@ -65,13 +65,6 @@ class BenchSummary:
     interrupted: bool = False
     wall_s: float = 0.0
     notes: list[str] = field(default_factory=list)
-
-
-def usable_cores() -> int:
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not Linux
-        return os.cpu_count() or 1
 
 
 def choose_jobs(requested: int | None, mem_mb: int | None, notes: list[str]) -> int:

@@ -62,6 +62,58 @@ class Terminated(KeyboardInterrupt):
     """pomsat received SIGTERM or SIGHUP while a child ran; raised after the child's tree is killed."""
 
 
+class Cancelled(Exception):
+    """The run was stopped through its :class:`Cancel` token (its whole tree killed and reaped).
+
+    ``figures``: what the supervisor measured of the killed run (``cpu_s``, ``wall_s``, ...), or {}.
+    """
+
+    def __init__(self, message: str, figures: dict[str, Any] | None = None) -> None:
+        super().__init__(message)
+        self.figures: dict[str, Any] = dict(figures or {})
+
+
+def usable_cores() -> int:
+    """Cores this process may run on (its CPU affinity where the system tells).
+
+    >>> usable_cores() >= 1
+    True
+    """
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
+class Cancel:
+    """A token another thread uses to stop a run started with ``execute(..., cancel=token)``.
+
+    The run gets a supervisor of its own; :meth:`cancel` sends it SIGTERM (it kills the run's
+    whole tree and reports), and :func:`execute` then raises :class:`Cancelled`. A token
+    cancelled before the run starts stops it before any process is started.
+
+    >>> token = Cancel(); token.cancel(); token.cancelled
+    True
+    """
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._supervisor: "_Supervisor | None" = None
+        self.cancelled = False
+
+    def cancel(self) -> None:
+        with self._lock:
+            self.cancelled = True
+            if self._supervisor is not None and self._supervisor.proc.poll() is None:
+                self._supervisor.proc.send_signal(signal.SIGTERM)
+
+    def _attach(self, supervisor: "_Supervisor | None") -> None:
+        with self._lock:
+            self._supervisor = supervisor
+            if supervisor is not None and self.cancelled and supervisor.proc.poll() is None:
+                supervisor.proc.send_signal(signal.SIGTERM)
+
+
 @dataclass(frozen=True)
 class Limits:
     """Resource limits of one run; None means unlimited.
@@ -274,6 +326,27 @@ os.register_at_fork(after_in_child=_forget_after_fork)
 atexit.register(_close_shared)
 
 
+def _cancellable(spec: dict[str, Any], cancel: Cancel) -> dict[str, Any]:
+    """Run one spec through a supervisor of its own that ``cancel`` can stop."""
+    if cancel.cancelled:
+        raise Cancelled("cancelled before it started")
+    supervisor = _Supervisor()
+    cancel._attach(supervisor)
+    try:
+        figures = supervisor.run(spec)
+    except BrokenPipeError:
+        figures = {}
+    except BaseException:
+        supervisor.stop()
+        raise
+    finally:
+        cancel._attach(None)
+    supervisor.close()
+    if cancel.cancelled:
+        raise Cancelled("cancelled", figures)
+    return figures
+
+
 def _supervised(spec: dict[str, Any]) -> dict[str, Any]:
     """Run one spec through the shared supervisor (or a private one if it is busy)."""
     global _shared
@@ -310,11 +383,12 @@ def _supervised(spec: dict[str, Any]) -> dict[str, Any]:
 
 def execute(argv: Sequence[str | os.PathLike[str]], limits: Limits, workdir: Path,
             soft_signal: int = signal.SIGTERM, *, name: str = "run",
-            env: dict[str, str] | None = None) -> ProcessOutcome:
+            env: dict[str, str] | None = None, cancel: Cancel | None = None) -> ProcessOutcome:
     """Run ``argv`` under ``limits``; stdout and stderr go to ``workdir/NAME.out`` and ``.err``.
 
     Raises OSError if the program cannot be started (e.g. FileNotFoundError); re-raises
-    KeyboardInterrupt / :class:`Terminated` after killing the run.
+    KeyboardInterrupt / :class:`Terminated` after killing the run; raises :class:`Cancelled`
+    when ``cancel`` was cancelled (the run killed and reaped first).
 
     >>> import tempfile
     >>> with tempfile.TemporaryDirectory() as tmp:
@@ -331,7 +405,7 @@ def execute(argv: Sequence[str | os.PathLike[str]], limits: Limits, workdir: Pat
     stderr_path = workdir / f"{name}.err"
     spec = _spec(args, limits, soft_signal, stdout_path, stderr_path, env)
     with _sigterm_raises():
-        figures = _supervised(spec)
+        figures = _supervised(spec) if cancel is None else _cancellable(spec, cancel)
     if "exec_error" in figures:
         number, text, filename = figures["exec_error"]
         raise OSError(number, text, filename)

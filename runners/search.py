@@ -31,8 +31,9 @@ from pomsat.compiler.preprocess import preprocess
 from pomsat.compiler.result import ANSWER_UNKNOWN, ERROR, NO_STRATEGY, PREPROCESS, TRIVIAL, UNSAT, WINNING
 from pomsat.compiler.strategy import Strategy, StrategyClass
 from pomsat.compiler.verify import verify
-from pomsat.runners.attempt import attempt
+from pomsat.runners.attempt import Attempt, attempt
 from pomsat.runners.executor import Limits
+from pomsat.runners.race import batches, race
 from pomsat.runners.proof_check import REJECTED, certificate, check_limits, require_proofs
 from pomsat.runners.registry import Registry, load_registry
 
@@ -55,6 +56,8 @@ class SolveRequest:
     command_line: list[str] = field(default_factory=list)
     #: ask the solver for a DRAT proof of each complete UNSAT and check it independently
     certify: bool = False
+    #: solver runs at once for ``k: auto``: 2 races the schedule's bounds in pairs (runners/race.py)
+    jobs: int = 1
 
     def __post_init__(self) -> None:
         if not self.classes:
@@ -90,6 +93,8 @@ class SolveResult:
     memory_minimal: bool | None = None
     #: the answer carries its certificate (``certified``, ``certificate`` in :meth:`as_dict`)
     certify: bool = False
+    #: one entry per raced pair of bounds: bounds, winner's k, the killed runs (``race`` in JSON)
+    race: list[dict[str, Any]] = field(default_factory=list)
 
     def as_dict(self) -> dict[str, Any]:
         """The result object as JSON holds it (strategy with the model's names).
@@ -106,6 +111,8 @@ class SolveResult:
                       "fingerprint": self.pomdp.fingerprint()},
             "attempts": [dict(a) for a in self.attempts],
         }
+        if self.race:
+            out["race"] = [dict(r) for r in self.race]
         if self.answer == WINNING:
             out["memory_minimal"] = self.memory_minimal
         if self.certify:
@@ -193,57 +200,87 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
         for cls in req.classes:
             result.strategy_class = cls
             outcome = ANSWER_UNKNOWN
-            for k in k_schedule(req.k, req.encoding, k0, pre.complete_k(cls.memory)):
+            ks = k_schedule(req.k, req.encoding, k0, pre.complete_k(cls.memory))
+            jobs = req.jobs if req.k == "auto" and not req.certify and len(ks) > 1 else 1
+            stop = False
+            for batch in batches(ks, jobs):
                 left = clock.remaining()
                 if left is not None and left <= 0:
                     unknown_reason = "time limit reached"
                     break
-                stem = f"{pomdp.name}-{cls.label()}-{req.encoding}" + (f"-k{k}" if k is not None else "")
-                say(f"compiling {cls.label()} {req.encoding} k={k}")
-                step = attempt(pomdp, cls, req.encoding, k, workdir / (_safe(stem) + ".cnf"), pre=pre,
-                               symmetry=req.symmetry, command_line=req.command_line)
-                comp = step.compiled
-                times["compile_s"] += comp.compile_s
-                result.cnf = {"variables": comp.num_vars, "clauses": comp.num_clauses, "gbd_hash": comp.gbd_hash}
-                result.k = k
-                say(f"solving {comp.num_vars} variables, {comp.num_clauses} clauses with {entry.name}")
-                proof = workdir / (_safe(stem) + ".drat") if req.certify else None
-                run = step.solve(entry, Limits(time_s=left, mem_mb=req.mem_limit_mb), workdir, proof=proof)
-                step.check(pomdp, shrink_strategy=req.shrink)
-                times["solve_s"] += run.wall_s
-                times["verify_s"] += step.verify_s
-                result.solver["version"] = run.version
-                result.status = run.status
-                check = None
-                if proof is not None and run.status == UNSAT and step.complete:
-                    say(f"checking the solver's proof ({proof.stat().st_size if proof.exists() else 0} bytes)")
-                    check = step.certify(proof, check_limits(clock.remaining(), req.mem_limit_mb), workdir)
-                    times["check_s"] = times.get("check_s", 0.0) + check.check_s
-                elif proof is not None and proof.exists():
-                    proof.unlink()  # a proof of nothing the answer rests on (SAT, or UNSAT below the bound)
-                result.attempts.append(step.as_dict())
-                if check is not None and not check.ok:
-                    outcome = result.status = ERROR if check.status in (REJECTED, ERROR) else check.status
-                    unknown_reason = f"proof check {check.status}: {check.reason}"
-                    break
-                if step.verified:
-                    outcome = WINNING
-                    result.strategy, result.verified = step.strategy, True
-                    result.reason = step.verdict.reason if step.verdict else ""
-                    break
-                if step.unverifiable:
-                    outcome = ERROR
-                    reason = step.verdict.reason if step.verdict else ""
-                    unknown_reason = f"internal error: decoded strategy failed verification: {reason}"
-                    result.status = ERROR
-                    break
-                if run.status == UNSAT:
-                    if step.complete:
-                        outcome = NO_STRATEGY
+
+                def compile_k(k: int | None) -> Attempt:
+                    stem = _stem(pomdp, cls, req.encoding, k)
+                    say(f"compiling {cls.label()} {req.encoding} k={k}")
+                    return attempt(pomdp, cls, req.encoding, k, workdir / (stem + ".cnf"), pre=pre,
+                                   symmetry=req.symmetry, command_line=req.command_line)
+
+                limits = Limits(time_s=left, mem_mb=req.mem_limit_mb)
+                proofs: dict[int | None, Path] = {}
+                if len(batch) > 1:
+                    say(f"racing k={batch[0]} against k={batch[1]} with {entry.name}")
+                    first = compile_k(batch[0])
+                    steps, record = race([first], lambda: compile_k(batch[1]), entry, limits,
+                                         [workdir / (_stem(pomdp, cls, req.encoding, k) + ".run") for k in batch],
+                                         lambda st: st.check(pomdp, shrink_strategy=req.shrink))
+                    result.race.append(record.as_dict())
+                else:
+                    step = compile_k(batch[0])
+                    comp = step.compiled
+                    say(f"solving {comp.num_vars} variables, {comp.num_clauses} clauses with {entry.name}")
+                    if req.certify:
+                        proofs[step.k] = workdir / (_stem(pomdp, cls, req.encoding, step.k) + ".drat")
+                    step.solve(entry, limits, workdir, proof=proofs.get(step.k))
+                    step.check(pomdp, shrink_strategy=req.shrink)
+                    steps = [step]
+                for step in steps:
+                    k, comp, run = step.k, step.compiled, step.run
+                    assert run is not None
+                    times["compile_s"] += comp.compile_s
+                    result.cnf = {"variables": comp.num_vars, "clauses": comp.num_clauses, "gbd_hash": comp.gbd_hash}
+                    result.k = k
+                    times["solve_s"] += run.wall_s
+                    times["verify_s"] += step.verify_s
+                    result.solver["version"] = run.version
+                    result.status = run.status
+                    check = None
+                    proof = proofs.get(k)
+                    if proof is not None and run.status == UNSAT and step.complete:
+                        say(f"checking the solver's proof ({proof.stat().st_size if proof.exists() else 0} bytes)")
+                        check = step.certify(proof, check_limits(clock.remaining(), req.mem_limit_mb), workdir)
+                        times["check_s"] = times.get("check_s", 0.0) + check.check_s
+                    elif proof is not None and proof.exists():
+                        proof.unlink()  # a proof of nothing the answer rests on (SAT, or UNSAT below the bound)
+                    entry_dict = step.as_dict()
+                    if len(batch) > 1:
+                        entry_dict["race"] = "won" if k == record.winner else "finished"
+                    result.attempts.append(entry_dict)
+                    stop = True
+                    if check is not None and not check.ok:
+                        outcome = result.status = ERROR if check.status in (REJECTED, ERROR) else check.status
+                        unknown_reason = f"proof check {check.status}: {check.reason}"
                         break
-                    continue
-                unknown_reason = f"solver status {run.status}" + (f": {run.message}" if run.message else "")
-                break
+                    if step.verified:
+                        outcome = WINNING
+                        result.strategy, result.verified = step.strategy, True
+                        result.reason = step.verdict.reason if step.verdict else ""
+                        break
+                    if step.unverifiable:
+                        outcome = ERROR
+                        reason = step.verdict.reason if step.verdict else ""
+                        unknown_reason = f"internal error: decoded strategy failed verification: {reason}"
+                        result.status = ERROR
+                        break
+                    if run.status == UNSAT:
+                        if step.complete:
+                            outcome = NO_STRATEGY
+                            break
+                        stop = False
+                        continue
+                    unknown_reason = f"solver status {run.status}" + (f": {run.message}" if run.message else "")
+                    break
+                if stop:
+                    break
             if outcome == WINNING:
                 result.answer, result.complete = WINNING, True
                 # "smallest" only means something when the search started at one memory state
@@ -265,6 +302,10 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
             result.answer, result.complete = ANSWER_UNKNOWN, False
             result.reason = unknown_reason or f"UNSAT only up to k={last_k}, below the completeness bound"
         return result
+
+
+def _stem(pomdp: Pomdp, cls: StrategyClass, encoding: str, k: int | None) -> str:
+    return _safe(f"{pomdp.name}-{cls.label()}-{encoding}" + (f"-k{k}" if k is not None else ""))
 
 
 def _safe(name: str) -> str:

@@ -22,7 +22,7 @@ from pomsat.compiler.errors import UsageError
 from pomsat.compiler.result import (CRASH, ERROR, SAT, SOLVER_ANSWERS, UNKNOWN, UNSAT, solver_verdict,
                                     status_for_limit)
 from pomsat.runners.conventions import Parsed, file_lines, parse
-from pomsat.runners.executor import Limits, ProcessOutcome, execute
+from pomsat.runners.executor import Cancel, Limits, ProcessOutcome, execute
 from pomsat.runners.registry import SolverEntry
 
 
@@ -141,7 +141,7 @@ def _parse_output(entry: SolverEntry, cnf: Path, outcome: ProcessOutcome, model_
 def run_solver(entry: SolverEntry, cnf_path: str | os.PathLike[str], limits: Limits,
                workdir: str | os.PathLike[str], seed: int = 0, check: bool = True, *,
                proof: str | os.PathLike[str] | None = None,
-               solver_time_limit: float | None = None) -> SolverResult:
+               solver_time_limit: float | None = None, cancel: Cancel | None = None) -> SolverResult:
     """Run ``entry`` on ``cnf_path`` under ``limits``, files in ``workdir``; classify and check.
 
     ``check``: verify a SAT model against the CNF (an unverifiable model is ERROR).
@@ -160,7 +160,7 @@ def run_solver(entry: SolverEntry, cnf_path: str | os.PathLike[str], limits: Lim
     argv = entry.argv(_input_for(entry, cnf, work), model_file, proof=proof,
                       time_limit=solver_time_limit, seed=seed)
     version = entry.version()
-    outcome = execute(argv, limits, work, soft_signal=entry.soft_signal, name="solver")
+    outcome = execute(argv, limits, work, soft_signal=entry.soft_signal, name="solver", cancel=cancel)
     parsed = _parse_output(entry, cnf, outcome, model_file, check)
 
     result = SolverResult(status=ERROR, solver=entry.name, version=version, argv=argv,

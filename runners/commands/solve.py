@@ -16,8 +16,9 @@ from pomsat.runners.draw import add_draw_options, check_draw_args, draw_from_arg
 from pomsat.compiler.strategy import Strategy, StrategyClass
 from pomsat.runners.auto import AUTO_MAX_MEMORY, solve_auto
 from pomsat.runners.options import (add_class_options, add_model_options, auto_strategy, classes_from_args, k_from_args,
-                                    model_from_args, positive_number, printable_name)
+                                    model_from_args, positive_int, positive_number, printable_name)
 from pomsat.runners.exit_codes import DONE, add_exit_status_option, for_answer
+from pomsat.runners.race import default_jobs
 from pomsat.runners.search import SolveRequest, solve
 
 
@@ -30,6 +31,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--solvers", default=None, metavar="FILE", help="extra solver registry file")
     p.add_argument("--time-limit", type=positive_number, default=None, metavar="S", help="wall-clock budget for all solver calls (--strategy auto: for the whole schedule, default 120)")
     p.add_argument("--mem-limit", type=positive_number, default=None, metavar="MB", help="memory limit per solver run")
+    p.add_argument("--jobs", type=positive_int, default=None, metavar="N",
+                   help="solver runs at once with --k auto: 2 races the schedule's bounds in pairs (k0 against "
+                        "2*k0), the first definitive answer wins and the other run is killed (default: 2 on a "
+                        "machine with two or more cores, else 1)")
+    p.add_argument("--no-race", dest="jobs", action="store_const", const=1, help="the same as --jobs 1")
     p.add_argument("--json", action="store_true", help="print the result object as JSON")
     p.add_argument("--certify", action="store_true",
                    help="an answer with its certificate: the solver's DRAT proof of each complete UNSAT, "
@@ -55,6 +61,7 @@ def request_from_args(args: argparse.Namespace) -> SolveRequest:
         mem_limit_mb=args.mem_limit, preprocess=args.preprocess, symmetry=args.symmetry,
         workdir=_workdir(args.workdir), shrink=args.shrink,
         solvers_file=args.solvers, command_line=["pomsat", *sys.argv[1:]], certify=args.certify,
+        jobs=default_jobs() if args.jobs is None else args.jobs,
     )
 
 

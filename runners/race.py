@@ -1,0 +1,150 @@
+"""Racing two path bounds of the ``--k auto`` schedule on two cores; the first definitive answer wins.
+
+With the layered encoding the schedule's first bound k0 (the initial states' distance) is often
+UNSAT and thrown away (Hallway), while the next one (2·k0) is SAT; run one after the other the
+thrown-away layer costs its whole time. :func:`race` compiles two consecutive bounds and solves
+them at once, each solver run under its own supervisor (the executor's limits and containment,
+unchanged), and waits:
+
+* a **definitive** answer — a SAT model checked against the CNF whose decoded strategy passes
+  the independent verifier, or UNSAT of a *complete* instance — wins at once; the other run is
+  cancelled (its whole process tree killed and reaped) and waited for;
+* an UNSAT of an incomplete instance (or any other status) is not definitive: the other run is
+  waited for, and the caller judges the finished attempts in k order, exactly as it judges
+  attempts made one after the other.
+
+A decoded strategy that fails the verifier stops the race too (the caller reports it as an
+internal error). Nothing is answered here; :func:`race` only returns finished attempts and a
+record of who won (:class:`RaceRecord`), which :func:`~pomsat.runners.search.solve` adds to the
+result. Both runs get the time still left of the one budget; each gets the per-run memory limit.
+"""
+
+from __future__ import annotations
+
+import queue
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+from pomsat.compiler.result import UNSAT
+from pomsat.runners.attempt import Attempt
+from pomsat.runners.executor import Cancel, Cancelled, Limits, _sigterm_raises, usable_cores
+from pomsat.runners.registry import SolverEntry
+
+#: how long a cancelled run may take to be killed before it is asked again
+_RECANCEL_S = 2.0
+
+
+def default_jobs() -> int:
+    """Concurrent solver runs of ``pomsat solve --k auto`` when not asked: 2 on two or more cores.
+
+    >>> default_jobs() in (1, 2)
+    True
+    """
+    return 2 if usable_cores() >= 2 else 1
+
+
+def batches(ks: Sequence[int | None], jobs: int) -> list[list[int | None]]:
+    """The schedule in the groups that run at once: pairs when racing, else one bound at a time.
+
+    >>> batches([3, 6, 12, 20], 2), batches([3, 6, 12], 2), batches([3, 6], 1)
+    ([[3, 6], [12, 20]], [[3, 6], [12]], [[3], [6]])
+    """
+    size = 2 if jobs >= 2 else 1
+    return [list(ks[i:i + size]) for i in range(0, len(ks), size)]
+
+
+def definitive(step: Attempt) -> bool:
+    """The attempt settles the question (or shows a bug): verified, complete UNSAT, or unverifiable."""
+    return step.verified or step.unverifiable or (step.status == UNSAT and step.complete)
+
+
+@dataclass
+class RaceRecord:
+    """Who ran, who won, who was killed, for one raced pair of bounds."""
+
+    bounds: list[int | None]
+    winner: int | None = None
+    killed: list[dict[str, Any]] = field(default_factory=list)
+    wall_s: float = 0.0
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"bounds": list(self.bounds), "winner": self.winner, "killed": [dict(k) for k in self.killed],
+                "wall_s": round(self.wall_s, 4)}
+
+
+def race(steps: Sequence[Attempt], compile_next: Callable[[], Attempt] | None, entry: SolverEntry,
+         limits: Limits, workdirs: Sequence[Path], check: Callable[[Attempt], None]) -> tuple[list[Attempt], RaceRecord]:
+    """Solve the attempts at once; return the finished ones to judge (in order) and the record.
+
+    ``steps``: compiled attempts (the first is started before ``compile_next`` compiles the
+    second, so its solver already runs while the second compiles); ``check``: decodes and
+    verifies a SAT run (called in the run's thread). A definitive attempt comes last in the
+    list and every other run is killed; otherwise every attempt is returned in k order.
+    """
+    t0 = time.monotonic()
+    done: queue.Queue[tuple[int, BaseException | None]] = queue.Queue()
+    tokens: list[Cancel] = []
+    threads: list[threading.Thread] = []
+    all_steps: list[Attempt] = []
+
+    def start(step: Attempt, workdir: Path) -> None:
+        index, token = len(all_steps), Cancel()
+        all_steps.append(step)
+        tokens.append(token)
+
+        def work() -> None:
+            try:
+                step.solve(entry, limits, workdir, cancel=token)
+                check(step)
+            except BaseException as exc:  # noqa: BLE001 - handed to the waiting thread
+                done.put((index, exc))
+                return
+            done.put((index, None))
+
+        thread = threading.Thread(target=work, name=f"race-k{step.k}", daemon=True)
+        threads.append(thread)
+        thread.start()
+
+    finished: dict[int, BaseException | None] = {}
+    winner: int | None = None
+    try:
+        with _sigterm_raises():
+            for step, workdir in zip(steps, workdirs):
+                start(step, workdir)
+            if compile_next is not None:
+                start(compile_next(), workdirs[len(all_steps)])
+            while len(finished) < len(all_steps):
+                index, exc = done.get()
+                finished[index] = exc
+                if exc is not None and not isinstance(exc, Cancelled):
+                    raise exc
+                if exc is None and winner is None and definitive(all_steps[index]):
+                    winner = index
+                    for other, token in enumerate(tokens):
+                        if other not in finished:
+                            token.cancel()
+    finally:
+        for token, thread in zip(tokens, threads):
+            if thread.is_alive():
+                token.cancel()
+        for token, thread in zip(tokens, threads):
+            while thread.is_alive():  # a cancel sent before the run had started is sent again
+                thread.join(_RECANCEL_S)
+                token.cancel()
+        while not done.empty():
+            index, exc = done.get()
+            finished.setdefault(index, exc)
+    record = RaceRecord(bounds=[s.k for s in all_steps], wall_s=time.monotonic() - t0)
+    for index, exc in sorted(finished.items()):
+        if isinstance(exc, Cancelled):
+            record.killed.append({"k": all_steps[index].k, "encoding": all_steps[index].encoding,
+                                  "cpu_s": exc.figures.get("cpu_s"), "wall_s": exc.figures.get("wall_s")})
+    if winner is None:
+        return [all_steps[i] for i in sorted(finished) if finished[i] is None], record
+    record.winner = all_steps[winner].k
+    # an incomplete UNSAT that finished first stays on the record; anything else the winner overrides
+    losers = [all_steps[i] for i in sorted(finished) if finished[i] is None and i != winner]
+    return [s for s in losers if s.status == UNSAT and not s.complete] + [all_steps[winner]], record

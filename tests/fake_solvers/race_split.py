@@ -1,0 +1,15 @@
+#!/usr/bin/env python3
+"""Fake solver for races: hangs (with --children children) on a CNF whose path contains --hang;
+runs the real solver --real (competition output) on any other CNF."""
+import os
+
+from _common import options, sleep_forever
+
+args = options(hang="", real="kissat", children=1)
+if args.hang and args.hang in args.cnf:
+    for _ in range(args.children):
+        if os.fork() == 0:
+            sleep_forever()
+    print("c hanging", flush=True)
+    sleep_forever()
+os.execv(args.real, [args.real, "-q", args.cnf])

@@ -1,0 +1,76 @@
+"""Racing the --k auto schedule's bounds in pairs: the same answers as one after the other, the
+record names the winner, and the losing run is killed with its whole process tree."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from pomsat.compiler.load import load_model
+from pomsat.compiler.strategy import StrategyClass
+from pomsat.compiler.verify import verify
+from pomsat.runners.search import SolveRequest, solve
+from tests.fakes import fake_entry, new_marker, survivors, write_registry
+
+REPO = Path(__file__).resolve().parents[1]
+PAPER2 = StrategyClass(kind="fsc", memory=2, controller="paper")
+
+
+def _both(model: str, solver: str, cls: StrategyClass, **extra: object) -> tuple:
+    pomdp = load_model(model)
+    one = solve(pomdp, SolveRequest(classes=(cls,), solver=solver, jobs=1, **extra))
+    two = solve(pomdp, SolveRequest(classes=(cls,), solver=solver, jobs=2, **extra))
+    return pomdp, one, two
+
+
+@pytest.mark.parametrize("model", [str(REPO / "examples" / f"paper-m{m}.yaml") for m in (1, 2, 3)]
+                         + ["hallway:HW1"])
+@pytest.mark.parametrize("solver", ["minisat", "kissat"])
+def test_race_gives_the_answer_and_strategy_of_the_sequential_search(model: str, solver: str) -> None:
+    pomdp, one, two = _both(model, solver, PAPER2)
+    assert two.answer == one.answer and two.complete == one.complete
+    if one.strategy is not None:
+        assert two.strategy is not None and verify(pomdp, two.strategy).ok
+        if two.k == one.k:  # the same bound answered: the same instance, the same strategy
+            assert two.strategy.to_named(pomdp) == one.strategy.to_named(pomdp)
+    assert "race" not in one.as_dict()
+    if two.race:  # the record names the bound that won and says which attempt it was
+        record = two.as_dict()
+        assert all(r["winner"] is None or r["winner"] in r["bounds"] for r in record["race"])
+        won = [a for a in record["attempts"] if a.get("race") == "won"]
+        assert [a["k"] for a in won] == [r["winner"] for r in record["race"] if r["winner"] is not None]
+
+
+def test_hallway_races_k0_against_twice_k0_and_the_sat_bound_wins() -> None:
+    _, one, two = _both("hallway:HW1", "kissat", PAPER2)
+    assert one.answer == two.answer == "winning" and one.k == two.k == 22
+    assert two.race and two.race[0]["bounds"] == [11, 22] and two.race[0]["winner"] == 22
+    assert two.strategy is not None and one.strategy is not None
+    assert two.strategy.to_named(two.pomdp) == one.strategy.to_named(one.pomdp)
+
+
+def test_the_losing_run_is_killed_with_its_children(tmp_path: Path) -> None:
+    marker = new_marker()
+    registry = write_registry(tmp_path / "solvers.yaml", {
+        "split": fake_entry("race_split.py", marker, "--hang=-k11", "--children", "2", "--real", "/usr/bin/cadical")})
+    pomdp = load_model("hallway:HW1")
+    result = solve(pomdp, SolveRequest(classes=(PAPER2,), solver="split", jobs=2, solvers_file=str(registry),
+                                       time_limit=60, workdir=tmp_path / "work"))
+    assert result.answer == "winning" and result.verified and result.k == 22
+    assert result.race[0]["winner"] == 22
+    assert [k["k"] for k in result.race[0]["killed"]] == [11]
+    assert [a["k"] for a in result.attempts] == [22] and result.attempts[0]["race"] == "won"
+    assert survivors(marker) == []
+
+
+def test_cli_records_the_race_and_no_race_turns_it_off(tmp_path: Path) -> None:
+    base = [sys.executable, "-m", "pomsat", "solve", "hallway:HW1", "--strategy", "fsc", "--memory", "2",
+            "--controller", "paper", "--json"]
+    raced = json.loads(subprocess.run(base + ["--jobs", "2"], capture_output=True, text=True, check=True).stdout)
+    plain = json.loads(subprocess.run(base + ["--no-race"], capture_output=True, text=True, check=True).stdout)
+    assert raced["race"][0]["bounds"] == [11, 22] and "race" not in plain
+    assert raced["answer"] == plain["answer"] == "winning" and raced["strategy"] == plain["strategy"]
