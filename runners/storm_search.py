@@ -55,7 +55,7 @@ def storm_qualitative(drn: str | os.PathLike[str], wall_limit_s: float) -> Storm
     except ValueError:
         tail = (err.strip().splitlines() or ["no output"])[-1]
         return StormAnswer(ERROR, wall, detail=f"exit {proc.returncode}: {tail}")
-    return StormAnswer(YES if data["winning"] else NO, wall, data["search_s"], data["states"])
+    return StormAnswer(YES if data["says_yes"] else NO, wall, data["search_s"], data["states"])
 
 
 def _child(path: str) -> dict[str, object]:
@@ -73,8 +73,8 @@ def _child(path: str) -> dict[str, object]:
     model = stormpy.pomdp.make_canonic(model)
     prepared = stormpy.pomdp.prepare_for_qualitative_search(model, prop)
     search = stormpy.pomdp.create_iterative_policy_search(prepared, prop)
-    winning = bool(search.analyze_for_initial_states(prepared.nr_states))
-    return {"winning": winning, "search_s": time.monotonic() - start, "states": model.nr_states}
+    says_yes = bool(search.analyze_for_initial_states(prepared.nr_states))
+    return {"says_yes": says_yes, "search_s": time.monotonic() - start, "states": model.nr_states}
 
 
 if __name__ == "__main__":
