@@ -19,13 +19,15 @@ from pathlib import Path
 CLASS = ["--strategy", "fsc", "--memory", "2", "--controller", "paper"]
 
 
-def configurations(model: str, paper_k: int) -> dict[str, list[str]]:
+def configurations(model: str, paper_k: int, paper: bool = True) -> dict[str, list[str]]:
     base = [sys.executable, "-m", "pomsat", "solve", model, *CLASS, "--json"]
-    return {
+    out = {
         "class flags, no race (before)": base + ["--no-race"],
         "class flags, race (after)": base + ["--jobs", "2"],
-        "paper config, minisat-nopre": base + ["--solver", "minisat-nopre", "--encoding", "paper", "--k", str(paper_k)],
     }
+    if paper:
+        out["paper config, minisat-nopre"] = base + ["--solver", "minisat-nopre", "--encoding", "paper", "--k", str(paper_k)]
+    return out
 
 
 def measure(argv: list[str]) -> dict[str, object]:
@@ -45,12 +47,13 @@ def main() -> int:
     p.add_argument("--reps", type=int, default=3)
     p.add_argument("--instances", default="HW1:14,HW2:16,HW5:30", help="NAME:PAPER_K,...")
     p.add_argument("--out", default="results/speed/race")
+    p.add_argument("--skip-paper", action="store_true", help="without the minisat-nopre paper configuration")
     args = p.parse_args()
     runs: list[dict[str, object]] = []
     out = Path(args.out + ".json")
     for item in args.instances.split(","):
         name, k = item.split(":")
-        configs = configurations(f"hallway:{name}", int(k))
+        configs = configurations(f"hallway:{name}", int(k), paper=not args.skip_paper)
         for rep in range(args.reps):
             for label, argv in configs.items():
                 run = {"instance": name, "config": label, "rep": rep, "command": " ".join(argv[1:]),
