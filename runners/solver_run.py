@@ -13,7 +13,7 @@ from __future__ import annotations
 import os
 import shutil
 import signal as signals
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -111,13 +111,35 @@ def _header_vars(cnf: Path) -> int | None:
         return None
 
 
+def model_bytes(nvars: int) -> int:
+    """The most a model of ``nvars`` variables can take as value lines (a literal, sign and space
+    per variable, a "v " and a line end per 8 of them, 64 KB besides).
+
+    >>> model_bytes(9_000_000) > 64 * 2**20
+    True
+    """
+    return (len(str(nvars)) + 2) * (nvars + 1) + 4 * (nvars // 8 + 1) + (1 << 16)
+
+
+def with_model_room(limits: Limits, nvars: int | None) -> Limits:
+    """``limits`` with the output limit raised by the room the model's values need: the limit is
+    for what a solver says besides its model (a 9M-variable model alone is over 64 MB).
+
+    >>> with_model_room(Limits(max_output_mb=1), 1_000_000).max_output_mb > 9
+    True
+    """
+    if limits.max_output_mb is None or not nvars:
+        return limits
+    return replace(limits, max_output_mb=limits.max_output_mb + model_bytes(nvars) / (1 << 20))
+
+
 def _model_text(model_file: Path, nvars: int | None) -> str | None:
     """The result file's text, unless it is larger than any model of the CNF can be (then a
     ValueError, before reading it)."""
     if not model_file.exists():
         return None
     if nvars is not None:
-        bound = (len(str(nvars)) + 2) * (nvars + 1) + (1 << 16)
+        bound = model_bytes(nvars)
         size = model_file.stat().st_size
         if size > bound:
             raise ValueError(f"result file: {size} bytes, more than any model of the CNF's {nvars} variables")
@@ -160,7 +182,9 @@ def run_solver(entry: SolverEntry, cnf_path: str | os.PathLike[str], limits: Lim
     argv = entry.argv(_input_for(entry, cnf, work), model_file, proof=proof,
                       time_limit=solver_time_limit, seed=seed)
     version = entry.version()
-    outcome = execute(argv, limits, work, soft_signal=entry.soft_signal, name="solver", cancel=cancel)
+    # the output limit's message names the asked limit; the model's room comes on top of it
+    outcome = execute(argv, with_model_room(limits, _header_vars(cnf)), work, soft_signal=entry.soft_signal,
+                      name="solver", cancel=cancel)
     parsed = _parse_output(entry, cnf, outcome, model_file, check)
 
     result = SolverResult(status=ERROR, solver=entry.name, version=version, argv=argv,
