@@ -116,6 +116,10 @@ def build(program: Program, targets: tuple[str, ...] = (), avoid: tuple[str, ...
     return fb.finish({names[program.initial]: 1}, goal, bad + deadlock, targets, avoid)
 
 
+#: the robot's four compass moves on a grid whose y axis points south: action -> (dx, dy)
+MOVES: dict[str, tuple[int, int]] = {"north": (0, -1), "south": (0, 1), "east": (1, 0), "west": (-1, 0)}
+
+
 def clamp(v: int, lo: int, hi: int) -> int:
     """``v`` clamped into ``lo..hi``.
 

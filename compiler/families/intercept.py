@@ -37,11 +37,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from fractions import Fraction
 
-from pomsat.compiler.families._explore import Dist, Program, add, build, clamp, flag
+from pomsat.compiler.families._explore import MOVES, Dist, Program, add, build, clamp, flag
 from pomsat.compiler.model import Pomdp
 
 ACTIONS = ("placement", "north", "south", "east", "west", "adv", "finished")
-MOVES = {"north": (0, -1), "south": (0, 1), "east": (1, 0), "west": (-1, 0)}
 QUARTER = Fraction(1, 4)
 
 
