@@ -27,6 +27,7 @@ removed. The next run skips every task that has a record.
 
 from __future__ import annotations
 
+import faulthandler
 import os
 import signal
 import time
@@ -107,6 +108,26 @@ def _init_worker() -> None:
 #: seconds a stopped worker has for its clean-up before SIGALRM's default action ends it
 STOP_GRACE_S = 10
 
+#: a task's hard wall limit: this many times its time limit, plus HARD_WALL_EXTRA_S
+HARD_WALL_FACTOR = 2.0
+HARD_WALL_EXTRA_S = 60.0
+
+
+def hard_wall_s(job: tuple[Task, str, bool]) -> float | None:
+    """The wall time after which the pool kills the worker of a task (None: no time limit).
+
+    The time limit is the solver calls' budget; loading, compiling and verifying come on top, so
+    the hard limit is generous. It exists so that a worker stuck for any reason (a deadlock, a
+    runaway in-process step) becomes an ERROR record instead of a bench that never ends.
+
+    >>> from pomsat.runners.suite import RunLimits
+    >>> class T: limits = RunLimits(time_s=10)
+    >>> hard_wall_s((T(), "results", False))
+    80.0
+    """
+    time_s = job[0].limits.time_s
+    return None if time_s is None else HARD_WALL_FACTOR * float(time_s) + HARD_WALL_EXTRA_S
+
 
 def _stop_worker(signum: int, frame: object) -> None:
     """SIGTERM in a worker (the pool is terminated, or the parent died): unwind the task.
@@ -170,7 +191,13 @@ def _work(job: tuple[Task, str, bool]) -> tuple[dict[str, Any] | None, bool, int
         if not mine or (not force and task_done(results, task, warn=lambda message: None)):
             return None, False, os.getpid()
         replace = force or os.path.lexists(path)  # not a record of this task: it is replaced
-        record = run_task(task)
+        limit = hard_wall_s(job)
+        if limit is not None:  # the pool kills the worker 5 s later; its stack goes to stderr first
+            faulthandler.dump_traceback_later(limit, exit=False)
+        try:
+            record = run_task(task)
+        finally:
+            faulthandler.cancel_dump_traceback_later()
         try:
             write_record(path, record, force=replace)
         except RecordExists:  # another run wrote it meanwhile: that record stands
@@ -207,6 +234,11 @@ def bench(suite: Suite, results_root: str | os.PathLike[str] = "results", jobs: 
     return summary
 
 
+def _pool_hard_wall(job: tuple[Task, str, bool]) -> float | None:
+    limit = hard_wall_s(job)
+    return None if limit is None else limit + 5.0
+
+
 def _raise_interrupt(signum: int, frame: object) -> None:
     raise KeyboardInterrupt(f"signal {signum}")
 
@@ -228,7 +260,8 @@ def _run_pool(todo: list[Task], results: Path, force: bool, summary: BenchSummar
     suite_dir = results / summary.suite
     # fork: workers start at once and inherit the imported modules. It happens here, before any
     # thread exists in this process (the progress bar's monitor thread is started below).
-    pool: Pool[tuple[Task, str, bool]] = Pool(summary.jobs, _work, init=_init_worker, on_stop=kill_descendants)
+    pool: Pool[tuple[Task, str, bool]] = Pool(summary.jobs, _work, init=_init_worker, on_stop=kill_descendants,
+                                                 hard_wall=_pool_hard_wall)
     old_handlers = {sig: signal.signal(sig, _raise_interrupt) for sig in STOP_SIGNALS}
     bar = progress_bar(len(todo), summary.suite, progress)
     finished = False

@@ -17,6 +17,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 import signal
+import time
 from dataclasses import dataclass
 from multiprocessing.connection import Connection, wait
 from typing import Any, Callable, Generic, Iterable, Iterator, TypeVar
@@ -32,8 +33,12 @@ class WorkerDied:
     it: ``-N`` for signal N)."""
 
     exitcode: int | None
+    #: the job's hard wall limit, when the pool killed the worker for running past it
+    overran_s: float | None = None
 
     def describe(self) -> str:
+        if self.overran_s is not None:
+            return f"killed by the pool: the task ran past its hard wall limit of {self.overran_s:g} s"
         code = self.exitcode
         if code is not None and code < 0:
             try:
@@ -93,6 +98,8 @@ class _Worker:
         child.close()
         self.job: Any = None
         self.busy = False
+        self.deadline: float | None = None  # time.monotonic() past which the job is killed
+        self.limit_s: float | None = None
 
 
 class Pool(Generic[J]):
@@ -108,11 +115,14 @@ class Pool(Generic[J]):
     """
 
     def __init__(self, jobs: int, work: Callable[[J], Any], init: Callable[[], None] | None = None,
-                 on_stop: Callable[[], None] | None = None) -> None:
+                 on_stop: Callable[[], None] | None = None,
+                 hard_wall: Callable[[J], float | None] | None = None) -> None:
         self.ctx = multiprocessing.get_context("fork")
         self.work = work
         self.init = init
         self.on_stop = on_stop
+        #: a job's hard wall limit in seconds (None: none); a worker past it is SIGKILLed
+        self.hard_wall = hard_wall
         self.workers = [_Worker(self.ctx, work, init, on_stop) for _ in range(max(1, jobs))]
         self.pids: set[int] = {w.process.pid for w in self.workers}
 
@@ -135,12 +145,25 @@ class Pool(Generic[J]):
                         exhausted = True
                         break
                     worker.job, worker.busy = job, True
+                    worker.limit_s = self.hard_wall(job) if self.hard_wall else None
+                    worker.deadline = None if worker.limit_s is None else time.monotonic() + worker.limit_s
                     worker.conn.send(job)
             busy = [w for w in self.workers if w.busy]
             if not busy:
                 return
-            ready = set(wait([w.conn for w in busy] + [w.process.sentinel for w in busy]))
+            deadlines = [w.deadline for w in busy if w.deadline is not None]
+            timeout = max(0.0, min(deadlines) - time.monotonic()) if deadlines else None
+            ready = set(wait([w.conn for w in busy] + [w.process.sentinel for w in busy], timeout))
             for worker in busy:
+                if (worker.deadline is not None and time.monotonic() >= worker.deadline
+                        and worker.conn not in ready and not worker.conn.poll()):
+                    worker.process.kill()  # hung or run away: its run's supervisor dies with it
+                    worker.process.join()
+                    died = WorkerDied(worker.process.exitcode, overran_s=worker.limit_s)
+                    job = worker.job
+                    self._replace(worker)
+                    yield job, died
+                    continue
                 if worker.conn in ready or (worker.process.sentinel in ready and worker.conn.poll()):
                     try:
                         kind, value = worker.conn.recv()
@@ -175,13 +198,15 @@ class Pool(Generic[J]):
                 worker.process.join()
             worker.conn.close()
 
-    def close(self) -> None:
-        """Tell idle workers to exit and wait for them."""
+    def close(self, timeout: float = 30.0) -> None:
+        """Tell idle workers to exit and wait for them (a worker that has not exited after
+        ``timeout`` seconds is terminated)."""
         for worker in self.workers:
             try:
                 worker.conn.send(None)
             except (BrokenPipeError, OSError):
                 pass
+        end = time.monotonic() + timeout
         for worker in self.workers:
-            worker.process.join()
-            worker.conn.close()
+            worker.process.join(max(0.0, end - time.monotonic()))
+        self.terminate()

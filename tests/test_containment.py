@@ -264,7 +264,9 @@ def _big_drn(path: Path, states: int) -> Path:
 
 
 def test_model_loading_in_a_task_runs_under_the_tasks_memory_limit(tmp_path: Path) -> None:
-    model = _big_drn(tmp_path / "big.drn", 40_000)
+    # 150,000 states need well over 100 MB to load: far from the limit whatever heap the forked
+    # worker inherits
+    model = _big_drn(tmp_path / "big.drn", 150_000)
     suite = {"name": "bigload", "limits": {"time_s": 60, "mem_mb": 32}, "repetitions": 1,
              "instances": [{"model": str(model), "target": "label:goal"}],
              "configurations": [{"name": "k", "solver": "kissat", "encoding": "layered"}]}
@@ -275,5 +277,5 @@ def test_model_loading_in_a_task_runs_under_the_tasks_memory_limit(tmp_path: Pat
     assert out.returncode == 0, out.stderr
     (record_file,) = (tmp_path / "r" / "bigload" / "records").glob("*.json")
     record = json.loads(record_file.read_text())
-    assert record["status"] == "MEMOUT", record["reason"]
+    assert record["status"] == "MEMOUT", (record["reason"], out.stderr[-3000:])
     assert "loading the model took more than the memory limit of 32 MB" in record["reason"]
