@@ -42,6 +42,7 @@ from pomsat.compiler.strategy_file import write_strategy
 from pomsat.compiler.text import one_line, token
 from pomsat.compiler.writers import write_native
 from pomsat.runners.attempt import Attempt, attempt, fixed_k
+from pomsat.runners.commands.generate_cnf import generator_command
 from pomsat.runners.executor import Limits
 from pomsat.runners.proof_check import ProofCheck, require_proofs
 from pomsat.runners.records import write_atomic
@@ -87,8 +88,9 @@ def write_instances(suite: Suite, out_dir: Path, solve: bool = True,
         k = fixed_k(c["k"], c["encoding"], pre, cls.memory)
         path = out_dir / f"{key}.cnf.xz"
         say(f"compiling {path.name}")
+        command = regenerate_command(task.instance, cls, c, k, path.name)
         step = attempt(pomdp, cls, c["encoding"], k, path, pre=pre, symmetry=bool(c["symmetry"]),
-                       command_line=["pomsat", "instances", str(suite.path), key])
+                       command_line=command)
         comp = step.compiled
         first = firsts.get(comp.gbd_hash)
         if first is not None:
@@ -140,7 +142,7 @@ def write_instances(suite: Suite, out_dir: Path, solve: bool = True,
         if first is None:
             firsts[comp.gbd_hash] = {"row": row, "key": key, "run": run, "check": check}
         rows.append(row)
-        details.append(_details(task.instance, pomdp, cls, c, k, comp))
+        details.append(_details(task.instance, pomdp, comp, command))
     buf = io.StringIO()
     writer = csv.DictWriter(buf, fieldnames=CSV_FIELDS)
     writer.writeheader()
@@ -151,21 +153,34 @@ def write_instances(suite: Suite, out_dir: Path, solve: bool = True,
     return rows
 
 
-def _details(source: str, pomdp: Pomdp, cls: StrategyClass, config: Mapping[str, Any], k: int | None,
-             comp: Compiled) -> dict[str, Any]:
-    """What the description says of one instance beyond its CSV row: what the model is, what the CNF
-    encodes (variables and clauses per group), and the command that regenerates the file."""
+def is_family_spec(source: str) -> bool:
+    """Whether a suite instance's source is a family spec (``escape:3``), not a model file."""
+    fam, sep, _params = source.partition(":")
+    return bool(sep) and not os.path.exists(source) and fam.lower() in FAMILIES
+
+
+def regenerate_command(source: str, cls: StrategyClass, config: Mapping[str, Any], k: int | None,
+                       output: str) -> list[str]:
+    """The command that writes an instance's file again, byte for byte, in the file's folder: the
+    canonical ``generate-cnf`` command of a family instance (the one its header names), ``compile``
+    of a model file (the model by its file name)."""
+    if is_family_spec(source):
+        return generator_command(source, cls, config["encoding"], k, output, preprocess=bool(config["preprocess"]),
+                                 symmetry=bool(config["symmetry"]))
     options = ["--memory", str(cls.memory), "--controller", cls.controller, "--encoding", config["encoding"],
                "--k", "auto" if k is None else str(k)]
     if cls.kind == "memoryless":
         options = ["--strategy", "memoryless", *options]
     options += ["--deterministic"] * cls.deterministic + ["--no-preprocess"] * (not config["preprocess"])
     options += ["--no-symmetry"] * (not config["symmetry"])
-    fam, sep, _params = source.partition(":")
-    is_family = bool(sep) and not os.path.exists(source) and fam.lower() in FAMILIES
-    command = ["pomsat", "generate-cnf" if is_family else "compile",
-               source if is_family else os.path.basename(source), *options, "-o", comp.cnf_path.name]
-    return {"about": _first_paragraph(FAMILIES[fam.lower()].__doc__) if is_family else
+    return ["pomsat", "compile", os.path.basename(source), *options, "-o", output]
+
+
+def _details(source: str, pomdp: Pomdp, comp: Compiled, command: list[str]) -> dict[str, Any]:
+    """What the description says of one instance beyond its CSV row: what the model is, what the CNF
+    encodes (variables and clauses per group), and the command that regenerates the file."""
+    fam = source.partition(":")[0]
+    return {"about": _first_paragraph(FAMILIES[fam.lower()].__doc__) if is_family_spec(source) else
             f"the model {pomdp.name} ({os.path.basename(source)})",
             "variables_by_family": dict(comp.variables_by_family),
             "clauses_by_family": dict(sorted(comp.clauses_by_family.items())),

@@ -10,6 +10,7 @@ observation name, or by state name.
 
 from __future__ import annotations
 
+import dataclasses
 from types import ModuleType
 from typing import Any, Sequence
 
@@ -59,10 +60,65 @@ def params_for(name: str, preset: str) -> Any:
     return module.PRESETS[canonical]
 
 
+def _value(text: str, like: Any, where: str) -> Any:
+    if isinstance(like, bool) or not isinstance(like, int):
+        return text
+    try:
+        return int(text)
+    except ValueError:
+        raise UsageError(f"{where}: expected a whole number, got {text!r}") from None
+
+
+def parse_params(name: str, text: str, seed: int | None = None) -> Any:
+    """The parameter object of ``PARAMS`` in ``FAMILY:PARAMS``: a preset (``HW3``), a preset with
+    fields changed (``HW3,stairs=1``) or every field (``size=7``); ``seed`` sets the ``seed`` field
+    of a family with randomness (a family without one accepts only 0).
+
+    >>> parse_params("escape", "size=7")
+    EscapeParams(size=7)
+    >>> parse_params("hallway", "HW1,stairs=1", 5).seed
+    5
+    >>> parse_params("escape", "Escape4,size=6")
+    EscapeParams(size=6)
+    """
+    spec = f"{name}:{text}"
+    parts = [p.strip() for p in text.split(",") if p.strip()]
+    if not parts:
+        raise UsageError(f"{spec}: expected FAMILY:PARAMS (e.g. hallway:HW3 or escape:size=7)")
+    module = family(name)
+    base = None if "=" in parts[0] else params_for(name, parts.pop(0))
+    example = base if base is not None else next(iter(module.PRESETS.values()))
+    params_cls = type(example)
+    fields = {f.name for f in dataclasses.fields(params_cls)}
+    changes: dict[str, Any] = {}
+    for part in parts:
+        key, eq, value = part.partition("=")
+        if not eq or key not in fields:
+            raise UsageError(f"{spec}: {part!r} is not FIELD=VALUE with a field of {name} ({', '.join(fields)})")
+        changes[key] = _value(value, getattr(example, key), f"{spec}: {key}")
+    if seed is not None:
+        if "seed" in fields:
+            changes["seed"] = seed
+        elif seed != 0:
+            raise UsageError(f"{spec}: family {name} has no randomness; only --seed 0 is accepted")
+    try:
+        return dataclasses.replace(base, **changes) if base is not None else params_cls(**changes)
+    except (TypeError, ValueError) as exc:
+        raise UsageError(f"{spec}: {exc}") from None
+
+
 def generate_spec(
     family_name: str, preset: str, targets: Sequence[str] = (), avoid: Sequence[str] = ()
 ) -> Pomdp:
-    """Generate ``FAMILY:PRESET``; target/avoid specs, if given, replace the family's own."""
+    """Generate ``FAMILY:PARAMS`` (:func:`parse_params`); target/avoid specs, if given, replace the
+    family's own. Parameters the family's layout cannot realise are a UsageError.
+
+    >>> generate_spec("escape", "size=3").num_states
+    84
+    """
     module = family(family_name)
-    params = params_for(family_name, preset)
-    return module.generate(params, tuple(targets or ()), tuple(avoid or ()))
+    params = parse_params(family_name, preset)
+    try:
+        return module.generate(params, tuple(targets or ()), tuple(avoid or ()))
+    except ValueError as exc:
+        raise UsageError(f"{family_name}:{preset}: {exc}") from None

@@ -15,15 +15,15 @@ for a family without randomness only ``--seed 0`` is accepted.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import sys
 from pathlib import Path
 from typing import Any
 
 from pomsat.compiler.compile import preprocess_for
 from pomsat.compiler.errors import UsageError
-from pomsat.compiler.families import family, params_for
+from pomsat.compiler.families import family, parse_params
 from pomsat.compiler.model import Pomdp
+from pomsat.compiler.strategy import StrategyClass
 from pomsat.runners.attempt import attempt, fixed_k
 from pomsat.runners.options import add_class_options, classes_from_args, k_from_args
 
@@ -43,15 +43,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def _value(text: str, like: Any, where: str) -> Any:
-    if isinstance(like, bool) or not isinstance(like, int):
-        return text
-    try:
-        return int(text)
-    except ValueError:
-        raise UsageError(f"{where}: expected a whole number, got {text!r}") from None
-
-
 def family_params(spec: str, seed: int | None) -> tuple[str, Any]:
     """The family name and parameter object of ``FAMILY:PARAMS`` (see the module's text).
 
@@ -64,33 +55,7 @@ def family_params(spec: str, seed: int | None) -> tuple[str, Any]:
     if not sep or not rest:
         raise UsageError(f"{spec}: expected FAMILY:PARAMS (e.g. hallway:HW3 or escape:size=7)")
     module = family(name)
-    parts = [p.strip() for p in rest.split(",") if p.strip()]
-    base = None if "=" in parts[0] else params_for(name, parts.pop(0))
-    if base is None:
-        params_cls = type(next(iter(module.PRESETS.values())))
-    else:
-        params_cls = type(base)
-    fields = {f.name: f for f in dataclasses.fields(params_cls)}
-    changes: dict[str, Any] = {}
-    example = base if base is not None else next(iter(module.PRESETS.values()))
-    for part in parts:
-        key, eq, text = part.partition("=")
-        if not eq or key not in fields:
-            raise UsageError(f"{spec}: {part!r} is not FIELD=VALUE with a field of {name} "
-                             f"({', '.join(fields)})")
-        changes[key] = _value(text, getattr(example, key), f"{spec}: {key}")
-    if seed is not None:
-        if "seed" in fields:
-            changes["seed"] = seed
-        elif seed != 0:
-            raise UsageError(f"{spec}: family {name} has no randomness; only --seed 0 is accepted")
-    try:
-        params = dataclasses.replace(base, **changes) if base is not None else params_cls(**changes)
-    except TypeError as exc:
-        raise UsageError(f"{spec}: {exc}") from None
-    except ValueError as exc:
-        raise UsageError(f"{spec}: {exc}") from None
-    return module.__name__.rsplit(".", 1)[-1], params
+    return module.__name__.rsplit(".", 1)[-1], parse_params(name, rest, seed)
 
 
 def canonical_command(args: argparse.Namespace) -> list[str]:
@@ -106,6 +71,29 @@ def canonical_command(args: argparse.Namespace) -> list[str]:
     out += ["--deterministic"] * bool(args.deterministic) + ["--no-preprocess"] * (not args.preprocess)
     out += ["--no-symmetry"] * (not args.symmetry)
     return out + ["-o", Path(args.output).name]
+
+
+def generator_command(spec: str, cls: StrategyClass, encoding: str, k: int | None, output: str,
+                      preprocess: bool = True, symmetry: bool = True) -> list[str]:
+    """The canonical ``pomsat generate-cnf`` command that writes ``output``: the instance of family
+    spec ``spec`` compiled for ``cls`` with ``encoding`` and ``k`` (None: the encoding takes none).
+
+    It is the command the file's header names, so running it (in the file's folder) writes the
+    file again byte for byte.
+
+    >>> from pomsat.compiler.strategy import StrategyClass
+    >>> " ".join(generator_command("escape:3", StrategyClass(), "rank", None, "e.cnf.xz"))
+    'pomsat generate-cnf escape:3 --strategy memoryless --controller obs --encoding rank --k auto -o e.cnf.xz'
+    """
+    argv = [spec, "--controller", cls.controller, "--encoding", encoding,
+            "--k", "auto" if k is None else str(k), "-o", output]
+    argv += (["--strategy", "memoryless"] if cls.kind == "memoryless"
+             else ["--strategy", "fsc", "--memory", str(cls.memory)])
+    argv += ["--deterministic"] * cls.deterministic + ["--no-preprocess"] * (not preprocess)
+    argv += ["--no-symmetry"] * (not symmetry)
+    parser = argparse.ArgumentParser(prog="pomsat")
+    register(parser.add_subparsers())
+    return canonical_command(parser.parse_args(["generate-cnf", *argv]))
 
 
 def generate_model(spec: str, seed: int | None) -> Pomdp:
