@@ -82,3 +82,19 @@ solvers:
     binary: [pomsat-pysat]
     args: ["--solver", "glucose4", "{cnf}"]
     convention: competition
+
+  pysat-cadical-inc:
+    # as a file solver the same program as pysat-cadical; `pomsat solve` instead keeps one CaDiCaL
+    # per memory size in a child and adds the layers as k grows (runners/incremental.py)
+    description: "CaDiCaL 1.9.5 of python-sat, incremental over the k schedule (python-sat installed)"
+    binary: [pomsat-pysat]
+    args: ["--solver", "cadical195", "{cnf}"]
+    convention: competition
+    incremental: cadical195
+
+  pysat-glucose-inc:
+    description: "Glucose 4 of python-sat, incremental over the k schedule (python-sat installed)"
+    binary: [pomsat-pysat]
+    args: ["--solver", "glucose4", "{cnf}"]
+    convention: competition
+    incremental: glucose4

@@ -39,7 +39,8 @@ def measure(argv: list[str]) -> dict[str, object]:
     wall = time.monotonic() - t0
     result = json.loads(out) if out else {}
     return {"wall_s": wall, "cpu_s": usage.ru_utime + usage.ru_stime, "answer": result.get("answer"),
-            "k": result.get("k"), "race": result.get("race"), "returncode": proc.returncode}
+            "k": result.get("k"), "race": result.get("race"), "returncode": proc.returncode,
+            "times": result.get("times"), "attempts": result.get("attempts")}
 
 
 def main() -> int:

@@ -2,6 +2,11 @@
 
 The encoder runs twice: once into a counter (for the exact header), once into the writer.
 Provenance (cnfgen style) goes into the header comments.
+
+With a ``feed`` (:class:`LayerFeed`: an incremental solver's input) the second run goes to the
+writer and to the feed alike, so the file is exactly what the solver was given, in the order an
+incremental solver needs: the clauses a larger k keeps, ``feed.begin_final()``, then the ones it
+replaces (:meth:`~pomsat.compiler.encodings.base.Encoding.emit_permanent`, ``emit_final``).
 """
 
 from __future__ import annotations
@@ -9,7 +14,9 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Sequence
+from typing import Protocol, Sequence
+
+import numpy as np
 
 from pomsat.compiler import __version__
 from pomsat.compiler.dimacs import ClauseCounter, DimacsWriter
@@ -35,6 +42,44 @@ class Compiled:
     variables_by_family: dict[str, int] = field(default_factory=dict)
 
 
+class LayerFeed(Protocol):
+    """A second sink beside the DIMACS writer: told where the k-dependent clauses begin."""
+
+    label: str
+
+    def block(self, lits: np.ndarray) -> None:
+        """Add equal-width clauses."""
+
+    def clause(self, lits: Sequence[int]) -> None:
+        """Add one clause."""
+
+    def begin_final(self) -> None:
+        """The clauses from here on are replaced at a larger k (the rest are kept)."""
+
+
+class _Tee:
+    """Every clause to the writer and to the feed, with the writer's label."""
+
+    def __init__(self, writer: DimacsWriter, feed: LayerFeed) -> None:
+        self.writer, self.feed = writer, feed
+
+    @property
+    def label(self) -> str:
+        return self.writer.label
+
+    @label.setter
+    def label(self, value: str) -> None:
+        self.writer.label = self.feed.label = value
+
+    def block(self, lits: np.ndarray) -> None:
+        self.writer.block(lits)
+        self.feed.block(lits)
+
+    def clause(self, lits: Sequence[int]) -> None:
+        self.writer.clause(lits)
+        self.feed.clause(lits)
+
+
 def preprocess_for(pomdp: Pomdp, encoding: str, enabled: bool) -> Preprocessed:
     return preprocess(pomdp, enabled=enabled and encoding not in NO_PREPROCESS)
 
@@ -49,7 +94,9 @@ def compile_to_file(
     preprocess_enabled: bool = True,
     symmetry: bool = True,
     command_line: Sequence[str] = (),
+    feed: LayerFeed | None = None,
 ) -> Compiled:
+    """Compile into ``out`` (and its symbol map); with ``feed``, give the same clauses to it."""
     started = time.perf_counter()
     out = Path(out)
     if pre is None:
@@ -74,7 +121,13 @@ def compile_to_file(
     info.num_vars = counter.max_var
     writer = DimacsWriter(out, info.num_vars, counter.clauses, comments)
     try:
-        enc.emit(writer)
+        if feed is None:
+            enc.emit(writer)
+        else:
+            tee = _Tee(writer, feed)
+            enc.emit_permanent(tee)
+            feed.begin_final()
+            enc.emit_final(tee)
         digest = writer.close()
     except BaseException:
         writer.abort()

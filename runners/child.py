@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable, Mapping, Sequence
 
 if TYPE_CHECKING:
-    from pomsat.runners.executor import Limits, ProcessOutcome
+    from pomsat.runners.executor import Cancel, Limits, ProcessOutcome
 
 
 @dataclass
@@ -54,8 +54,11 @@ def function_name(function: Callable[..., Any]) -> str:
 
 
 def call_in_child(function: Callable[..., Any], kwargs: Mapping[str, Any], limits: "Limits", workdir: Path,
-                  name: str = "child") -> ChildCall:
-    """Run ``function(**kwargs)`` in a child process under ``limits``; files in ``workdir``."""
+                  name: str = "child", cancel: "Cancel | None" = None) -> ChildCall:
+    """Run ``function(**kwargs)`` in a child process under ``limits``; files in ``workdir``.
+
+    ``cancel``: a token another thread may use to kill the child (the executor's ``Cancelled``).
+    """
     from pomsat.runners.executor import execute
 
     workdir.mkdir(parents=True, exist_ok=True)
@@ -64,7 +67,8 @@ def call_in_child(function: Callable[..., Any], kwargs: Mapping[str, Any], limit
         value_file.unlink()
     call_file.write_text(json.dumps({"function": function_name(function), "kwargs": dict(kwargs),
                                      "value": str(value_file)}))
-    outcome = execute([sys.executable, "-m", "pomsat.runners.child", str(call_file)], limits, workdir, name=name)
+    outcome = execute([sys.executable, "-m", "pomsat.runners.child", str(call_file)], limits, workdir, name=name,
+                      cancel=cancel)
     result = ChildCall(outcome)
     if outcome.limit is None and outcome.signal is None:
         try:

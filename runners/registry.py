@@ -18,6 +18,9 @@ overrides single keys of an entry with the same name. File format::
         version_regex: "version (\\S+)"    # optional; group 1 (or the match), else first line
         soft_signal: SIGTERM               # sent first at a time limit; SIGINT for minisat
         compressed: [gz, xz]               # compressed inputs it reads itself (others: unpacked)
+        incremental: cadical195            # optional: a python-sat solver name; pomsat solve then
+                                           #   solves a k schedule in one child, incrementally
+                                           #   (runners/incremental.py); files still go to binary
         description: "..."
 
 A binary alternative is a name looked up on PATH (``kissat``), a path (contains ``/``; relative
@@ -55,7 +58,7 @@ VERSION_TIMEOUT_S = 5.0
 
 _KEYS = {
     "binary", "args", "convention", "time_limit_args", "seed_args", "proof", "proof_args",
-    "version_args", "version_regex", "soft_signal", "compressed", "description",
+    "version_args", "version_regex", "soft_signal", "compressed", "description", "incremental",
 }
 _REQUIRED = ("binary", "args", "convention")
 _BASE_PLACEHOLDERS = frozenset({"cnf", "model_file"})
@@ -164,6 +167,8 @@ class SolverEntry:
     compressed: tuple[str, ...] = ()
     description: str = ""
     source: str = ""  # the file(s) that defined it
+    #: a python-sat solver name: ``pomsat solve`` runs the k schedule in it incrementally
+    incremental: str | None = None
 
     def resolve(self) -> str | None:
         """Absolute path of the first binary alternative found, or None."""
@@ -364,6 +369,10 @@ def _fields(raw: Mapping[str, Any], path: str, entry: str) -> dict[str, Any]:
             out[key] = value
         elif key == "description":
             out[key] = str(value)
+        elif key == "incremental":
+            if not isinstance(value, str) or not value:
+                raise _fail(path, entry, key, "must be a python-sat solver name (e.g. cadical195)")
+            out[key] = value
     return out
 
 

@@ -33,6 +33,7 @@ from pomsat.compiler.strategy import Strategy, StrategyClass
 from pomsat.compiler.verify import verify
 from pomsat.runners.attempt import Attempt, attempt
 from pomsat.runners.executor import Limits
+from pomsat.runners.incremental import solve_schedule
 from pomsat.runners.race import batches, race
 from pomsat.runners.proof_check import REJECTED, certificate, check_limits, require_proofs
 from pomsat.runners.registry import Registry, load_registry
@@ -203,7 +204,10 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
             ks = k_schedule(req.k, req.encoding, k0, pre.complete_k(cls.memory))
             jobs = req.jobs if req.k == "auto" and not req.certify and len(ks) > 1 else 1
             stop = False
-            for batch in batches(ks, jobs):
+            # an incremental solver takes the whole schedule of one memory size in one child
+            plan = [list(ks)] if entry.incremental else batches(ks, jobs)
+            for batch in plan:
+                raced = len(batch) > 1 and not entry.incremental
                 left = clock.remaining()
                 if left is not None and left <= 0:
                     unknown_reason = "time limit reached"
@@ -217,7 +221,18 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
 
                 limits = Limits(time_s=left, mem_mb=req.mem_limit_mb)
                 proofs: dict[int | None, Path] = {}
-                if len(batch) > 1:
+                if entry.incremental:
+                    say(f"solving k={', '.join(map(str, batch))} incrementally with {entry.name}")
+                    inc = solve_schedule(pomdp, cls, req.encoding, batch, pre=pre, entry=entry, limits=limits,
+                                         workdir=workdir, stem=lambda k: _stem(pomdp, cls, req.encoding, k),
+                                         symmetry=req.symmetry, command_line=req.command_line)
+                    steps = inc.attempts
+                    for step in steps:
+                        step.check(pomdp, shrink_strategy=req.shrink)
+                    if not steps:
+                        unknown_reason, result.status = inc.note, inc.status
+                        break
+                elif raced:
                     say(f"racing k={batch[0]} against k={batch[1]} with {entry.name}")
                     first = compile_k(batch[0])
                     steps, record = race([first], lambda: compile_k(batch[1]), entry, limits,
@@ -252,7 +267,7 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
                     elif proof is not None and proof.exists():
                         proof.unlink()  # a proof of nothing the answer rests on (SAT, or UNSAT below the bound)
                     entry_dict = step.as_dict()
-                    if len(batch) > 1:
+                    if raced:
                         entry_dict["race"] = "won" if k == record.winner else "finished"
                     result.attempts.append(entry_dict)
                     stop = True

@@ -275,3 +275,15 @@ class Encoding:
 
     def emit(self, sink: ClauseSink) -> None:
         raise NotImplementedError
+
+    #: True when :meth:`emit_permanent` at k is a prefix of :meth:`emit_permanent` at any larger k
+    #: (same clauses, same order, same variable ids): an incremental solver keeps those clauses
+    #: from one k to the next and swaps only :meth:`emit_final`
+    grows_with_k = False
+
+    def emit_permanent(self, sink: ClauseSink) -> None:
+        """The clauses a larger k keeps; with :meth:`emit_final`, the same clauses as :meth:`emit`."""
+        self.emit(sink)
+
+    def emit_final(self, sink: ClauseSink) -> None:
+        """The clauses a larger k replaces (for the layered encoding: reachable pairs need P at k)."""

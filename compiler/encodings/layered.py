@@ -7,6 +7,10 @@ no Tseitin variables. P_{s,m,j} exists only for dist(s) ≤ j (distance pruning)
 never created for a non-target (correction 1). C_{s,m} → P_{s,m,k}.
 
 UNSAT is a proof of "no strategy" only when k reaches the completeness bound (preprocess).
+
+For an incremental solver the same clauses come in another order (:meth:`emit_permanent`,
+:meth:`emit_final`): the strategy, witness and layer clauses layer by layer, j = 1..k, which a
+larger k only extends, then the k-dependent ones (C_{s,m} → P_{s,m,k}, ¬C_{s,m} for dist(s) > k).
 """
 
 from __future__ import annotations
@@ -23,6 +27,7 @@ from pomsat.compiler.strategy import StrategyClass
 
 class LayeredEncoding(WitnessEncoding):
     name = "layered"
+    grows_with_k = True
 
     def __init__(self, pomdp: Pomdp, cls: StrategyClass, pre: Preprocessed, k: int | None,
                  symmetry: bool = True) -> None:
@@ -37,14 +42,9 @@ class LayeredEncoding(WitnessEncoding):
 
     def emit(self, sink: ClauseSink) -> None:
         self.emit_common(sink)
-        k, mu, e = int(self.k), self.mu, self.edges
+        k, e = int(self.k), self.edges
         dist = np.array(self.pre.dist, dtype=np.int64)
-        sink.label = "P"
-        kept = np.array(self.pre.kept_states(), dtype=np.int64)
-        ks, km = np.repeat(kept, mu), np.tile(np.arange(mu), len(kept))
-        reach_k = dist[ks] <= k
-        sink.block(cols(-self.C.ids(ks[reach_k], km[reach_k]), self.P.ids(k, ks[reach_k], km[reach_k])))
-        sink.block(cols(-self.C.ids(ks[~reach_k], km[~reach_k])))
+        self.emit_final(sink)
         for ch in self.witness_chunks():
             inner = e.kind[ch.edge] == KEPT  # a witness into a target needs no layer clause
             eids, m, m2 = ch.ids[inner], ch.m[inner], ch.m2[inner]
@@ -56,3 +56,33 @@ class LayeredEncoding(WitnessEncoding):
                 short = here & ~(dt <= j - 1)
                 sink.block(cols(-eids[deep], -self.P.ids(j, s[deep], m[deep]), self.P.ids(j - 1, t[deep], m2[deep])))
                 sink.block(cols(-eids[short], -self.P.ids(j, s[short], m[short])))
+
+    def emit_final(self, sink: ClauseSink) -> None:
+        k, mu = int(self.k), self.mu
+        dist = np.array(self.pre.dist, dtype=np.int64)
+        sink.label = "P"
+        kept = np.array(self.pre.kept_states(), dtype=np.int64)
+        ks, km = np.repeat(kept, mu), np.tile(np.arange(mu), len(kept))
+        reach_k = dist[ks] <= k
+        sink.block(cols(-self.C.ids(ks[reach_k], km[reach_k]), self.P.ids(k, ks[reach_k], km[reach_k])))
+        sink.block(cols(-self.C.ids(ks[~reach_k], km[~reach_k])))
+
+    def emit_permanent(self, sink: ClauseSink) -> None:
+        self.emit_common(sink)
+        e = self.edges
+        dist = np.array(self.pre.dist, dtype=np.int64)
+        parts: list[tuple[np.ndarray, ...]] = []
+        for ch in self.witness_chunks():
+            inner = e.kind[ch.edge] == KEPT
+            parts.append((ch.ids[inner], ch.m[inner], ch.m2[inner], e.s[ch.edge][inner], e.t[ch.edge][inner]))
+        if not parts:
+            return
+        eids, m, m2, s, t = (np.concatenate(col) for col in zip(*parts))
+        ds, dt = dist[s], dist[t]
+        sink.label = "P"
+        for j in range(1, int(self.k) + 1):
+            here = ds <= j
+            deep = here & (dt <= j - 1)
+            short = here & ~(dt <= j - 1)
+            sink.block(cols(-eids[deep], -self.P.ids(j, s[deep], m[deep]), self.P.ids(j - 1, t[deep], m2[deep])))
+            sink.block(cols(-eids[short], -self.P.ids(j, s[short], m[short])))

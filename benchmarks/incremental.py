@@ -1,0 +1,81 @@
+"""Incremental python-sat solving of the k schedule against the current default (the k race with
+kissat) and the paper configuration under ``minisat -no-pre``: whole ``pomsat solve`` processes,
+wall and CPU (user + system of the process and its children, from ``wait4``), and the solver's
+share (its CPU as the attempts record it, over the process's CPU), interleaved repetitions,
+medians.
+
+    python benchmarks/incremental.py --reps 3 --instances HW1:14,HW2:16,HW5:30 --out results/speed/incremental
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import sys
+from pathlib import Path
+
+from race import CLASS, measure  # benchmarks/race.py: the same whole-process measurement
+
+
+def configurations(model: str, paper_k: int, paper: bool, solvers: list[str]) -> dict[str, list[str]]:
+    base = [sys.executable, "-m", "pomsat", "solve", model, *CLASS, "--json"]
+    out = {"class flags (default: race, kissat)": base}
+    for solver in solvers:
+        out[f"class flags, --solver {solver}"] = base + ["--solver", solver]
+    if paper:
+        out["paper config, minisat-nopre"] = base + ["--solver", "minisat-nopre", "--encoding", "paper",
+                                                     "--k", str(paper_k)]
+    return out
+
+
+def solver_cpu(run: dict[str, object]) -> float:
+    """The CPU the solver runs took as the attempts record it (killed race runs included)."""
+    attempts = run.get("attempts") or []
+    cpu = sum(float(a.get("cpu_s") or 0.0) for a in attempts)  # type: ignore[union-attr]
+    for race in run.get("race") or []:  # type: ignore[union-attr]
+        cpu += sum(float(k.get("cpu_s") or 0.0) for k in race.get("killed", []))
+    return cpu
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--reps", type=int, default=3)
+    p.add_argument("--instances", default="HW1:14,HW2:16,HW5:30", help="NAME:PAPER_K,...")
+    p.add_argument("--solvers", default="pysat-cadical-inc,pysat-glucose-inc")
+    p.add_argument("--out", default="results/speed/incremental")
+    p.add_argument("--skip-paper", action="store_true", help="without the minisat-nopre paper configuration")
+    args = p.parse_args()
+    runs: list[dict[str, object]] = []
+    out = Path(args.out + ".json")
+    if out.exists():
+        runs = json.loads(out.read_text())
+    for item in args.instances.split(","):
+        name, k = item.split(":")
+        configs = configurations(f"hallway:{name}", int(k), not args.skip_paper, args.solvers.split(","))
+        for rep in range(args.reps):
+            for label, argv in configs.items():
+                run: dict[str, object] = {"instance": name, "config": label, "rep": rep,
+                                          "command": " ".join(["python", *argv[1:]]), "load": os.getloadavg()[0],
+                                          **measure(argv)}
+                run["solver_cpu_s"] = solver_cpu(run)
+                runs.append(run)
+                print(json.dumps({k_: v for k_, v in run.items() if k_ != "attempts"}), flush=True)
+                out.write_text(json.dumps(runs, indent=1))
+    print("| instance | configuration | n | wall s | CPU s | solver CPU s (share) | answers, k |")
+    print("|---|---|---:|---:|---:|---:|---|")
+    for name in dict.fromkeys(r["instance"] for r in runs):
+        for label in dict.fromkeys(r["config"] for r in runs):
+            sel = [r for r in runs if r["instance"] == name and r["config"] == label]
+            if not sel:
+                continue
+            med = {key: statistics.median(float(r[key]) for r in sel) for key in ("wall_s", "cpu_s", "solver_cpu_s")}
+            print(f"| {name} | {label} | {len(sel)} | {med['wall_s']:.2f} | {med['cpu_s']:.2f} | "
+                  f"{med['solver_cpu_s']:.2f} ({100 * med['solver_cpu_s'] / med['cpu_s']:.0f} %) | "
+                  f"{sorted({f'{r['answer']} k={r['k']}' for r in sel})} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
