@@ -152,7 +152,7 @@ def test_figures_agree_with_usr_bin_time(tmp_path: Path, cnf: Path, mb: int) -> 
     out = execute(argv, Limits(), tmp_path)
     assert out.returncode == 0
     cpu, peak = _time_v(report)
-    assert cpu >= 1.0
+    assert cpu >= 0.95  # the hog burnt 1 s; GNU time truncates to hundredths (0.99 seen)
     if mb < 50:
         assert psutil.Process().memory_info().rss / 2**20 > peak  # so this case exercises the samples
     assert abs(out.cpu_s - cpu) <= 0.1 * cpu, (out.cpu_s, cpu)
