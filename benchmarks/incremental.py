@@ -71,9 +71,9 @@ def main() -> int:
             if not sel:
                 continue
             med = {key: statistics.median(float(r[key]) for r in sel) for key in ("wall_s", "cpu_s", "solver_cpu_s")}
+            answers = sorted({f"{r['answer']} k={r['k']}" for r in sel})
             print(f"| {name} | {label} | {len(sel)} | {med['wall_s']:.2f} | {med['cpu_s']:.2f} | "
-                  f"{med['solver_cpu_s']:.2f} ({100 * med['solver_cpu_s'] / med['cpu_s']:.0f} %) | "
-                  f"{sorted({f'{r['answer']} k={r['k']}' for r in sel})} |")
+                  f"{med['solver_cpu_s']:.2f} ({100 * med['solver_cpu_s'] / med['cpu_s']:.0f} %) | {answers} |")
     return 0
 
 

@@ -40,7 +40,7 @@ import numpy as np
 
 from pomsat.compiler.cnfcheck import check_model_detail
 from pomsat.compiler.compile import Compiled, compile_to_file
-from pomsat.compiler.encodings import make_encoding
+from pomsat.compiler.encodings import ENCODINGS
 from pomsat.compiler.errors import PomsatError, UsageError
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.preprocess import Preprocessed
@@ -203,8 +203,7 @@ def run_job(job: str) -> dict[str, Any]:
     previous_act: int | None = None
     try:
         for k, cnf in zip(spec.ks, spec.cnfs):
-            grows = make_encoding(spec.encoding, spec.pomdp, spec.cls, spec.pre, k, spec.symmetry).grows_with_k
-            if solver is None or not grows:
+            if solver is None or not ENCODINGS[spec.encoding].grows_with_k:
                 if solver is not None:
                     solver.delete()
                 try:

@@ -27,16 +27,18 @@ from typing import Any, Callable
 from pomsat.compiler.compile import preprocess_for
 from pomsat.compiler.encodings import NEEDS_K
 from pomsat.compiler.model import Pomdp
-from pomsat.compiler.preprocess import preprocess
+from pomsat.compiler.errors import UsageError
+from pomsat.compiler.preprocess import Preprocessed, preprocess
 from pomsat.compiler.result import ANSWER_UNKNOWN, ERROR, NO_STRATEGY, PREPROCESS, TRIVIAL, UNSAT, WINNING
 from pomsat.compiler.strategy import Strategy, StrategyClass
 from pomsat.compiler.verify import verify
 from pomsat.runners.attempt import Attempt, attempt
-from pomsat.runners.executor import Limits
+from pomsat.runners.executor import Cancel, Limits
 from pomsat.runners.incremental import solve_schedule
+from pomsat.runners.portfolio import portfolio, sequential_lane
 from pomsat.runners.race import batches, race
 from pomsat.runners.proof_check import REJECTED, certificate, check_limits, require_proofs
-from pomsat.runners.registry import Registry, load_registry
+from pomsat.runners.registry import Registry, SolverEntry, load_registry
 
 
 @dataclass
@@ -59,6 +61,9 @@ class SolveRequest:
     certify: bool = False
     #: solver runs at once for ``k: auto``: 2 races the schedule's bounds in pairs (runners/race.py)
     jobs: int = 1
+    #: an incremental solver (registry key ``incremental``) to run beside ``solver`` when racing:
+    #: it takes the whole schedule, ``solver`` the schedule from its second bound (runners/portfolio.py)
+    partner: str | None = None
 
     def __post_init__(self) -> None:
         if not self.classes:
@@ -163,6 +168,9 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
     """Search ``req``'s classes in order for a verified winning strategy (see the module's text)."""
     registry = registry or load_registry(req.solvers_file)
     entry = registry.get(req.solver)
+    partner = registry.get(req.partner) if req.partner and not entry.incremental else None
+    if partner is not None and not partner.incremental:
+        raise UsageError(f"partner solver {partner.name!r} is not incremental (no 'incremental' key in {partner.source})")
     if req.certify:
         require_proofs(entry, registry)
     say = progress or (lambda _msg: None)
@@ -205,9 +213,10 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
             jobs = req.jobs if req.k == "auto" and not req.certify and len(ks) > 1 else 1
             stop = False
             # an incremental solver takes the whole schedule of one memory size in one child
-            plan = [list(ks)] if entry.incremental else batches(ks, jobs)
+            lanes = partner is not None and jobs >= 2
+            plan = [list(ks)] if entry.incremental or lanes else batches(ks, jobs)
             for batch in plan:
-                raced = len(batch) > 1 and not entry.incremental
+                raced = len(batch) > 1 and not entry.incremental and not lanes
                 left = clock.remaining()
                 if left is not None and left <= 0:
                     unknown_reason = "time limit reached"
@@ -231,6 +240,19 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
                         step.check(pomdp, shrink_strategy=req.shrink)
                     if not steps:
                         unknown_reason, result.status = inc.note, inc.status
+                        break
+                elif lanes:
+                    assert partner is not None
+                    say(f"{partner.name} over k={', '.join(map(str, batch))} against {entry.name} from k={batch[1]}")
+                    steps, lane_record = portfolio([
+                        (partner.name, _incremental_lane(pomdp, cls, req, batch, pre, partner, limits,
+                                                         workdir / "incremental")),
+                        (entry.name, sequential_lane(compile_k, batch[1:], lambda st, token: _solve_one(
+                            st, pomdp, req, entry, limits, workdir, token))),
+                    ])
+                    result.race.append(lane_record.as_dict())
+                    if not steps:
+                        unknown_reason = "no lane finished an attempt"
                         break
                 elif raced:
                     say(f"racing k={batch[0]} against k={batch[1]} with {entry.name}")
@@ -256,7 +278,7 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
                     result.k = k
                     times["solve_s"] += run.wall_s
                     times["verify_s"] += step.verify_s
-                    result.solver["version"] = run.version
+                    result.solver["name"], result.solver["version"] = run.solver, run.version
                     result.status = run.status
                     check = None
                     proof = proofs.get(k)
@@ -267,6 +289,8 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
                     elif proof is not None and proof.exists():
                         proof.unlink()  # a proof of nothing the answer rests on (SAT, or UNSAT below the bound)
                     entry_dict = step.as_dict()
+                    if lanes:
+                        entry_dict["solver"] = run.solver
                     if raced:
                         entry_dict["race"] = "won" if k == record.winner else "finished"
                     result.attempts.append(entry_dict)
@@ -317,6 +341,28 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
             result.answer, result.complete = ANSWER_UNKNOWN, False
             result.reason = unknown_reason or f"UNSAT only up to k={last_k}, below the completeness bound"
         return result
+
+
+def _incremental_lane(pomdp: Pomdp, cls: StrategyClass, req: SolveRequest, ks: list[int | None],
+                      pre: Preprocessed, partner: SolverEntry, limits: Limits,
+                      workdir: Path) -> Callable[[Cancel], list[Attempt]]:
+    """The portfolio's lane of the incremental solver: the whole schedule, decoded and verified."""
+    def work(token: Cancel) -> list[Attempt]:
+        run = solve_schedule(pomdp, cls, req.encoding, ks, pre=pre, entry=partner, limits=limits, workdir=workdir,
+                             stem=lambda k: _stem(pomdp, cls, req.encoding, k), symmetry=req.symmetry,
+                             command_line=req.command_line, cancel=token)
+        for step in run.attempts:
+            step.check(pomdp, shrink_strategy=req.shrink)
+        return run.attempts
+
+    return work
+
+
+def _solve_one(step: Attempt, pomdp: Pomdp, req: SolveRequest, entry: SolverEntry, limits: Limits, workdir: Path,
+               token: Cancel) -> None:
+    """The portfolio's binary lane: one compiled attempt solved (cancellable), decoded, verified."""
+    step.solve(entry, limits, workdir / (_stem(pomdp, step.cls, req.encoding, step.k) + ".run"), cancel=token)
+    step.check(pomdp, shrink_strategy=req.shrink)
 
 
 def _stem(pomdp: Pomdp, cls: StrategyClass, encoding: str, k: int | None) -> str:

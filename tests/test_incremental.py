@@ -190,3 +190,34 @@ def test_random_models_with_seeded_rng_small_memory_auto() -> None:
         truth = any(exists_winning(pomdp, c) is not None for c in classes)
         r = solve(pomdp, SolveRequest(classes=classes, solver="pysat-cadical-inc", time_limit=120))
         assert (r.answer == WINNING) == truth, r.reason
+
+
+# -- the portfolio: the incremental solver over the schedule against kissat from 2*k0 ------------
+
+
+def test_portfolio_wins_on_hallway_and_says_which_lane() -> None:
+    pomdp = load_model("hallway:HW1")
+    cls = StrategyClass("fsc", 2, "paper")
+    r = solve(pomdp, request(cls, "kissat", jobs=2, partner="pysat-glucose-inc"))
+    assert r.answer == WINNING and r.verified and verify(pomdp, r.strategy).ok
+    (record,) = r.race
+    assert record["lanes"] == ["pysat-glucose-inc", "kissat"] and record["winner"] in record["lanes"]
+    assert r.solver["name"] == record["winner"] == r.attempts[-1]["solver"]
+    assert r.attempts[-1]["verified"] and r.attempts[-1]["k"] == 22
+
+
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(pomdps(max_states=5), st.sampled_from(CLASSES))
+def test_portfolio_agrees_with_brute_force(pomdp, cls) -> None:
+    truth = exists_winning(pomdp, cls) is not None
+    r = solve(pomdp, request(cls, "kissat", jobs=2, partner="pysat-cadical-inc"))
+    assert r.answer == (WINNING if truth else NO_STRATEGY), r.reason
+    assert r.complete
+
+
+def test_a_partner_must_be_incremental() -> None:
+    from pomsat.compiler.errors import UsageError
+
+    with pytest.raises(UsageError, match="not incremental"):
+        solve(load_model("hallway:HW1"), request(StrategyClass("fsc", 2, "paper"), "kissat", jobs=2,
+                                                 partner="minisat"))

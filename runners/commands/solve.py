@@ -36,6 +36,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "2*k0), the first definitive answer wins and the other run is killed (default: 2 on a "
                         "machine with two or more cores, else 1)")
     p.add_argument("--no-race", dest="jobs", action="store_const", const=1, help="the same as --jobs 1")
+    p.add_argument("--partner", default=None, type=printable_name, metavar="SOLVER",
+                   help="when racing, an incremental solver (e.g. pysat-glucose-inc) takes the whole k schedule "
+                        "while --solver takes it from its second bound; the first definitive answer wins")
     p.add_argument("--json", action="store_true", help="print the result object as JSON")
     p.add_argument("--certify", action="store_true",
                    help="an answer with its certificate: the solver's DRAT proof of each complete UNSAT, "
@@ -61,7 +64,7 @@ def request_from_args(args: argparse.Namespace) -> SolveRequest:
         mem_limit_mb=args.mem_limit, preprocess=args.preprocess, symmetry=args.symmetry,
         workdir=_workdir(args.workdir), shrink=args.shrink,
         solvers_file=args.solvers, command_line=["pomsat", *sys.argv[1:]], certify=args.certify,
-        jobs=default_jobs() if args.jobs is None else args.jobs,
+        jobs=default_jobs() if args.jobs is None else args.jobs, partner=args.partner,
     )
 
 
