@@ -109,7 +109,8 @@ class SolverFeed:
         self.kept = 0  # clauses the solver has for good
         self.kept_digest = hashlib.md5().hexdigest()
         self.act: int | None = None
-        self.add_s = 0.0
+        self.add_s = 0.0  # wall and CPU time of giving clauses to the solver (its reading time)
+        self.add_cpu_s = 0.0
         self._seen = 0
         self._skip_md5 = hashlib.md5()
         self._new_md5 = hashlib.md5()
@@ -125,7 +126,7 @@ class SolverFeed:
         n = int(lits.shape[0])
         if n == 0:
             return
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         lits = np.ascontiguousarray(lits, dtype=np.int64)
         if not self._final:
             skip = min(n, max(0, self.kept - self._seen))
@@ -149,6 +150,7 @@ class SolverFeed:
             for clause in body.tolist():
                 add(clause)
         self.add_s += time.perf_counter() - t0
+        self.add_cpu_s += time.process_time() - c0
 
     def clause(self, lits: Sequence[int]) -> None:
         self.block(np.array([list(lits)], dtype=np.int64))
@@ -216,12 +218,13 @@ def run_job(job: str) -> dict[str, Any]:
             if previous_act is not None:
                 solver.add_clause([-previous_act])  # the smaller k's final clauses are gone for good
             feed.start()
-            feed.add_s = 0.0
+            feed.add_s = feed.add_cpu_s = 0.0
             compiled = compile_to_file(spec.pomdp, spec.cls, spec.encoding, k, Path(cnf), pre=spec.pre,
                                        symmetry=spec.symmetry, command_line=spec.command_line, feed=feed)
             with open(cnf + ".compiled.pkl", "wb") as fh:
                 pickle.dump(compiled, fh)
-            _event(spec.progress, event="compiled", k=k, cnf=cnf, add_s=feed.add_s, version=version)
+            _event(spec.progress, event="compiled", k=k, cnf=cnf, add_s=feed.add_s, add_cpu_s=feed.add_cpu_s,
+                   version=version)
             w0, c0 = time.perf_counter(), time.process_time()
             answer = solver.solve(assumptions=[feed.act] if feed.act is not None else [])
             wall, cpu = time.perf_counter() - w0, time.process_time() - c0
@@ -342,7 +345,7 @@ def solve_schedule(pomdp: Pomdp, cls: StrategyClass, encoding: str, ks: Sequence
             with open(str(cnf) + ".compiled.pkl", "rb") as fh:
                 compiled: Compiled = pickle.load(fh)
             version = event.get("version")
-            pending_add = float(event.get("add_s", 0.0))
+            pending_add, pending_add_cpu = float(event.get("add_s", 0.0)), float(event.get("add_cpu_s", 0.0))
             # giving the clauses to the solver is the solver's reading time, not compiling
             compiled.compile_s = max(0.0, compiled.compile_s - pending_add)
             pending = Attempt(cls, encoding, event["k"], compiled)
@@ -350,7 +353,7 @@ def solve_schedule(pomdp: Pomdp, cls: StrategyClass, encoding: str, ks: Sequence
         elif event["event"] == "solved" and pending is not None:
             status = event["status"]
             run = _run_record(entry, call, limits, argv, status, event["solve_wall_s"] + pending_add,
-                              event["solve_cpu_s"] + pending_add, version)
+                              event["solve_cpu_s"] + pending_add_cpu, version)
             if status == SAT:
                 run = _checked(run, cnf, event.get("model"), pending.compiled.num_vars)
             pending.run = run
