@@ -60,14 +60,16 @@ UNSAT_CERTIFIED = "unsat (drat-checked)"
 
 
 def write_instances(suite: Suite, out_dir: Path, solve: bool = True,
-                    progress: Callable[[str], None] | None = None, certify: bool = False) -> list[dict[str, Any]]:
+                    progress: Callable[[str], None] | None = None, certify: bool = False,
+                    extra: Mapping[str, Mapping[str, Any]] | None = None) -> list[dict[str, Any]]:
     """Write the suite's instances, CSV and description into ``out_dir``; the CSV's rows.
 
     ``certify`` (or a configuration's ``certify: true``): each UNSAT instance's text DRAT proof is
     checked (:mod:`pomsat.runners.proof_check`) and stored beside it (``KEY.drat.xz`` and
     ``KEY.drat.check.json``), each winning strategy is written stamped with its model
     (``KEY.strategy.yaml``, the model beside it as ``INSTANCE.model.yaml``), and the expected
-    status says how it was earned.
+    status says how it was earned. ``extra``: more CSV columns per ``KEY`` (``INSTANCE__CONFIG``),
+    e.g. a calibration's reference times.
     """
     out_dir.mkdir(parents=True, exist_ok=True)
     say = progress or (lambda _m: None)
@@ -139,12 +141,14 @@ def write_instances(suite: Suite, out_dir: Path, solve: bool = True,
                 row["evidence"] = f"solver status {run.status}"
             if certified:
                 _certified_row(row, run.status, step, check, pomdp, out_dir / f"{key}.strategy.yaml")
+        row.update((extra or {}).get(key, {}))
         if first is None:
             firsts[comp.gbd_hash] = {"row": row, "key": key, "run": run, "check": check}
         rows.append(row)
         details.append(_details(task.instance, pomdp, comp, command))
     buf = io.StringIO()
-    writer = csv.DictWriter(buf, fieldnames=CSV_FIELDS)
+    more = [name for columns in (extra or {}).values() for name in columns if name not in CSV_FIELDS]
+    writer = csv.DictWriter(buf, fieldnames=[*CSV_FIELDS, *dict.fromkeys(more)])
     writer.writeheader()
     writer.writerows(rows)
     write_atomic(out_dir / "instances.csv", buf.getvalue(), force=True)

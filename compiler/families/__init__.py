@@ -1,7 +1,7 @@
 """The paper's benchmark families as generators: ``escape:5``, ``rocksample:RS4``, ``hallway:HW3``.
 
-Each family is one module with a parameter dataclass, ``PRESETS`` (the paper's instance names) and
-``generate(params, targets=(), avoid=())``. :func:`generate_spec` is what ``FAMILY:PRESET`` model
+Each family is one module with a parameter dataclass, ``PRESETS`` (the paper's instance names),
+``SIZE`` (the parameter that grows an instance) and ``generate(params, targets=(), avoid=())``. :func:`generate_spec` is what ``FAMILY:PRESET`` model
 sources resolve to (:func:`compiler.load.load_model`); ``targets``/``avoid`` are state specs
 (:mod:`compiler.targets`) that replace the family's own goal / losing states, selecting by the
 labels ``goal``, ``avoid``, ``init`` (and family ones such as ``caught``, ``trap``), by
@@ -41,6 +41,15 @@ def family(name: str) -> ModuleType:
     if module is None:
         raise UsageError(f"unknown model family {name!r} (known families: {', '.join(sorted(FAMILIES))})")
     return module
+
+
+def size_field(name: str) -> str:
+    """The size parameter of family ``name`` that grows its instances (what calibration walks).
+
+    >>> size_field("hallway"), size_field("rocksample")
+    ('free_cells', 'rocks')
+    """
+    return str(family(name).SIZE)
 
 
 def preset_names(name: str) -> list[str]:

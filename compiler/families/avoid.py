@@ -56,6 +56,8 @@ class AvoidParams:
 
 
 _SIZES = ((4, 1), (5, 2), (6, 2), (7, 2))
+#: the size parameter ``pomsat instances --calibrate`` walks (the other parameters stay)
+SIZE = "size"
 PRESETS: dict[str, AvoidParams] = {f"{n}-{r}": AvoidParams(n, r) for n, r in _SIZES}
 ALIASES: dict[str, str] = {f"avoid{n}-{r}": f"{n}-{r}" for n, r in _SIZES}
 

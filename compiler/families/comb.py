@@ -96,6 +96,8 @@ def _preset(name: str, paper_grid: str, paper_states: int, width: int, levels: i
 
 #: The paper's instances: levels L and shaft depth D grow with the paper's k, the width is about
 #: 15% more than the narrowest in which the paper's X fits (room for the seeded randomness).
+#: the size parameter ``pomsat instances --calibrate`` walks (the other parameters stay)
+SIZE = "free_cells"
 PRESETS: dict[str, HallwayParams] = dict(
     [
         _preset("HW1", "11x8", 3573, 142, 1, 16, 1),

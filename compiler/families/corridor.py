@@ -26,6 +26,8 @@ class CorridorParams:
     length: int
 
 
+#: the size parameter ``pomsat instances --calibrate`` walks (the other parameters stay)
+SIZE = "length"
 PRESETS: dict[str, CorridorParams] = {f"C{n}": CorridorParams(n) for n in (5, 50, 500, 1000)}
 ALIASES: dict[str, str] = {str(n): f"C{n}" for n in (5, 50, 500, 1000)}
 

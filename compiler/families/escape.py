@@ -74,6 +74,8 @@ class EscapeParams:
             raise ValueError(f"Escape needs a grid of at least 2×2, got {self.size}")
 
 
+#: the size parameter ``pomsat instances --calibrate`` walks (the other parameters stay)
+SIZE = "size"
 PRESETS: dict[str, EscapeParams] = {f"Escape{n}": EscapeParams(n) for n in range(3, 13)}
 ALIASES: dict[str, str] = {str(n): f"Escape{n}" for n in range(3, 13)}
 

@@ -55,6 +55,8 @@ class EvadeParams:
 
 
 _SIZES = ((4, 1), (5, 1), (5, 2), (6, 2), (7, 2))
+#: the size parameter ``pomsat instances --calibrate`` walks (the other parameters stay)
+SIZE = "size"
 PRESETS: dict[str, EvadeParams] = {f"{n}-{r}": EvadeParams(n, r) for n, r in _SIZES}
 ALIASES: dict[str, str] = {f"evade{n}-{r}": f"{n}-{r}" for n, r in _SIZES}
 

@@ -107,6 +107,8 @@ def _preset(name: str, grid: str, states: int, k: int, n0: int, j: int) -> tuple
     return name, HallwayParams((states - 1) // 4, k, n0, j, int(name[2:]), grid)
 
 
+#: the size parameter ``pomsat instances --calibrate`` walks (the other parameters stay)
+SIZE = "free_cells"
 PRESETS: dict[str, HallwayParams] = dict(
     [
         _preset("HW1", "11x8", 3573, 14, 3, 0),

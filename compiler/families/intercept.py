@@ -55,6 +55,8 @@ class InterceptParams:
 
 
 _SIZES = ((5, 1), (6, 1), (7, 1), (8, 1), (7, 2))
+#: the size parameter ``pomsat instances --calibrate`` walks (the other parameters stay)
+SIZE = "size"
 PRESETS: dict[str, InterceptParams] = {f"{n}-{r}": InterceptParams(n, r) for n, r in _SIZES}
 ALIASES: dict[str, str] = {f"intercept{n}-{r}": f"{n}-{r}" for n, r in _SIZES}
 

@@ -53,6 +53,8 @@ class ObstacleParams:
             raise ValueError(f"Obstacle needs N >= 4, got {self.size}")
 
 
+#: the size parameter ``pomsat instances --calibrate`` walks (the other parameters stay)
+SIZE = "size"
 PRESETS: dict[str, ObstacleParams] = {str(n): ObstacleParams(n) for n in (4, 5, 6, 7, 8, 10)}
 ALIASES: dict[str, str] = {f"obstacle{n}": str(n) for n in (4, 5, 6, 7, 8, 10)}
 

@@ -59,6 +59,8 @@ class RefuelParams:
 
 
 _SIZES = ((4, 4), (5, 6), (6, 8), (7, 8), (7, 10), (8, 10))
+#: the size parameter ``pomsat instances --calibrate`` walks (the other parameters stay)
+SIZE = "size"
 PRESETS: dict[str, RefuelParams] = {f"{n}-{e}": RefuelParams(n, e) for n, e in _SIZES}
 ALIASES: dict[str, str] = {f"refuel{n}-{e}": f"{n}-{e}" for n, e in _SIZES}
 

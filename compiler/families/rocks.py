@@ -58,6 +58,8 @@ class RocksParams:
             raise ValueError(f"Rocks needs N >= 3, got {self.size}")
 
 
+#: the size parameter ``pomsat instances --calibrate`` walks (the other parameters stay)
+SIZE = "size"
 PRESETS: dict[str, RocksParams] = {str(n): RocksParams(n) for n in (3, 4, 5, 6)}
 ALIASES: dict[str, str] = {f"rocks{n}": str(n) for n in (3, 4, 5, 6)}
 

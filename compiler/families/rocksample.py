@@ -65,6 +65,8 @@ class RockSampleParams:
             raise ValueError(f"RockSample needs 2..{len(ROCK_CELLS)} rocks, got {self.rocks}")
 
 
+#: the size parameter ``pomsat instances --calibrate`` walks (the other parameters stay)
+SIZE = "rocks"
 PRESETS: dict[str, RockSampleParams] = {f"RS{n}": RockSampleParams(n) for n in range(4, 10)}
 ALIASES: dict[str, str] = {str(n): f"RS{n}" for n in range(4, 10)}
 ALIASES.update({f"RS[{n}]": f"RS{n}" for n in range(4, 10)})
