@@ -8,17 +8,21 @@ the other (never two at once on the shared machine), each under the same wall li
   at the limit; parsing, ``make_canonic``, preparation and search);
 * **pomsat**: ``pomsat solve FILE.drn --target label:goal --avoid label:avoid --time-limit T
   --json``, the default answer path (``--strategy auto``), the whole process; ``T`` is the
-  schedule's own budget (it spends what is left of it making the strategy smaller), killed at the
-  wall limit like Storm;
+  command's wall budget; the schedule answers with its first verified strategy and narrows it for
+  at most twice what that answer took (docs/semantics.md), killed at the wall limit like Storm;
 * **explicit**: ``pomsat explicit FILE.drn … --json``, the belief-support algorithm with its
   verified witness, the whole process.
 
-Medians of ``--reps`` runs; a configuration whose first run hits the wall limit is not repeated
-(the table says how many runs each median has). Writes ``table.md``, ``table.csv`` and
-``cactus.png`` under ``--out`` (default ``results/vs-storm``). stormpy is optional (the ``prism``
-extra); without it the Storm column says ``no stormpy``.
+Medians of ``--reps`` runs; a configuration whose first run hits the wall limit is run
+``--timeout-reps`` times in all (default 1; the table says how many runs each median has).
+Every row is checked for contradictions (Storm "yes" against a pomsat no-strategy, pomsat's
+default path against the explicit algorithm); they are listed under the table, and the command
+exits 1 if there is one. ``--before CSV``: an earlier ``table.csv``, whose pomsat column is shown
+beside the new one. Writes ``table.md``, ``table.csv`` and ``cactus.png`` under ``--out``
+(default ``results/vs-storm``). stormpy is optional (the ``prism`` extra); without it the Storm
+column says ``no stormpy``.
 
-    python benchmarks/vs_storm.py --limit 60 --reps 3
+    python benchmarks/vs_storm.py --limit 60 --reps 3 --all
 """
 
 from __future__ import annotations
@@ -43,7 +47,45 @@ from pomsat.runners.storm_search import TIMEOUT, storm_qualitative  # noqa: E402
 #: the CAV'21 parameters as far as we know them, smaller instances first
 INSTANCES = ["obstacle:6", "obstacle:8", "intercept:5-1", "evade:4-1", "refuel:6-8", "rocks:4",
              "intercept:7-1", "evade:6-2", "avoid:5-2", "avoid:7-2"]
+#: the families of Storm's gridworlds (``--all``: every preset of each)
+FAMILIES = ("obstacle", "refuel", "rocks", "evade", "intercept", "avoid")
 TOOLS = ("storm", "pomsat", "explicit")
+#: answers that say "a strategy wins" / "none wins", per tool
+_YES = {"yes", "winning"}
+_NO = {"no-strategy", "losing"}
+
+
+def all_presets() -> list[str]:
+    """Every preset of the six families, in the families' order.
+
+    >>> all_presets()[:2], len(all_presets()) >= len(INSTANCES)
+    (['obstacle:4', 'obstacle:5'], True)
+    """
+    import importlib  # noqa: PLC0415
+
+    return [f"{fam}:{name}" for fam in FAMILIES
+            for name in importlib.import_module(f"pomsat.compiler.families.{fam}").PRESETS]
+
+
+def contradictions(row: dict[str, object]) -> list[str]:
+    """What one row's answers contradict: only decided answers count (Storm's "no" proves nothing).
+
+    >>> contradictions({"storm_answer": "yes", "pomsat_answer": "winning", "explicit_answer": "winning"})
+    []
+    >>> contradictions({"storm_answer": "yes", "pomsat_answer": "no-strategy", "explicit_answer": "winning"})
+    ['Storm says yes, pomsat says no-strategy', 'pomsat says no-strategy, explicit says winning']
+    """
+    storm, pomsat, expl = (str(row[f"{t}_answer"]) for t in TOOLS)
+    out = []
+    if storm == "yes" and pomsat in _NO:
+        out.append(f"Storm says yes, pomsat says {pomsat}")
+    if storm == "yes" and expl in _NO:
+        out.append(f"Storm says yes, explicit says {expl}")
+    if (pomsat in _YES and expl in _NO) or (pomsat in _NO and expl in _YES):
+        out.append(f"pomsat says {pomsat}, explicit says {expl}")
+    if "/" in pomsat or "/" in expl:  # runs of one configuration disagreeing among themselves
+        out.append(f"runs disagree: pomsat {pomsat}, explicit {expl}")
+    return out
 
 
 def run_pomsat(cmd: list[str], limit: float) -> tuple[str, float, str]:
@@ -65,7 +107,12 @@ def run_pomsat(cmd: list[str], limit: float) -> tuple[str, float, str]:
     if answer == "winning" and data.get("verified") is False:
         answer = "winning-unverified"
     mem = (data.get("class") or {}).get("memory")
-    return answer, wall, f"memory {mem}" if mem else ""
+    detail = f"memory {mem}" if mem and answer.startswith("winning") else ""
+    if detail and data.get("memory_minimal"):
+        detail += ", minimal"
+    if data.get("first_answer_s") is not None:
+        detail += f", first {data['first_answer_s']:.2f} s"
+    return answer, wall, detail
 
 
 def one_run(tool: str, drn: Path, limit: float, budget: float) -> tuple[str, float, str]:
@@ -87,9 +134,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--limit", type=float, default=60.0, help="wall limit of every run, seconds")
     ap.add_argument("--budget", type=float, default=10.0, help="pomsat solve's --time-limit, seconds")
     ap.add_argument("--reps", type=int, default=3)
+    ap.add_argument("--timeout-reps", type=int, default=1, help="runs of a configuration whose first run hit the limit")
+    ap.add_argument("--all", action="store_true", help="every preset of the six families")
+    ap.add_argument("--before", default=None, metavar="CSV", help="an earlier table.csv to show beside")
     ap.add_argument("--out", default=str(ROOT / "results" / "vs-storm"))
-    ap.add_argument("instances", nargs="*", default=INSTANCES)
+    ap.add_argument("instances", nargs="*")
     args = ap.parse_args(argv)
+    args.instances = args.instances or (all_presets() if args.all else INSTANCES)
+    before: dict[str, dict[str, str]] = {}
+    if args.before:
+        with open(args.before, newline="") as fh:
+            before = {r["instance"]: r for r in csv.DictReader(fh)}
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     drn_dir = Path(tempfile.mkdtemp(prefix="vs-storm-"))  # regenerated by pomsat generate, not kept
@@ -106,15 +161,22 @@ def main(argv: list[str] | None = None) -> int:
                 a, t, d = one_run(tool, drn, args.limit, args.budget)
                 answers.append(a), times.append(t), details.append(d)
                 print(f"{spec} {tool} run {rep + 1}: {a} {t:.2f}s {d}", flush=True)
-                if a in (TIMEOUT, "no stormpy"):
+                if a == "no stormpy" or (a == TIMEOUT and rep + 1 >= args.timeout_reps and answers[0] == TIMEOUT):
                     break
             row[f"{tool}_answer"] = "/".join(sorted(set(answers)))
             row[f"{tool}_s"] = round(statistics.median(times), 2)
             row[f"{tool}_runs"] = len(times)
             row[f"{tool}_detail"] = details[-1]
+        old = before.get(spec)
+        row["before_answer"] = old["pomsat_answer"] if old else ""
+        row["before_s"] = old["pomsat_s"] if old else ""
+        row["before_detail"] = old["pomsat_detail"] if old else ""
+        row["contradictions"] = "; ".join(contradictions(row))
+        if row["contradictions"]:
+            print(f"{spec}: CONTRADICTION: {row['contradictions']}", flush=True)
         rows.append(row)
         write(out, rows, args)
-    return 0
+    return 1 if any(r["contradictions"] for r in rows) else 0
 
 
 def write(out: Path, rows: list[dict[str, object]], args: argparse.Namespace) -> None:
@@ -122,18 +184,35 @@ def write(out: Path, rows: list[dict[str, object]], args: argparse.Namespace) ->
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
-    cmd = f"python benchmarks/vs_storm.py --limit {args.limit:g} --budget {args.budget:g} --reps {args.reps}"
+    cmd = (f"python benchmarks/vs_storm.py --limit {args.limit:g} --budget {args.budget:g} --reps {args.reps}"
+           + (f" --timeout-reps {args.timeout_reps}" if args.timeout_reps != 1 else "")
+           + (" --all" if args.all else "") + (f" --before {args.before}" if args.before else ""))
     lines = [f"Command: `{cmd}` (wall limit {args.limit:g} s per run; medians of up to {args.reps} runs, "
-             "runs in brackets; a run that hit the limit is not repeated). The machine is shared (2 cores, "
-             "other jobs running): the figures are noisy.", "",
-             "| instance | states | Storm | s | pomsat solve (default) | s | pomsat explicit | s |",
-             "|---|---:|---|---:|---|---:|---|---:|"]
+             f"runs in brackets; a configuration whose first run hit the limit is run {args.timeout_reps} "
+             "time(s) in all). The machine is shared (2 cores, other jobs running): the figures are noisy.", ""]
+    head = "| instance | states | Storm | s | pomsat solve (default) | s | pomsat explicit | s |"
+    rule = "|---|---:|---|---:|---|---:|---|---:|"
+    if args.before:
+        head += " default before | s |"
+        rule += "---|---:|"
+    lines += [head, rule]
     for r in rows:
         cells = [str(r["instance"]), str(r["states"])]
         for tool in TOOLS:
             detail = f" ({r[f'{tool}_detail']})" if r[f"{tool}_detail"] else ""
             cells += [f"{r[f'{tool}_answer']}{detail}", f"{r[f'{tool}_s']} [{r[f'{tool}_runs']}]"]
+        if args.before:
+            detail = f" ({r['before_detail']})" if r["before_detail"] else ""
+            cells += [f"{r['before_answer']}{detail}" if r["before_answer"] else "-", str(r["before_s"] or "-")]
         lines.append("| " + " | ".join(cells) + " |")
+    yes = [r for r in rows if r["storm_answer"] == "yes"]
+    fast = [r for r in yes if r["pomsat_answer"] == "winning" and float(r["pomsat_s"]) <= float(r["storm_s"])]  # type: ignore[arg-type]
+    bad = [f"{r['instance']}: {r['contradictions']}" for r in rows if r["contradictions"]]
+    lines += ["", f"Storm says yes on {len(yes)} of {len(rows)} instances; pomsat's default path is winning "
+              f"(verified) on {sum(r['pomsat_answer'] == 'winning' for r in yes)} of them and at least as fast "
+              f"(median wall time) on {len(fast)} ({100 * len(fast) / max(1, len(yes)):.0f} %).",
+              "Contradictions between Storm, pomsat's default path and the explicit algorithm: "
+              + ("; ".join(bad) if bad else "none.")]
     (out / "table.md").write_text("\n".join(lines) + "\n")
     try:
         import matplotlib  # noqa: PLC0415

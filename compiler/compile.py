@@ -1,7 +1,9 @@
 """Model + class + encoding + k → a DIMACS file and its symbol map, streamed.
 
 The encoder runs twice: once into a counter (for the exact header), once into the writer.
-Provenance (cnfgen style) goes into the header comments.
+Provenance (cnfgen style) goes into the header comments. ``stop`` (a callable the caller owns:
+a deadline, a cancelled attempt) is asked as the clauses stream; when it says True the compile
+raises :class:`~pomsat.compiler.errors.Stopped` and leaves no partial CNF behind.
 
 With a ``feed`` (:class:`LayerFeed`: an incremental solver's input) the second run goes to the
 writer and to the feed alike, so the file is exactly what the solver was given, in the order an
@@ -14,12 +16,13 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Protocol, Sequence
+from typing import Callable, Protocol, Sequence
 
 import numpy as np
 
 from pomsat.compiler import __version__
 from pomsat.compiler.dimacs import ClauseCounter, DimacsWriter
+from pomsat.compiler.errors import Stopped
 from pomsat.compiler.encodings import NO_PREPROCESS, EncodingInfo, make_encoding
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.preprocess import Preprocessed, preprocess
@@ -95,6 +98,7 @@ def compile_to_file(
     symmetry: bool = True,
     command_line: Sequence[str] = (),
     feed: LayerFeed | None = None,
+    stop: Callable[[], bool] | None = None,
 ) -> Compiled:
     """Compile into ``out`` (and its symbol map); with ``feed``, give the same clauses to it."""
     started = time.perf_counter()
@@ -102,7 +106,7 @@ def compile_to_file(
     if pre is None:
         pre = preprocess_for(pomdp, encoding, preprocess_enabled)
     enc = make_encoding(encoding, pomdp, cls, pre, k, symmetry)
-    counter = ClauseCounter()
+    counter = ClauseCounter(stop)
     enc.emit(counter)
     info = enc.info()
     comments = [
@@ -119,7 +123,7 @@ def compile_to_file(
     # V is the largest variable that occurs (ids a family reserved but no clause uses are left
     # out of the count, so solvers see no header mismatch); the map keeps the families' ranges
     info.num_vars = counter.max_var
-    writer = DimacsWriter(out, info.num_vars, counter.clauses, comments)
+    writer = DimacsWriter(out, info.num_vars, counter.clauses, comments, stop=stop)
     try:
         if feed is None:
             enc.emit(writer)
@@ -129,8 +133,10 @@ def compile_to_file(
             feed.begin_final()
             enc.emit_final(tee)
         digest = writer.close()
-    except BaseException:
+    except BaseException as exc:
         writer.abort()
+        if isinstance(exc, Stopped):
+            out.unlink(missing_ok=True)  # half a CNF is no instance
         raise
     symmap = build_map(pomdp, info, counter.clauses, digest)
     map_path = map_path_for(out)

@@ -4,6 +4,9 @@ Clauses arrive in blocks (numpy arrays of equal-width clauses), so formatting ru
 The exact ``p cnf V C`` header needs the clause count before the first clause: encoders are run
 twice, first into a :class:`ClauseCounter` (no formatting, no I/O), then into a
 :class:`DimacsWriter`, which checks that the second run produced exactly what was declared.
+Both sinks take an optional ``stop`` callable, asked every few thousand clauses; when it says
+True the sink raises :class:`~pomsat.compiler.errors.Stopped` (a deadline or a cancelled
+attempt: the caller decides, this module reads no clock).
 The GBD hash is gbd-tools' (the Global Benchmark Database's ``gbdhash``, gbd-tools 5.3.2 with its
 ``gbdc`` extension): MD5 over the clause tokens -- comment and header lines dropped -- joined by
 single spaces, with no trailing newline. It is computed while writing.
@@ -16,15 +19,42 @@ import gzip
 import hashlib
 import lzma
 from pathlib import Path
-from typing import IO, Iterable, Protocol, Sequence
+from typing import IO, Callable, Iterable, Protocol, Sequence
 
 import numpy as np
 
-from pomsat.compiler.errors import UsageError
+from pomsat.compiler.errors import Stopped, UsageError
 from pomsat.compiler.text import one_line
 
 #: rows formatted per string-formatting call: bounds the memory of one chunk of text
 _CHUNK_ROWS = 65536
+#: clauses between two questions to a sink's ``stop`` callable
+_POLL_CLAUSES = 4096
+
+
+class _Poll:
+    """Asks ``stop`` once every :data:`_POLL_CLAUSES` clauses; raises :class:`Stopped` when it says so.
+
+    >>> poll = _Poll(lambda: True)
+    >>> poll(10)
+    >>> try:
+    ...     poll(_POLL_CLAUSES)
+    ... except Stopped as exc:
+    ...     print(exc)
+    stopped by the caller after 4106 clauses
+    """
+
+    def __init__(self, stop: Callable[[], bool] | None) -> None:
+        self.stop = stop
+        self.seen = 0
+        self._next = _POLL_CLAUSES
+
+    def __call__(self, clauses: int) -> None:
+        self.seen += clauses
+        if self.stop is not None and self.seen >= self._next:
+            self._next = self.seen + _POLL_CLAUSES
+            if self.stop():
+                raise Stopped(f"stopped by the caller after {self.seen} clauses")
 
 
 class ClauseSink(Protocol):
@@ -38,7 +68,8 @@ class ClauseSink(Protocol):
 class ClauseCounter:
     """A sink that only counts clauses (and literals, for statistics) per family label."""
 
-    def __init__(self) -> None:
+    def __init__(self, stop: Callable[[], bool] | None = None) -> None:
+        self._poll = _Poll(stop)
         self.clauses = 0
         self.literals = 0
         self.max_var = 0  # the header's V: the largest variable that occurs
@@ -49,12 +80,14 @@ class ClauseCounter:
         n = int(lits.shape[0])
         if n == 0:
             return
+        self._poll(n)
         self.clauses += n
         self.literals += n * int(lits.shape[1])
         self.max_var = max(self.max_var, int(np.abs(lits).max()))
         self.by_label[self.label] = self.by_label.get(self.label, 0) + n
 
     def clause(self, lits: Sequence[int]) -> None:
+        self._poll(1)
         self.clauses += 1
         self.literals += len(lits)
         self.max_var = max([self.max_var, *(abs(x) for x in lits)])
@@ -73,7 +106,9 @@ def open_output(path: Path) -> IO[bytes]:
 class DimacsWriter:
     """Writes header comments, the exact header, then clause blocks; hashes as it goes."""
 
-    def __init__(self, path: Path, num_vars: int, num_clauses: int, comments: Iterable[str] = ()) -> None:
+    def __init__(self, path: Path, num_vars: int, num_clauses: int, comments: Iterable[str] = (),
+                 stop: Callable[[], bool] | None = None) -> None:
+        self._poll = _Poll(stop)
         self.path = Path(path)
         self.num_vars = num_vars
         self.declared = num_clauses
@@ -99,6 +134,7 @@ class DimacsWriter:
         n, w = lits.shape
         if n == 0:
             return
+        self._poll(n)
         fmt = ("%d " * w + "0\n").encode()
         flat = lits.reshape(-1)
         for start in range(0, n, _CHUNK_ROWS):
@@ -107,6 +143,7 @@ class DimacsWriter:
         self.written += n
 
     def clause(self, lits: Sequence[int]) -> None:
+        self._poll(1)
         self._emit(("".join(f"{x} " for x in lits) + "0\n").encode())
         self.written += 1
 

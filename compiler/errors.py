@@ -36,3 +36,12 @@ class UsageError(PomsatError):
 class StorageError(PomsatError):
     """Writing a result failed (a full disk, a read-only folder): one line naming the path and
     the errno; the command line exits 1, not 2 (the input was fine)."""
+
+
+class Stopped(Exception):
+    """A long pure step (compiling, the belief-support algorithm) gave up because the caller's
+    ``stop`` callback said so (a deadline passed, or the attempt was cancelled).
+
+    The compiler reads no clock itself: the caller passes the callable and decides what it means.
+    Not a :class:`PomsatError`: nothing was wrong with the input.
+    """

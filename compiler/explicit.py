@@ -49,6 +49,7 @@ from collections import deque
 from dataclasses import dataclass, field
 from typing import Callable
 
+from pomsat.compiler.errors import Stopped
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.shrink import merge_equivalent_memory
 from pomsat.compiler.strategy import Strategy, StrategyClass
@@ -59,7 +60,7 @@ _WIDEN_ROUNDS = 6
 _POLL = 512
 
 
-class ExplicitStopped(Exception):
+class ExplicitStopped(Stopped):
     """The caller's ``stop`` callback asked the algorithm to give up (e.g. a time budget ran out)."""
 
 

@@ -28,7 +28,7 @@ def solve(model: Pomdp | str | os.PathLike[str], strategy: str | None = None, me
           mem_limit_mb: int | None = None, preprocess: bool = True, symmetry: bool = True, shrink: bool = True,
           targets: Sequence[str] = (), avoid: Sequence[str] = (), workdir: str | os.PathLike[str] | None = None,
           solvers_file: str | None = None, progress: Callable[[str], None] | None = None,
-          certify: bool = False) -> SolveResult:
+          certify: bool = False, minimize: bool | float = False) -> SolveResult:
     """Search for a verified winning strategy of the asked class, or prove that none exists.
 
     ``model``: a :class:`Pomdp`, a model file or a family spec (``escape:5``; ``targets`` and
@@ -36,6 +36,8 @@ def solve(model: Pomdp | str | os.PathLike[str], strategy: str | None = None, me
     ``deterministic``/``max_memory``: the class, as ``--strategy``, ``--memory N|auto`` etc.
     (``memory`` alone means ``fsc``; ``max_memory`` defaults to 4, and to 32 for
     ``strategy="auto"``, the command line's default schedule of :mod:`pomsat.runners.auto`).
+    ``minimize`` (``strategy="auto"`` only): ``--minimize`` (True) or ``--minimize-time S`` (S);
+    by default the auto schedule narrows the memory for at most twice what its first answer took.
     The other arguments are ``pomsat solve``'s options.
     Bad arguments raise :class:`~pomsat.compiler.errors.UsageError`.
 
@@ -62,6 +64,9 @@ def solve(model: Pomdp | str | os.PathLike[str], strategy: str | None = None, me
     >>> pomsat.solve(fork, certify=True).as_dict()["certified"]   # UNSAT with a checked DRAT proof
     True
     >>> r = pomsat.solve(fork, "auto")                      # the command line's default schedule
+    >>> r.answer, r.strategy_class.memory, r.schedule["first_answer_by"]   # the belief-support witness
+    ('winning', 2, 'explicit')
+    >>> r = pomsat.solve(fork, "auto", minimize=True)       # and memoryless proven insufficient
     >>> r.answer, r.strategy_class.memory, r.memory_minimal
     ('winning', 2, True)
     """
@@ -69,6 +74,8 @@ def solve(model: Pomdp | str | os.PathLike[str], strategy: str | None = None, me
     auto = strategy == "auto"
     if auto and (memory is not None or controller != "obs" or deterministic):
         raise UsageError("strategy auto takes no memory, controller or deterministic")
+    if minimize is not False and not auto:
+        raise UsageError("minimize is for strategy auto (memory='auto' already reports the smallest memory size)")
     classes = (StrategyClass(),) if auto else StrategyClass.from_options(
         strategy, memory, controller, deterministic, max_memory=4 if max_memory is None else max_memory)
     request = SolveRequest(classes=classes, k=k, encoding=encoding, solver=solver, time_limit=time_limit,
@@ -77,7 +84,7 @@ def solve(model: Pomdp | str | os.PathLike[str], strategy: str | None = None, me
                            solvers_file=solvers_file, command_line=["pomsat.solve"], certify=certify)
     if auto:
         result = solve_auto(pomdp, request, max_memory=AUTO_MAX_MEMORY if max_memory is None else max_memory,
-                            progress=progress)
+                            progress=progress, minimize=minimize)
         result.certify = certify  # the auto schedule builds its own result
         return result
     return _search(pomdp, request, progress=progress)

@@ -13,7 +13,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 from pomsat.compiler.compile import Compiled, compile_to_file
 from pomsat.compiler.decode import decode
@@ -135,12 +135,15 @@ class Attempt:
 def attempt(pomdp: Pomdp, cls: StrategyClass, encoding: str, k: int | None, cnf: Path, *,
             pre: Preprocessed, symmetry: bool = True, command_line: Sequence[str] = (),
             entry: SolverEntry | None = None, limits: Limits | None = None, workdir: Path | None = None,
-            shrink_strategy: bool = False) -> Attempt:
+            shrink_strategy: bool = False, stop: Callable[[], bool] | None = None) -> Attempt:
     """Compile ``pomdp`` for ``cls`` into ``cnf``; with a solver ``entry``, solve, decode and verify.
 
     Without ``entry`` only the compile step runs (``pomsat compile``, ``pomsat instances --no-solve``).
+    ``stop``: asked while the clauses stream (a deadline, a cancelled attempt); the compile then
+    raises :class:`~pomsat.compiler.errors.Stopped`.
     """
-    comp = compile_to_file(pomdp, cls, encoding, k, cnf, pre=pre, symmetry=symmetry, command_line=command_line)
+    comp = compile_to_file(pomdp, cls, encoding, k, cnf, pre=pre, symmetry=symmetry, command_line=command_line,
+                           stop=stop)
     step = Attempt(cls, encoding, k, comp)
     if entry is not None:
         step.solve(entry, limits or Limits(), workdir or cnf.parent)

@@ -32,14 +32,16 @@ class _Parser(argparse.ArgumentParser):
         self.exit(USAGE, f"{self.prog}: error: {one_line(message)} (see '{self.prog} --help')\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The whole parser; ``only``: register just that command (what ``pomsat COMMAND …`` needs,
+    so a run imports one command's modules, not every command's)."""
     parser = _Parser(
         prog="pomsat",
         description="Almost-sure reachability in POMDPs with small strategies, via SAT.",
     )
     parser.add_argument("--version", action="version", version=f"pomsat {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for name in COMMANDS:
+    for name in COMMANDS if only not in COMMANDS else (only,):
         try:
             module = importlib.import_module(f"pomsat.runners.commands.{name.replace('-', '_')}")
         except ModuleNotFoundError as exc:
@@ -51,7 +53,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
+    words = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(words[0] if words else None)
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help()

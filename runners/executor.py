@@ -90,22 +90,38 @@ class Cancel:
 
     The run gets a supervisor of its own; :meth:`cancel` sends it SIGTERM (it kills the run's
     whole tree and reports), and :func:`execute` then raises :class:`Cancelled`. A token
-    cancelled before the run starts stops it before any process is started.
+    cancelled before the run starts stops it before any process is started. A token made with
+    a ``parent`` is cancelled with it (an attempt's token cancels the runs its race started).
 
     >>> token = Cancel(); token.cancel(); token.cancelled
     True
+    >>> outer = Cancel(); inner = Cancel(outer); outer.cancel(); inner.cancelled
+    True
     """
 
-    def __init__(self) -> None:
+    def __init__(self, parent: "Cancel | None" = None) -> None:
         self._lock = threading.Lock()
         self._supervisor: "_Supervisor | None" = None
+        self._children: list[Cancel] = []
         self.cancelled = False
+        if parent is not None:
+            parent._adopt(self)
 
     def cancel(self) -> None:
         with self._lock:
             self.cancelled = True
             if self._supervisor is not None and self._supervisor.proc.poll() is None:
                 self._supervisor.proc.send_signal(signal.SIGTERM)
+            children = list(self._children)
+        for child in children:
+            child.cancel()
+
+    def _adopt(self, child: "Cancel") -> None:
+        with self._lock:
+            self._children.append(child)
+            now = self.cancelled
+        if now:
+            child.cancel()
 
     def _attach(self, supervisor: "_Supervisor | None") -> None:
         with self._lock:

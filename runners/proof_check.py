@@ -20,7 +20,6 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
-from pomsat.compiler.cnfcheck import open_cnf
 from pomsat.compiler.errors import UsageError
 from pomsat.compiler.result import ERROR, LOSING, NO_STRATEGY, UNSAT, WINNING, status_for_limit
 from pomsat.runners.child import call_in_child
@@ -84,6 +83,8 @@ def check_drat(cnf: str, proof: str) -> dict[str, Any]:
     import dratify
 
     started = time.perf_counter()
+    from pomsat.compiler.cnfcheck import open_cnf  # noqa: PLC0415 - numpy, only when a proof is checked
+
     with open_cnf(cnf) as fh:
         formula = dratify.parse_dimacs(fh.read().decode("ascii", errors="replace"))
     try:

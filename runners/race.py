@@ -26,12 +26,14 @@ import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Sequence
 
 from pomsat.compiler.result import UNSAT
-from pomsat.runners.attempt import Attempt
 from pomsat.runners.executor import Cancel, Cancelled, Limits, _sigterm_raises, usable_cores
 from pomsat.runners.registry import SolverEntry
+
+if TYPE_CHECKING:  # the encoders (numpy) load when something is compiled, not with pomsat solve
+    from pomsat.runners.attempt import Attempt
 
 #: how long a cancelled run may take to be killed before it is asked again
 _RECANCEL_S = 2.0
@@ -76,13 +78,16 @@ class RaceRecord:
 
 
 def race(steps: Sequence[Attempt], compile_next: Callable[[], Attempt] | None, entry: SolverEntry,
-         limits: Limits, workdirs: Sequence[Path], check: Callable[[Attempt], None]) -> tuple[list[Attempt], RaceRecord]:
+         limits: Limits, workdirs: Sequence[Path], check: Callable[[Attempt], None],
+         cancel: Cancel | None = None) -> tuple[list[Attempt], RaceRecord]:
     """Solve the attempts at once; return the finished ones to judge (in order) and the record.
 
     ``steps``: compiled attempts (the first is started before ``compile_next`` compiles the
     second, so its solver already runs while the second compiles); ``check``: decodes and
     verifies a SAT run (called in the run's thread). A definitive attempt comes last in the
     list and every other run is killed; otherwise every attempt is returned in k order.
+    ``cancel``: the caller's token; cancelling it kills every run of the race (they are then
+    only on the record's ``killed`` list).
     """
     t0 = time.monotonic()
     done: queue.Queue[tuple[int, BaseException | None]] = queue.Queue()
@@ -91,7 +96,7 @@ def race(steps: Sequence[Attempt], compile_next: Callable[[], Attempt] | None, e
     all_steps: list[Attempt] = []
 
     def start(step: Attempt, workdir: Path) -> None:
-        index, token = len(all_steps), Cancel()
+        index, token = len(all_steps), Cancel(cancel)
         all_steps.append(step)
         tokens.append(token)
 

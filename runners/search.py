@@ -22,23 +22,20 @@ import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any, Callable
 
-from pomsat.compiler.compile import preprocess_for
-from pomsat.compiler.encodings import NEEDS_K
 from pomsat.compiler.model import Pomdp
-from pomsat.compiler.errors import UsageError
+from pomsat.compiler.errors import Stopped, UsageError
 from pomsat.compiler.preprocess import Preprocessed, preprocess
-from pomsat.compiler.result import ANSWER_UNKNOWN, ERROR, NO_STRATEGY, PREPROCESS, TRIVIAL, UNSAT, WINNING
+from pomsat.compiler.result import ANSWER_UNKNOWN, ERROR, NO_STRATEGY, PREPROCESS, TIMEOUT, TRIVIAL, UNSAT, WINNING
 from pomsat.compiler.strategy import Strategy, StrategyClass
 from pomsat.compiler.verify import verify
-from pomsat.runners.attempt import Attempt, attempt
-from pomsat.runners.executor import Cancel, Limits
-from pomsat.runners.incremental import solve_schedule
-from pomsat.runners.portfolio import portfolio, sequential_lane
-from pomsat.runners.race import batches, race
+from pomsat.runners.executor import Cancel, Cancelled, Limits
 from pomsat.runners.proof_check import REJECTED, certificate, check_limits, require_proofs
 from pomsat.runners.registry import Registry, SolverEntry, load_registry
+
+if TYPE_CHECKING:  # the encoders (numpy) load when a search compiles, not when pomsat starts
+    from pomsat.runners.attempt import Attempt
 
 
 @dataclass
@@ -101,6 +98,10 @@ class SolveResult:
     certify: bool = False
     #: one entry per raced pair of bounds: bounds, winner's k, the killed runs (``race`` in JSON)
     race: list[dict[str, Any]] = field(default_factory=list)
+    #: ``--strategy auto``: seconds from the start to the first verified answer (``first_answer_s``)
+    first_answer_s: float | None = None
+    #: ``--strategy auto``: how the schedule spent its budget (``schedule`` in JSON, runners/auto.py)
+    schedule: dict[str, Any] = field(default_factory=dict)
 
     def as_dict(self) -> dict[str, Any]:
         """The result object as JSON holds it (strategy with the model's names).
@@ -119,6 +120,10 @@ class SolveResult:
         }
         if self.race:
             out["race"] = [dict(r) for r in self.race]
+        if self.first_answer_s is not None:
+            out["first_answer_s"] = round(self.first_answer_s, 4)
+        if self.schedule:
+            out["schedule"] = dict(self.schedule)
         if self.answer == WINNING:
             out["memory_minimal"] = self.memory_minimal
         if self.certify:
@@ -139,6 +144,8 @@ def k_schedule(k: int | str, encoding: str, k0: int, k_complete: int) -> list[in
     >>> k_schedule(10**20, "paper", 3, 20)
     [20]
     """
+    from pomsat.compiler.encodings import NEEDS_K  # noqa: PLC0415 - numpy, only once something is compiled
+
     if encoding not in NEEDS_K:
         return [None]
     if k != "auto":  # beyond the completeness bound a longer k adds variables, never answers
@@ -164,8 +171,23 @@ class _Clock:
 
 
 def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
-          progress: Callable[[str], None] | None = None) -> SolveResult:
-    """Search ``req``'s classes in order for a verified winning strategy (see the module's text)."""
+          progress: Callable[[str], None] | None = None, cancel: Cancel | None = None) -> SolveResult:
+    """Search ``req``'s classes in order for a verified winning strategy (see the module's text).
+
+    ``req.time_limit`` bounds the compile steps as well as the solver runs (a compile past it
+    stops, the attempt is recorded with ``"stopped": "compile"`` and the answer is unknown,
+    status TIMEOUT); ``cancel``: another thread's token that stops the search the same way (the
+    running solver's tree killed), recorded ``"cancelled": true``. (The incremental and portfolio
+    lanes heed the time limit through their solvers' limits only.)
+    """
+    # the encoders (numpy) are imported when a search runs, not when pomsat starts: the default
+    # path's first answer (the belief-support algorithm) needs none of them
+    from pomsat.compiler.compile import preprocess_for  # noqa: PLC0415
+    from pomsat.runners.attempt import attempt  # noqa: PLC0415
+    from pomsat.runners.incremental import solve_schedule  # noqa: PLC0415
+    from pomsat.runners.portfolio import portfolio, sequential_lane  # noqa: PLC0415
+    from pomsat.runners.race import batches, race  # noqa: PLC0415
+
     registry = registry or load_registry(req.solvers_file)
     entry = registry.get(req.solver)
     partner = registry.get(req.partner) if req.partner and not entry.incremental else None
@@ -175,6 +197,11 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
         require_proofs(entry, registry)
     say = progress or (lambda _msg: None)
     clock = _Clock(req.time_limit)
+
+    def halted() -> bool:
+        """The caller cancelled, or the time limit passed (asked while compiling, too)."""
+        left = clock.remaining()
+        return (cancel is not None and cancel.cancelled) or (left is not None and left <= 0)
     result = SolveResult(pomdp=pomdp, strategy_class=req.classes[0], encoding=req.encoding,
                          solver={"name": entry.name, "version": None}, certify=req.certify)
     times = result.times
@@ -218,58 +245,73 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
             for batch in plan:
                 raced = len(batch) > 1 and not entry.incremental and not lanes
                 left = clock.remaining()
-                if left is not None and left <= 0:
-                    unknown_reason = "time limit reached"
+                if halted():
+                    unknown_reason = _halt_reason(cancel)
                     break
+                current: dict[str, Any] = {}
 
                 def compile_k(k: int | None) -> Attempt:
                     stem = _stem(pomdp, cls, req.encoding, k)
                     say(f"compiling {cls.label()} {req.encoding} k={k}")
+                    current.update(k=k, started=time.perf_counter())
                     return attempt(pomdp, cls, req.encoding, k, workdir / (stem + ".cnf"), pre=pre,
-                                   symmetry=req.symmetry, command_line=req.command_line)
+                                   symmetry=req.symmetry, command_line=req.command_line, stop=halted)
 
                 limits = Limits(time_s=left, mem_mb=req.mem_limit_mb)
                 proofs: dict[int | None, Path] = {}
-                if entry.incremental:
-                    say(f"solving k={', '.join(map(str, batch))} incrementally with {entry.name}")
-                    inc = solve_schedule(pomdp, cls, req.encoding, batch, pre=pre, entry=entry, limits=limits,
-                                         workdir=workdir, stem=lambda k: _stem(pomdp, cls, req.encoding, k),
-                                         symmetry=req.symmetry, command_line=req.command_line)
-                    steps = inc.attempts
-                    for step in steps:
+                try:
+                    if entry.incremental:
+                        say(f"solving k={', '.join(map(str, batch))} incrementally with {entry.name}")
+                        inc = solve_schedule(pomdp, cls, req.encoding, batch, pre=pre, entry=entry, limits=limits,
+                                             workdir=workdir, stem=lambda k: _stem(pomdp, cls, req.encoding, k),
+                                             symmetry=req.symmetry, command_line=req.command_line)
+                        steps = inc.attempts
+                        for step in steps:
+                            step.check(pomdp, shrink_strategy=req.shrink)
+                        if not steps:
+                            unknown_reason, result.status = inc.note, inc.status
+                            break
+                    elif lanes:
+                        assert partner is not None
+                        say(f"{partner.name} over k={', '.join(map(str, batch))} against {entry.name} from k={batch[1]}")
+                        steps, lane_record = portfolio([
+                            (partner.name, _incremental_lane(pomdp, cls, req, batch, pre, partner, limits,
+                                                             workdir / "incremental")),
+                            (entry.name, sequential_lane(compile_k, batch[1:], lambda st, token: _solve_one(
+                                st, pomdp, req, entry, limits, workdir, token))),
+                        ])
+                        result.race.append(lane_record.as_dict())
+                        if not steps:
+                            unknown_reason = "no lane finished an attempt"
+                            break
+                    elif raced:
+                        say(f"racing k={batch[0]} against k={batch[1]} with {entry.name}")
+                        first = compile_k(batch[0])
+                        steps, record = race([first], lambda: compile_k(batch[1]), entry, limits,
+                                             [workdir / (_stem(pomdp, cls, req.encoding, k) + ".run") for k in batch],
+                                             lambda st: st.check(pomdp, shrink_strategy=req.shrink), cancel=cancel)
+                        result.race.append(record.as_dict())
+                        if cancel is not None and cancel.cancelled:
+                            result.attempts += [_halted_record(cls, req.encoding, kill["k"], "solve", True,
+                                                               kill.get("wall_s")) for kill in record.killed]
+                    else:
+                        step = compile_k(batch[0])
+                        comp = step.compiled
+                        say(f"solving {comp.num_vars} variables, {comp.num_clauses} clauses with {entry.name}")
+                        if req.certify:
+                            proofs[step.k] = workdir / (_stem(pomdp, cls, req.encoding, step.k) + ".drat")
+                        current["started"] = time.perf_counter()
+                        step.solve(entry, limits, workdir, proof=proofs.get(step.k), cancel=cancel)
                         step.check(pomdp, shrink_strategy=req.shrink)
-                    if not steps:
-                        unknown_reason, result.status = inc.note, inc.status
-                        break
-                elif lanes:
-                    assert partner is not None
-                    say(f"{partner.name} over k={', '.join(map(str, batch))} against {entry.name} from k={batch[1]}")
-                    steps, lane_record = portfolio([
-                        (partner.name, _incremental_lane(pomdp, cls, req, batch, pre, partner, limits,
-                                                         workdir / "incremental")),
-                        (entry.name, sequential_lane(compile_k, batch[1:], lambda st, token: _solve_one(
-                            st, pomdp, req, entry, limits, workdir, token))),
-                    ])
-                    result.race.append(lane_record.as_dict())
-                    if not steps:
-                        unknown_reason = "no lane finished an attempt"
-                        break
-                elif raced:
-                    say(f"racing k={batch[0]} against k={batch[1]} with {entry.name}")
-                    first = compile_k(batch[0])
-                    steps, record = race([first], lambda: compile_k(batch[1]), entry, limits,
-                                         [workdir / (_stem(pomdp, cls, req.encoding, k) + ".run") for k in batch],
-                                         lambda st: st.check(pomdp, shrink_strategy=req.shrink))
-                    result.race.append(record.as_dict())
-                else:
-                    step = compile_k(batch[0])
-                    comp = step.compiled
-                    say(f"solving {comp.num_vars} variables, {comp.num_clauses} clauses with {entry.name}")
-                    if req.certify:
-                        proofs[step.k] = workdir / (_stem(pomdp, cls, req.encoding, step.k) + ".drat")
-                    step.solve(entry, limits, workdir, proof=proofs.get(step.k))
-                    step.check(pomdp, shrink_strategy=req.shrink)
-                    steps = [step]
+                        steps = [step]
+                except (Stopped, Cancelled) as exc:  # the deadline passed, or the caller cancelled
+                    cancelled = cancel is not None and cancel.cancelled
+                    where = "compile" if isinstance(exc, Stopped) else "solve"
+                    result.attempts.append(_halted_record(cls, req.encoding, current.get("k"), where, cancelled,
+                                                          time.perf_counter() - current.get("started", 0.0)))
+                    result.status = None if cancelled else TIMEOUT
+                    unknown_reason = _halt_reason(cancel) + f" (while {where[:-1]}ing k={current.get('k')})"
+                    break
                 for step in steps:
                     k, comp, run = step.k, step.compiled, step.run
                     assert run is not None
@@ -329,8 +371,8 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
                 proven_below = False
                 if outcome not in (ANSWER_UNKNOWN, NO_STRATEGY):  # an error, or a proof check stopped
                     break
-                remaining = clock.remaining()
-                if remaining is not None and remaining <= 0:
+                if halted():
+                    unknown_reason = unknown_reason or _halt_reason(cancel)
                     break
         if proven_below:
             memories = ", ".join(str(c.memory) for c in req.classes)
@@ -343,10 +385,28 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
         return result
 
 
+def _halt_reason(cancel: Cancel | None) -> str:
+    return "cancelled by the caller" if cancel is not None and cancel.cancelled else "time limit reached"
+
+
+def _halted_record(cls: StrategyClass, encoding: str, k: int | None, where: str, cancelled: bool,
+                   elapsed: float | None) -> dict[str, Any]:
+    """The attempts entry of a step stopped by the deadline or a cancel (no status of its own).
+
+    >>> _halted_record(StrategyClass(), "layered", 3, "compile", False, 1.25)["status"]
+    'TIMEOUT'
+    """
+    return {"memory": cls.memory, "k": k, "encoding": encoding, "status": None if cancelled else TIMEOUT,
+            "complete": None, "stopped": where, "cancelled": cancelled,
+            f"{where}_s": round(elapsed, 4) if elapsed is not None else None}
+
+
 def _incremental_lane(pomdp: Pomdp, cls: StrategyClass, req: SolveRequest, ks: list[int | None],
                       pre: Preprocessed, partner: SolverEntry, limits: Limits,
                       workdir: Path) -> Callable[[Cancel], list[Attempt]]:
     """The portfolio's lane of the incremental solver: the whole schedule, decoded and verified."""
+    from pomsat.runners.incremental import solve_schedule  # noqa: PLC0415 - numpy, only when used
+
     def work(token: Cancel) -> list[Attempt]:
         run = solve_schedule(pomdp, cls, req.encoding, ks, pre=pre, entry=partner, limits=limits, workdir=workdir,
                              stem=lambda k: _stem(pomdp, cls, req.encoding, k), symmetry=req.symmetry,

@@ -9,6 +9,7 @@ import random
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -27,7 +28,7 @@ ROOT = Path(__file__).resolve().parent.parent
 EX = ROOT / "examples"
 
 
-def auto(p: Pomdp, time_limit: float = 60, **kw: int) -> SolveResult:
+def auto(p: Pomdp, time_limit: float = 60, **kw: Any) -> SolveResult:
     return solve_auto(p, SolveRequest(time_limit=time_limit), **kw)
 
 
@@ -85,18 +86,37 @@ def test_twin_corridors_no_strategy_of_any_kind_from_the_explicit_algorithm() ->
 
 
 def test_memory_needed_wins_with_two_memory_states_proven_minimal() -> None:
+    """--minimize: the witness answers first, then memoryless is proven insufficient."""
+    p = memory_needed()
+    r = auto(p, minimize=True)
+    s = check_winning(p, r)
+    assert s.memory == 2 and r.memory_minimal is True, (s.memory, r.attempts)
+    assert r.schedule["stopped"] == "minimal" and r.schedule["minimize"] is True
+    assert exists_winning(p, auto_class(1)) is None
+
+
+def test_the_default_answers_with_the_first_verified_strategy_and_narrows_little() -> None:
+    """Without --minimize the belief-support witness is the answer as soon as it is verified; the
+    narrowing gets at most twice what that answer took (here: too little to start a SAT size), and
+    the result says so: not proven minimal, the time to the first answer, why it stopped."""
     p = memory_needed()
     r = auto(p)
     s = check_winning(p, r)
-    assert s.memory == 2 and r.memory_minimal is True, (s.memory, r.attempts)
-    assert exists_winning(p, auto_class(1)) is None
+    assert s.memory == 2 and r.memory_minimal is False
+    sched = r.as_dict()["schedule"]
+    assert sched["first_answer_by"] == "explicit" and sched["minimize"] is False
+    assert r.first_answer_s is not None and r.as_dict()["first_answer_s"] == sched["first_answer_s"]
+    assert sched["narrow_budget_s"] == pytest.approx(2 * r.first_answer_s, abs=1e-3)
+    assert sched["stopped"] in ("narrowing budget", "nothing left to try")
+    assert [a["encoding"] for a in r.attempts] == ["explicit"]
+    assert "smaller sizes not proven insufficient" in r.reason
 
 
 def test_without_sat_sizes_the_explicit_witness_is_the_answer() -> None:
     """--max-memory 1: SAT may only try memoryless (UNSAT here); the belief-support witness,
     verified, is the answer."""
     p = memory_needed()
-    r = auto(p, max_memory=1)
+    r = auto(p, max_memory=1, minimize=True)
     s = check_winning(p, r)
     assert r.encoding == "explicit" and r.status == EXPLICIT and s.memory >= 2
     assert r.memory_minimal is (s.memory == 2)

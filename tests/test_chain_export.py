@@ -63,7 +63,10 @@ def test_storm_gives_one_on_every_winning_answer(tmp_path: Path, model: str, ext
 
 def test_losing_strategy_gets_less_than_one(tmp_path: Path) -> None:
     strategy = tmp_path / "win.yaml"
-    assert pomsat("solve", "examples/paper-m3.yaml", "-q", "--strategy-out", str(strategy)).returncode == 0
+    # the randomised memoryless class (the default path's witness would be deterministic, and a
+    # deterministic strategy playing two actions fails the verifier for its shape alone)
+    assert pomsat("solve", "examples/paper-m3.yaml", "--strategy", "memoryless", "-q",
+                  "--strategy-out", str(strategy)).returncode == 0
     data = yaml.safe_load(strategy.read_text())
     from pomsat.compiler.load import load_model
 

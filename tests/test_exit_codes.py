@@ -89,7 +89,9 @@ def test_verify_and_decode_of_a_losing_strategy_fail(tmp_path: Path) -> None:
 def test_interrupt_exits_130(tmp_path: Path) -> None:
     marker = new_marker()
     reg = write_registry(tmp_path / "solvers.yaml", {"hang": fake_entry("hang.py", marker)})
-    proc = subprocess.Popen([sys.executable, "-m", "pomsat", "solve", M3, "--solver", "hang", "--solvers", str(reg)],
+    # a fixed class: the default path's belief-support witness would answer M3 before any solver ran
+    proc = subprocess.Popen([sys.executable, "-m", "pomsat", "solve", M3, "--strategy", "memoryless",
+                             "--solver", "hang", "--solvers", str(reg)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 from pathlib import Path
 
 
@@ -29,7 +30,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_class_options(p, strategy_auto=True)
     p.add_argument("--solver", default="kissat", type=printable_name, help="solver name from solvers.yaml (default kissat)")
     p.add_argument("--solvers", default=None, metavar="FILE", help="extra solver registry file")
-    p.add_argument("--time-limit", type=positive_number, default=None, metavar="S", help="wall-clock budget for all solver calls (--strategy auto: for the whole schedule, default 120)")
+    p.add_argument("--time-limit", type=positive_number, default=None, metavar="S", help="wall-clock budget of the compile steps and solver calls (--strategy auto: of the whole "
+                        "command, default 120)")
     p.add_argument("--mem-limit", type=positive_number, default=None, metavar="MB", help="memory limit per solver run")
     p.add_argument("--jobs", type=positive_int, default=None, metavar="N",
                    help="solver runs at once with --k auto: 2 races the schedule's bounds in pairs (k0 against "
@@ -39,6 +41,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--partner", default=None, type=printable_name, metavar="SOLVER",
                    help="when racing, an incremental solver (e.g. pysat-glucose-inc) takes the whole k schedule "
                         "while --solver takes it from its second bound; the first definitive answer wins")
+    p.add_argument("--minimize", action="store_true",
+                   help="--strategy auto: after the first verified answer, narrow the strategy's memory with the "
+                        "whole time limit (default: at most twice what the first answer took)")
+    p.add_argument("--minimize-time", type=positive_number, default=None, metavar="S",
+                   help="--strategy auto: narrow for at most S seconds after the first verified answer")
     p.add_argument("--json", action="store_true", help="print the result object as JSON")
     p.add_argument("--certify", action="store_true",
                    help="an answer with its certificate: the solver's DRAT proof of each complete UNSAT, "
@@ -80,6 +87,7 @@ def _workdir(text: str | None) -> Path | None:
 
 
 def run(args: argparse.Namespace) -> int:
+    started = time.monotonic()  # --time-limit with --strategy auto is the command's wall budget
     check_chain_path(args.export_chain)
     pomdp = model_from_args(args)
     check_draw_args(args, pomdp)
@@ -87,8 +95,12 @@ def run(args: argparse.Namespace) -> int:
     progress = None if (args.quiet or args.json) else (lambda msg: print(f"pomsat: {msg}", file=sys.stderr))
     if auto_strategy(args):
         max_memory = AUTO_MAX_MEMORY if args.max_memory is None else args.max_memory
-        outcome = solve_auto(pomdp, req, max_memory=max_memory, progress=progress)
+        outcome = solve_auto(pomdp, req, max_memory=max_memory, progress=progress, started=started,
+                             minimize=args.minimize_time if args.minimize_time is not None else args.minimize)
     else:
+        if args.minimize or args.minimize_time is not None:
+            raise UsageError("--minimize and --minimize-time are for --strategy auto (--memory auto already "
+                             "reports the smallest memory size)")
         outcome = solve(pomdp, req, progress=progress)
     outcome.certify = req.certify  # the auto schedule builds its own result
     result = outcome.as_dict()
