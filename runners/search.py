@@ -245,8 +245,11 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
             for batch in plan:
                 raced = len(batch) > 1 and not entry.incremental and not lanes
                 left = clock.remaining()
-                if halted():
+                if halted():  # before this bound's compile started: on the record as stopped there
                     unknown_reason = _halt_reason(cancel)
+                    cancelled = cancel is not None and cancel.cancelled
+                    result.attempts.append(_halted_record(cls, req.encoding, batch[0], "compile", cancelled, 0.0))
+                    result.status = None if cancelled else TIMEOUT
                     break
                 current: dict[str, Any] = {}
 
