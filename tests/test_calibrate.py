@@ -20,7 +20,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from fakes import fake_entry, new_marker, write_registry
-from pomsat.runners.calibrate import Point, Window, next_size
+from pomsat.runners.calibrate import Point, Track, Window, next_size, select
+from pomsat.runners.suite import Instance
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -46,19 +47,21 @@ def test_the_walk_keeps_only_times_inside_the_window_and_resumes(tmp_path: Path)
                      "  - {name: ml, solver: fake-ml, encoding: rank, strategy: memoryless}\n"
                      "  - {name: fsc3, solver: fake-fsc, encoding: rank, strategy: fsc, memory: 3, controller: paper}\n")
     out = tmp_path / "family"
-    args = ("instances", str(suite), "-o", str(out), "--calibrate", "--window", "0.5:2.5", "--growth", "1.3",
+    args = ("instances", str(suite), "-o", str(out), "--calibrate", "--window", "0.5:6", "--growth", "1.3",
             "--per-family", "2", "-j", "2", "-q")
     done = pomsat(*args)
     assert done.returncode == 0, done.stderr
     records = _records(out / "calibration" / "walk-calibration" / "records")
     statuses = {r["status"] for r in records.values()}
-    assert "TIMEOUT" in statuses  # the growth went past the window, then bisected back
+    assert "TIMEOUT" in statuses  # escape:6 sleeps 12 s: the growth went past the window, then bisected back
     assert len(list((out / "calibration").glob("round-*.yaml"))) >= 2
+    inside = {r["status"] for r in records.values()
+              if r["status"] in ("SAT", "UNSAT") and 0.5 <= r["times"]["solve_s"] <= 6}
     df = pd.read_csv(out / "instances.csv", keep_default_na=False)
-    assert set(df.expected) == {"SAT", "UNSAT"}  # balanced: one of each
-    assert len(df) == 2
+    assert 1 <= len(df) <= 2  # escape:4 sleeps 1.5 s: inside however loaded the machine
+    assert set(df.expected) == inside  # one of each status the window holds: balanced
     for row in df.itertuples():
-        assert 0.5 <= row.reference_s <= 2.5 and row.window_s == "0.5:2.5"
+        assert 0.5 <= row.reference_s <= 6 and row.window_s == "0.5:6" and row.measure == "wall"
         record = records[f"{row.instance}__{row.config}.fake-{row.config.rstrip('3')}__r1"]
         assert round(record["times"]["solve_s"], 3) == row.reference_s
         assert record["status"] == row.expected
@@ -175,3 +178,20 @@ def test_the_walk_on_monotone_times_finds_the_window_when_a_size_lies_inside(
         upper = min(above, default=lower + 1)
         between = [s for s in range(lower + 1, upper) if s not in points]
         assert not any(window.lo <= time_of(s) <= window.hi for s in between), (asked, points)
+
+
+def test_select_balances_sat_and_unsat_per_family() -> None:
+    track = lambda fam, config: Track(Instance(f"{fam}:3", fam), {"name": config}, fam, "size", 3)  # noqa: E731
+    a, b, c = track("escape", "ml"), track("escape", "fsc3"), track("rocksample", "ml")
+    points = {
+        a.name: {n: Point(n, "inside", "SAT", float(n)) for n in range(3, 9)},
+        b.name: {4: Point(4, "inside", "UNSAT", 2.0), 5: Point(5, "above")},
+        c.name: {n: Point(n, "inside", "SAT", float(n)) for n in range(2, 5)} | {6: Point(6, "below", "SAT", 0.1)},
+    }
+    kept = select([a, b, c], points, per_family=4)
+    escape = [(t.name, p.status) for t, p in kept if t.family == "escape"]
+    assert sorted(s for _, s in escape) == ["SAT", "SAT", "SAT", "UNSAT"]  # one UNSAT: SAT fills the rest
+    assert [p.size for t, p in kept if t is a] == [3, 5, 8]  # spread over the window's times
+    assert sorted(p.size for t, p in kept if t is c) == [2, 3, 4]  # only the points inside
+    two = select([a, b], points, per_family=2)
+    assert sorted(p.status for _, p in two) == ["SAT", "UNSAT"]
