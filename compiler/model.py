@@ -6,18 +6,22 @@ same checks and the same messages (file, line, what was expected).
 
 States, actions and observations are dense integer ids with name tables; probabilities are kept
 (``Fraction`` when written exactly, ``float`` for decimals) because writers need them, but the
-algorithms use only supports.
+algorithms use only supports. The transitions are flat arrays (:mod:`compiler.transitions`): whole
+rows given at once (:meth:`PomdpBuilder.try_add_row`) go straight into arrays, so a big model holds no
+Python object per transition.
 """
 
 from __future__ import annotations
 
 import hashlib
 import math
+from array import array
 from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Iterable, Mapping, Sequence
 
 from pomsat.compiler.errors import ModelError
+from pomsat.compiler.transitions import ProbabilityTable, Transitions, TransitionsWriter
 
 Prob = Fraction | float
 
@@ -106,11 +110,16 @@ class Pomdp:
     action_names: tuple[str, ...]
     obs_names: tuple[str, ...]
     obs: tuple[int, ...]  # state -> observation id
-    #: state -> action -> ((successor, probability), ...), successors sorted, probabilities > 0
-    trans: tuple[Mapping[int, tuple[tuple[int, Prob], ...]], ...]
+    #: state -> action -> ((successor, probability), ...), successors sorted, probabilities > 0;
+    #: flat arrays read through row views (a tuple of such mappings is converted on construction)
+    trans: Transitions
     initial: tuple[tuple[int, Prob], ...]  # initial distribution, support only positive entries
     targets: frozenset[int]
     avoid: frozenset[int] = field(default_factory=frozenset)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.trans, Transitions):
+            object.__setattr__(self, "trans", Transitions.from_rows(self.trans))
 
     @property
     def num_states(self) -> int:
@@ -126,7 +135,8 @@ class Pomdp:
 
     def enabled(self, s: int) -> tuple[int, ...]:
         """Enabled actions of state ``s`` (sorted ids); empty for absorbing targets/avoid."""
-        return tuple(sorted(self.trans[s]))
+        t = self.trans
+        return tuple(t.choice_action[t.state_ptr[s]:t.state_ptr[s + 1]])
 
     def succ(self, s: int, a: int) -> tuple[int, ...]:
         """Support of δ(s, a), sorted."""
@@ -138,8 +148,9 @@ class Pomdp:
     def obs_enabled(self) -> list[tuple[int, ...]]:
         """Observation -> the actions enabled in its non-absorbing states (validated equal)."""
         out: list[tuple[int, ...]] = [()] * self.num_obs
+        ptr = self.trans.state_ptr
         for s in range(self.num_states):
-            if self.trans[s]:
+            if ptr[s + 1] > ptr[s]:
                 out[self.obs[s]] = self.enabled(s)
         return out
 
@@ -158,9 +169,20 @@ class Pomdp:
         h = hashlib.sha256()
         for part in (self.state_names, self.action_names, self.obs_names, self.obs):
             h.update(repr(part).encode())
-        for s, row in enumerate(self.trans):
-            for a in sorted(row):
-                h.update(f"{s},{a}:{[(t, str(p)) for t, p in row[a]]};".encode())
+        # the text hashed is that of f"{s},{a}:{[(t, str(p)) for t, p in trans[s][a]]};" for
+        # every state and action (ascending), made from the arrays directly
+        t = self.trans
+        sp, ca, cp, succ, pid = t.state_ptr, t.choice_action, t.choice_ptr, t.succ, t.prob_id
+        written = [repr(str(p)) for p in t.prob_values]
+        parts: list[str] = []
+        for s in range(len(t)):
+            for c in range(sp[s], sp[s + 1]):
+                pairs = ", ".join([f"({succ[k]}, {written[pid[k]]})" for k in range(cp[c], cp[c + 1])])
+                parts.append(f"{s},{ca[c]}:[{pairs}];")
+            if len(parts) > 4096:
+                h.update("".join(parts).encode())
+                parts.clear()
+        h.update("".join(parts).encode())
         h.update(repr(sorted((s, str(p)) for s, p in self.initial)).encode())
         h.update(repr((sorted(self.targets), sorted(self.avoid))).encode())
         return h.hexdigest()[:16]
@@ -179,12 +201,22 @@ class PomdpBuilder:
         self._states: dict[str, int] = {}
         self._actions: dict[str, int] = {}
         self._obs: dict[str, int] = {}
-        self._obs_of: dict[int, tuple[int, int | None]] = {}
-        #: state -> action -> successor -> probability, or a finished row from :meth:`add_row`
-        self._trans: dict[int, dict[int, dict[int, Prob] | tuple[tuple[int, Prob], ...]]] = {}
+        #: state -> observation id (-1: not given yet), and the lines they were given on
+        self._obs_arr = array("i")
+        self._obs_line: dict[int, int] = {}
+        #: rows given entry by entry: state -> action -> successor -> probability
+        self._trans: dict[int, dict[int, dict[int, Prob]]] = {}
+        #: whole rows from :meth:`try_add_row`, in arrival order: (state, action) and the row's
+        #: successors (sorted) with their probabilities' ids in ``_table``
+        self._fast_state = array("i")
+        self._fast_action = array("i")
+        self._fast_ptr = array("q", [0])
+        self._fast_succ = array("i")
+        self._fast_pid = array("i")
+        self._table = ProbabilityTable()
         self._row_memo: dict[tuple[tuple[type, ...], tuple[object, ...]], object] = {}
-        self._trans_line: dict[tuple[int, int], int | None] = {}
-        self._state_line: dict[int, int | None] = {}
+        self._trans_line: dict[tuple[int, int], int] = {}
+        self._state_line: dict[int, int] = {}  # only the states whose line is known
         self._initial: dict[int, Prob] = {}
         self._initial_line: int | None = None
         self._targets: set[int] = set()
@@ -202,7 +234,8 @@ class PomdpBuilder:
             if n in self._states:
                 raise self.error(f"state {n!r} is declared twice", line)
             self._states[n] = len(self._states)
-            self._state_line[self._states[n]] = line
+            if line is not None:
+                self._state_line[self._states[n]] = line
         self.strict_states = True
 
     def declare_actions(self, names: Sequence[str], line: int | None = None) -> None:
@@ -225,7 +258,8 @@ class PomdpBuilder:
                 known = ", ".join(list(self._states)[:8])
                 raise self.error(f"unknown state {name!r} (expected one of: {known}...)", line)
             self._states[name] = len(self._states)
-            self._state_line[self._states[name]] = line
+            if line is not None:
+                self._state_line[self._states[name]] = line
         return self._states[name]
 
     def action(self, name: str, line: int | None = None) -> int:
@@ -247,9 +281,14 @@ class PomdpBuilder:
     # -- entries ------------------------------------------------------------------------------
     def set_observation(self, state: str, obs: str, line: int | None = None) -> None:
         s = self.state(state, line)
-        if s in self._obs_of:
+        arr = self._obs_arr
+        if s < len(arr) and arr[s] >= 0:
             raise self.error(f"state {state!r} has two observations", line)
-        self._obs_of[s] = (self.observation(obs), line)
+        if s >= len(arr):
+            arr.extend([-1] * (max(s + 1, len(self._states)) - len(arr)))
+        arr[s] = self.observation(obs)
+        if line is not None:
+            self._obs_line[s] = line
 
     def add_transition(
         self, state: str, action: str, succ: str, prob: Prob | str, line: int | None = None
@@ -258,11 +297,9 @@ class PomdpBuilder:
         a = self.action(action, line)
         t = self.state(succ, line)
         p = self._prob(prob, line)
-        acts = self._trans.setdefault(s, {})
-        row = acts.setdefault(a, {})
-        if isinstance(row, tuple):  # finished by add_row: accumulate into it
-            row = acts[a] = dict(row)
-        self._trans_line.setdefault((s, a), line)
+        row = self._trans.setdefault(s, {}).setdefault(a, {})  # a row also given whole is merged in build
+        if line is not None:
+            self._trans_line.setdefault((s, a), line)
         row[t] = row.get(t, 0) + p  # Fraction + float -> float, as intended
 
     def try_add_row(self, state: str, action: str, dist: Mapping[str, object]) -> bool:
@@ -280,10 +317,8 @@ class PomdpBuilder:
         a = self._actions.get(action)
         if s is None or a is None or not dist:
             return False
-        acts = self._trans.get(s)
-        if acts is None:
-            acts = self._trans[s] = {}
-        elif a in acts:
+        slow = self._trans.get(s)
+        if slow is not None and a in slow:
             return False
         try:
             # declared names are distinct strings, so their ids are distinct
@@ -297,18 +332,29 @@ class PomdpBuilder:
             info = self._parse_row(raw)
             if len(self._row_memo) < _PARSED_MAX:
                 self._row_memo[key] = info
-        if info is None or info is False:
+        if info is False:
             return False
-        probs, keep = info
-        if keep is None:
-            acts[a] = tuple(sorted(zip(succ, probs)))
-        else:
-            acts[a] = tuple(sorted((t, p) for t, p, k in zip(succ, probs, keep) if k))
+        pids, keep = info  # type: ignore[misc]
+        if keep is not None:
+            succ = [t for t, k in zip(succ, keep) if k]
+            pids = [q for q, k in zip(pids, keep) if k]
+        if len(succ) == 2:
+            if succ[0] > succ[1]:
+                succ = [succ[1], succ[0]]
+                pids = [pids[1], pids[0]]
+        elif len(succ) > 2:
+            order = sorted(range(len(succ)), key=succ.__getitem__)
+            succ = [succ[i] for i in order]
+            pids = [pids[i] for i in order]
+        self._fast_state.append(s)
+        self._fast_action.append(a)
+        self._fast_succ.extend(succ)
+        self._fast_pid.extend(pids)
+        self._fast_ptr.append(len(self._fast_succ))
         return True
 
-    @staticmethod
-    def _parse_row(raw: tuple[object, ...]) -> tuple[tuple[Prob, ...], tuple[bool, ...] | None] | bool:
-        """Parsed probabilities and which are positive (None: all), or False if not a distribution."""
+    def _parse_row(self, raw: tuple[object, ...]) -> tuple[tuple[int, ...], tuple[bool, ...] | None] | bool:
+        """Probability ids and which are positive (None: all), or False if not a distribution."""
         try:
             probs = tuple(parse_probability(p) for p in raw)  # type: ignore[arg-type]
         except (ValueError, ZeroDivisionError, TypeError):
@@ -316,14 +362,15 @@ class PomdpBuilder:
         if not sums_to_one(probs):
             return False
         keep = tuple(p > 0 for p in probs)
-        return probs, None if all(keep) else keep
+        return tuple(map(self._table.index, probs)), None if all(keep) else keep
 
     def enable_action(self, state: str, action: str, line: int | None = None) -> None:
         """Declare (s, a) enabled even before any transition is added (readers of DRN need it)."""
         s = self.state(state, line)
         a = self.action(action, line)
         self._trans.setdefault(s, {}).setdefault(a, {})
-        self._trans_line.setdefault((s, a), line)
+        if line is not None:
+            self._trans_line.setdefault((s, a), line)
 
     def set_initial(self, dist: Mapping[str, Prob | str], line: int | None = None) -> None:
         self._initial = {}
@@ -362,39 +409,17 @@ class PomdpBuilder:
             raise self.error("the target set is empty (give targets in the model or with --target)")
         absorbing = self._targets | self._avoid
 
-        trans: list[dict[int, tuple[tuple[int, Prob], ...]]] = []
-        for s in range(n):
-            row_out: dict[int, tuple[tuple[int, Prob], ...]] = {}
-            if s not in absorbing:
-                for a, row in sorted(self._trans.get(s, {}).items()):
-                    if isinstance(row, tuple):  # checked by add_row
-                        row_out[a] = row
-                        continue
-                    line = self._trans_line.get((s, a))
-                    if not row:
-                        raise self.error(
-                            f"action {self._action_name(a)!r} of state {names[s]!r} has no successors", line
-                        )
-                    if not sums_to_one(row.values()):
-                        total = sum(float(v) for v in row.values())
-                        raise self.error(
-                            f"probabilities of state {names[s]!r}, action {self._action_name(a)!r} "
-                            f"sum to {total:g}, expected 1",
-                            line,
-                        )
-                    row_out[a] = tuple(sorted((t, p) for t, p in row.items() if p > 0))
-                if not row_out:
-                    raise self.error(
-                        f"state {names[s]!r} is neither a target nor an avoid state but has no action",
-                        self._state_line.get(s),
-                    )
-            trans.append(row_out)
+        trans = self._build_transitions(n, names, absorbing)
+        sp, ca = trans.state_ptr, trans.choice_action
 
-        if self._obs_of:
-            missing = [names[s] for s in range(n) if s not in self._obs_of]
-            if missing:
-                raise self.error(f"state {missing[0]!r} has no observation")
-            obs = tuple(self._obs_of[s][0] for s in range(n))
+        obs_arr = self._obs_arr
+        if any(z >= 0 for z in obs_arr):
+            if len(obs_arr) < n:
+                obs_arr.extend([-1] * (n - len(obs_arr)))
+            missing = next((s for s in range(n) if obs_arr[s] < 0), None)
+            if missing is not None:
+                raise self.error(f"state {names[missing]!r} has no observation")
+            obs = tuple(obs_arr)
             obs_names = tuple(self._obs)
         else:  # fully observable: every state is its own observation
             obs = tuple(range(n))
@@ -402,15 +427,16 @@ class PomdpBuilder:
 
         first_of_obs: dict[int, int] = {}
         for s in range(n):
-            if not trans[s]:
+            lo, hi = sp[s], sp[s + 1]
+            if lo == hi:
                 continue
             z = obs[s]
-            if z not in first_of_obs:
+            r = first_of_obs.get(z)
+            if r is None:
                 first_of_obs[z] = s
                 continue
-            r = first_of_obs[z]
-            if set(trans[r]) != set(trans[s]):
-                line = self._obs_of[s][1] if s in self._obs_of else None
+            if ca[sp[r]:sp[r + 1]] != ca[lo:hi]:
+                line = self._obs_line.get(s)
                 raise self.error(
                     f"states {names[r]!r} and {names[s]!r} share observation {obs_names[z]!r} but have "
                     f"different enabled actions ({self._action_list(trans[r])} vs {self._action_list(trans[s])})",
@@ -422,11 +448,110 @@ class PomdpBuilder:
             action_names=tuple(self._actions),
             obs_names=obs_names,
             obs=obs,
-            trans=tuple(trans),
+            trans=trans,
             initial=tuple(sorted((s, p) for s, p in self._initial.items() if p > 0)),
             targets=frozenset(self._targets),
             avoid=frozenset(self._avoid - self._targets),
         )
+
+    def _fast_order(self, num_actions: int) -> tuple[list[int] | range, bool]:
+        """The whole rows in (state, action) order (usually the order they came in), and whether
+        that is their arrival order with no (state, action) given twice."""
+        fs, fa = self._fast_state, self._fast_action
+        prev = -1
+        for s, a in zip(fs, fa):  # no list of keys unless needed (a big model has many rows)
+            key = s * num_actions + a
+            if key <= prev:
+                break
+            prev = key
+        else:
+            return range(len(fs)), True
+        keys = [s * num_actions + a for s, a in zip(fs, fa)]
+        return sorted(range(len(keys)), key=keys.__getitem__), False
+
+    def _build_transitions(self, n: int, names: list[str], absorbing: set[int]) -> Transitions:
+        """Merge the whole rows and the entry-by-entry rows into arrays, checking each row."""
+        num_actions = len(self._actions) + 1
+        order, in_order = self._fast_order(num_actions)
+        if in_order and not self._trans:
+            return self._compact_fast_rows(n, names, absorbing)
+        w = TransitionsWriter(self._table)
+        fs, fa, fp = self._fast_state, self._fast_action, self._fast_ptr
+        f_succ, f_pid, values = self._fast_succ, self._fast_pid, self._table.values
+        slow_rows, j, total = self._trans, 0, len(order)
+        for s in range(n):
+            fast: dict[int, list[int]] = {}  # action -> whole rows of (s, action)
+            while j < total and fs[order[j]] == s:
+                fast.setdefault(fa[order[j]], []).append(order[j])
+                j += 1
+            slow = slow_rows.get(s)
+            if s not in absorbing:
+                actions = sorted(set(fast) | set(slow)) if slow else fast
+                for a in actions:
+                    rows = fast.get(a, ())
+                    entries = slow.get(a) if slow else None
+                    if len(rows) == 1 and not entries:  # checked by try_add_row
+                        i = rows[0]
+                        w.add_choice_ids(a, f_succ[fp[i]:fp[i + 1]], f_pid[fp[i]:fp[i + 1]])
+                        continue
+                    dist: dict[int, Prob] = dict(entries) if entries else {}
+                    for i in rows:
+                        for k in range(fp[i], fp[i + 1]):
+                            t = f_succ[k]
+                            dist[t] = dist.get(t, 0) + values[f_pid[k]]
+                    w.add_choice(a, self._checked_row(s, a, dist, names))
+                if not actions:
+                    raise self.error(
+                        f"state {names[s]!r} is neither a target nor an avoid state but has no action",
+                        self._state_line.get(s),
+                    )
+            w.end_state()
+        return w.finish()
+
+    def _compact_fast_rows(self, n: int, names: list[str], absorbing: set[int]) -> Transitions:
+        """The usual case of a big model: every row came whole, in order. The rows of absorbing
+        states are dropped in place and the arrays become the model's (no second copy); the
+        builder cannot build again."""
+        fs, fa, fp = self._fast_state, self._fast_action, self._fast_ptr
+        succ, pid = self._fast_succ, self._fast_pid
+        state_ptr = array("q", [0])
+        rows, j, c, w, old_end = len(fs), 0, 0, 0, 0
+        for s in range(n):
+            keep = s not in absorbing
+            first = c
+            while j < rows and fs[j] == s:
+                lo, hi = old_end, fp[j + 1]
+                old_end = hi
+                if keep:
+                    if w != lo:
+                        succ[w:w + hi - lo] = succ[lo:hi]
+                        pid[w:w + hi - lo] = pid[lo:hi]
+                    w += hi - lo
+                    fa[c] = fa[j]
+                    c += 1
+                    fp[c] = w
+                j += 1
+            if keep and c == first:
+                raise self.error(
+                    f"state {names[s]!r} is neither a target nor an avoid state but has no action",
+                    self._state_line.get(s),
+                )
+            state_ptr.append(c)
+        del succ[w:], pid[w:], fa[c:], fp[c + 1:]
+        self._fast_state = self._fast_action = self._fast_ptr = self._fast_succ = self._fast_pid = None  # type: ignore[assignment]
+        return Transitions(state_ptr, fa, fp, succ, pid, self._table.values)
+
+    def _checked_row(self, s: int, a: int, row: dict[int, Prob], names: list[str]) -> list[tuple[int, Prob]]:
+        line = self._trans_line.get((s, a))
+        if not row:
+            raise self.error(f"action {self._action_name(a)!r} of state {names[s]!r} has no successors", line)
+        if not sums_to_one(row.values()):
+            total = sum(float(v) for v in row.values())
+            raise self.error(
+                f"probabilities of state {names[s]!r}, action {self._action_name(a)!r} sum to {total:g}, expected 1",
+                line,
+            )
+        return sorted((t, p) for t, p in row.items() if p > 0)
 
     def _action_name(self, a: int) -> str:
         return list(self._actions)[a]

@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from pomsat.compiler.cnfcheck import iter_clauses, read_header, strict_check
 from pomsat.compiler.compile import compile_to_file
@@ -103,3 +105,28 @@ def test_compile_prints_and_stores_gbd_tools_hash(tmp_path: Path, suffix: str) -
     expected = gbd_tools_hash(out)
     assert f"gbd hash {expected}" in proc.stdout
     assert json.loads((tmp_path / "m3.map.json").read_text())["cnf"]["gbd_hash"] == expected
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.integers(0, 40), st.integers(0, 6), st.integers(1, 18), st.integers(0, 2**32))
+def test_vectorised_blocks_are_the_text_python_formats(n: int, w: int, digits: int, seed: int) -> None:
+    from pomsat.compiler.dimacs import format_block
+
+    rng = np.random.default_rng(seed)
+    lits = rng.integers(1, 10 ** digits, size=(n, w)) * rng.choice([-1, 1], size=(n, w))
+    text, ends = format_block(lits)
+    expected = "".join("".join(f"{x} " for x in row) + "0\n" for row in lits.tolist()).encode()
+    assert text.tobytes() == expected
+    assert ends.tolist() == [i for i, c in enumerate(expected) if c == 10]
+
+
+def test_a_block_cut_into_chunks_hashes_as_gbd_tools_does(tmp_path: Path, monkeypatch) -> None:
+    from pomsat.compiler import dimacs
+
+    monkeypatch.setattr(dimacs, "_CHUNK_ROWS", 3)
+    lits = np.arange(1, 31, dtype=np.int64).reshape(10, 3) * np.array([1, -1, 1])
+    path = tmp_path / "x.cnf"
+    w = DimacsWriter(path, 30, 11)
+    w.block(lits)
+    w.clause([-7])
+    assert w.close() == gbd_hash_of_file(path) == gbd_tools_hash(path)

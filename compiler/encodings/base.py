@@ -41,24 +41,14 @@ class EdgeTable:
 
     @staticmethod
     def build(pomdp: Pomdp, kept: tuple[bool, ...]) -> "EdgeTable":
-        s_l: list[int] = []
-        a_l: list[int] = []
-        t_l: list[int] = []
-        for s in range(pomdp.num_states):
-            if not kept[s]:
-                continue
-            for a, row in sorted(pomdp.trans[s].items()):
-                for t, _ in row:
-                    s_l.append(s)
-                    a_l.append(a)
-                    t_l.append(t)
-        s_arr = np.array(s_l, dtype=np.int64)
-        a_arr = np.array(a_l, dtype=np.int64)
-        t_arr = np.array(t_l, dtype=np.int64)
+        kept_arr = np.array(kept, dtype=bool)
+        s_arr, a_arr, t_arr = pomdp.trans.edges()  # in (state, action, successor) order
+        if not kept_arr.all():
+            on = kept_arr[s_arr]
+            s_arr, a_arr, t_arr = s_arr[on], a_arr[on], t_arr[on]
         obs = np.array(pomdp.obs, dtype=np.int64)
         is_target = np.zeros(pomdp.num_states, dtype=bool)
         is_target[list(pomdp.targets)] = True
-        kept_arr = np.array(kept, dtype=bool)
         kind = np.where(is_target[t_arr], TARGET, np.where(kept_arr[t_arr], KEPT, LOSING)) if len(t_arr) else t_arr
         return EdgeTable(s_arr, a_arr, t_arr, obs[s_arr], obs[t_arr], kind.astype(np.int64))
 

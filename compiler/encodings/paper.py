@@ -123,7 +123,7 @@ class PaperEncoding(Encoding):
         every = np.arange(n)
         sink.block(cols(-self.C.ids(every[:, None], allm[None, :]), self.P.ids(k, every[:, None], allm[None, :])))
         # the Tseitin definitions, layer by layer
-        enabled_count = np.array([len(p.trans[s]) for s in range(n)], dtype=np.int64)
+        enabled_count = np.diff(np.frombuffer(p.trans.state_ptr, dtype=np.int64))
         acting = nontarget[enabled_count[nontarget] > 0]
         dead = nontarget[enabled_count[nontarget] == 0]
         act_lists = [np.array(p.enabled(s), dtype=np.int64) for s in acting]

@@ -27,7 +27,9 @@ from __future__ import annotations
 
 import json
 import os
-from typing import Any, Mapping, Sequence
+import re
+from collections.abc import Mapping as _MappingABC
+from typing import Any, Iterator, Mapping, Sequence
 
 import yaml
 
@@ -60,7 +62,7 @@ def read(path: str, targets: Sequence[str] = (), avoid: Sequence[str] = ()) -> P
     A valid file is read on the fast path (:func:`fast_load`: no lines); a file with anything to
     report is read again with lines (:func:`load_text`) so the message names the offending line.
     """
-    data = fast_load(_read_text(path), path)
+    data = fast_load(_read_text(path), path, reread=True)
     if data is not None:
         try:
             return build_native(data, path, None, targets=targets, avoid=avoid, consume=True)
@@ -90,6 +92,212 @@ def _pairs_unique(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
     if len(out) != len(pairs):
         raise _Unusual("duplicate key")
     return out
+
+
+_DECODER = json.JSONDecoder(object_pairs_hook=_pairs_unique)
+_SCAN = _DECODER.scan_once
+_STRING = json.decoder.scanstring
+_WS = re.compile(r"[ \t\n\r]*")
+#: top-level keys whose (big) objects are decoded one member at a time, while they are read
+_LAZY = ("transitions", "observations")
+
+
+class _Syntax(Exception):
+    """The streaming JSON reader met something it leaves to ``json.loads`` (to judge or report)."""
+
+
+class _Members(_MappingABC):
+    """A JSON object of a text, decoded one member at a time whenever it is iterated.
+
+    A big model's ``transitions`` decoded whole are ten times the file's size in Python objects;
+    read member by member, only one state's rows exist at a time. The members were checked once
+    (syntax, duplicate keys) when the text was first read. With :meth:`from_file` the members are
+    read again from the file (so the whole text need not stay in memory while they are used).
+    """
+
+    def __init__(self, text: str, start: int, count: int) -> None:
+        self._text, self._start, self._count = text, start, count
+        self._file: tuple[str, int] | None = None
+
+    def from_file(self, path: str, byte_offset: int) -> None:
+        """Read the members from ``path`` at ``byte_offset`` from now on, not from the text."""
+        self._file = (path, byte_offset)
+        self._text, self._start = "", 0
+
+    def items(self) -> Iterator[tuple[str, Any]]:  # type: ignore[override]
+        if self._file is not None:
+            return _file_members(*self._file)
+        return _members(self._text, self._start, None)
+
+    def __iter__(self) -> Iterator[str]:
+        return (k for k, _ in self.items())
+
+    def __len__(self) -> int:
+        return self._count
+
+    def __getitem__(self, key: str) -> Any:
+        for k, v in self.items():
+            if k == key:
+                return v
+        raise KeyError(key)
+
+    def release(self) -> None:
+        """Drop the text (the members were read); iterating again finds none."""
+        self._text, self._start, self._count, self._file = "{}", 0, 0, None
+
+
+#: bytes read at a time by :func:`_file_members`
+_CHUNK = 1 << 20
+
+
+def _file_members(path: str, offset: int) -> Iterator[tuple[str, Any]]:
+    """The members of the (already checked) JSON object at byte ``offset`` of ``path``, read a
+    chunk at a time: a member cut by the end of the chunk is read again with the next chunk."""
+    import codecs
+
+    decoder = codecs.getincrementaldecoder("utf-8")()
+    ws = _WS.match
+    with open(path, "rb") as fh:
+        fh.seek(offset)
+        buf, eof = "", False
+
+        def more(keep_from: int) -> int:
+            nonlocal buf, eof
+            data = fh.read(_CHUNK)
+            eof = not data
+            buf = buf[keep_from:] + decoder.decode(data, final=eof)
+            return 0
+
+        i = more(0)
+        if not buf.startswith("{"):
+            raise ModelError("the file changed while it was read", path)
+        i = 1
+        while True:
+            start = i
+            try:
+                i = ws(buf, i).end()
+                if buf.startswith("}", i):
+                    return
+                if buf.startswith(",", i):
+                    i = ws(buf, i + 1).end()
+                key, i = _STRING(buf, i + 1)
+                i = ws(buf, i).end()
+                if not buf.startswith(":", i):
+                    raise _Syntax(i)
+                value, i = _SCAN(buf, ws(buf, i + 1).end())
+                j = ws(buf, i).end()
+                if not (buf.startswith(",", j) or buf.startswith("}", j)):
+                    raise _Syntax(j)  # at the end of the chunk: cut
+            except (_Syntax, StopIteration, ValueError):
+                if eof:
+                    raise ModelError("the file changed while it was read", path) from None
+                i = more(start)
+                continue
+            yield key, value
+
+
+def _members(text: str, i: int, seen: set[str] | None) -> Iterator[tuple[str, Any]]:
+    """(key, value) of the object at ``text[i] == "{"``; with ``seen``, keys are checked to be
+    distinct and the position after the object is the generator's return value."""
+    ws = _WS.match
+    i = ws(text, i + 1).end()
+    if text.startswith("}", i):
+        return i + 1
+    while True:
+        if not text.startswith('"', i):
+            raise _Syntax(i)
+        key, i = _STRING(text, i + 1)
+        i = ws(text, i).end()
+        if not text.startswith(":", i):
+            raise _Syntax(i)
+        try:
+            value, i = _SCAN(text, ws(text, i + 1).end())
+        except StopIteration as exc:
+            raise _Syntax(exc.value) from None
+        if seen is not None:
+            if key in seen:
+                raise _Unusual("duplicate key")
+            seen.add(key)
+        yield key, value
+        i = ws(text, i).end()
+        if text.startswith(",", i):
+            i = ws(text, i + 1).end()
+            continue
+        if text.startswith("}", i):
+            return i + 1
+        raise _Syntax(i)
+
+
+def _skip(text: str, i: int) -> tuple[int, int]:
+    """Check the object at ``text[i]`` member by member: (members, position after it)."""
+    seen: set[str] = set()
+    walk = _members(text, i, seen)
+    while True:
+        try:
+            next(walk)
+        except StopIteration as stop:
+            return len(seen), stop.value
+
+
+def _json_load(text: str, path: str | None = None) -> Any:
+    """``json.loads`` of a model text, except that the big top-level objects stay undecoded
+    (:class:`_Members`); anything unusual is left to ``json.loads`` itself.
+
+    >>> d = _json_load('{"states": ["a"], "transitions": {"a": {"go": {"a": 1}}}}')
+    >>> d["states"], dict(d["transitions"].items())
+    (['a'], {'a': {'go': {'a': 1}}})
+    """
+    try:
+        i = _WS.match(text).end()
+        if not text.startswith("{", i):
+            raise _Syntax(i)
+        data: dict[str, Any] = {}
+        end = _top_level(text, i, data)
+        if _WS.match(text, end).end() != len(text):
+            raise _Syntax(end)
+        if path is not None:  # read the big objects from the file again: the text can go
+            ascii_only = text.isascii()
+            for value in data.values():
+                if isinstance(value, _Members):
+                    at = value._start if ascii_only else len(text[:value._start].encode("utf-8"))
+                    value.from_file(path, at)
+        return data
+    except (_Syntax, ValueError, RecursionError):
+        return json.loads(text, object_pairs_hook=_pairs_unique)
+
+
+def _top_level(text: str, i: int, data: dict[str, Any]) -> int:
+    """Fill ``data`` with the top-level object at ``text[i]``; returns the position after it."""
+    ws = _WS.match
+    i = ws(text, i + 1).end()
+    if text.startswith("}", i):
+        return i + 1
+    while True:
+        if not text.startswith('"', i):
+            raise _Syntax(i)
+        key, i = _STRING(text, i + 1)
+        i = ws(text, i).end()
+        if not text.startswith(":", i):
+            raise _Syntax(i)
+        i = ws(text, i + 1).end()
+        if key in data:
+            raise _Unusual("duplicate key")
+        if key in _LAZY and text.startswith("{", i):
+            count, end = _skip(text, i)
+            data[key] = _Members(text, i, count)
+            i = end
+        else:
+            try:
+                data[key], i = _SCAN(text, i)
+            except StopIteration as exc:
+                raise _Syntax(exc.value) from None
+        i = ws(text, i).end()
+        if text.startswith(",", i):
+            i = ws(text, i + 1).end()
+            continue
+        if text.startswith("}", i):
+            return i + 1
+        raise _Syntax(i)
 
 
 class _FastYamlLoader(_Loader):  # type: ignore[misc, valid-type]
@@ -129,7 +337,7 @@ def _may_alias(text: str) -> bool:
     return "&" in text or "*" in text
 
 
-def fast_load(text: str, path: str | None) -> Any | None:
+def fast_load(text: str, path: str | None, reread: bool = False) -> Any | None:
     """Plain data of a ``.json`` (json module) or YAML (C loader) text, or None when the text needs
     the line-tracking path: not parseable, duplicate keys, anchors/aliases, unusual tags.
 
@@ -139,11 +347,14 @@ def fast_load(text: str, path: str | None) -> Any | None:
     {'states': ['a', 'yes', 7], 'initial': {'a': '1/2'}}
     >>> fast_load('{"a": 1, "a": 2}', "m.json") is None
     True
+
+    ``reread``: ``text`` is the content of the file ``path``; the big objects of a JSON file are read
+    from it again, member by member, when used, so the caller may drop the text.
     """
     is_json = path is not None and os.path.splitext(path)[1].lower() == ".json"
     try:
         if is_json:
-            return json.loads(text, object_pairs_hook=_pairs_unique)
+            return _json_load(text, path if reread else None)
         if _may_alias(text):
             return None
         return yaml.load(text, Loader=_FastYamlLoader)  # noqa: S506 - a safe loader
@@ -320,18 +531,29 @@ class _NativeBuilder:
             raise self.err(f"name: expected a name, got {_kind(name)}", _line(top, "name"))
         b = PomdpBuilder(self.path, str(name) if name is not None else _default_name(self.path))
 
-        state_list = self.names(data["states"], "states", _line(top, "states"), _sub(top, "states"), "state names")
-        if not state_list:
-            raise self.err("states: expected a non-empty list of state names", _line(top, "states"))
-        for s, line in state_list:
-            b.declare_states([s], line)
+        states = data["states"]
+        if top is None and type(states) is list and states and all(type(x) is str for x in states):
+            b.declare_states(states)  # no lines to keep: the names as they are (a big model has many)
+            state_names: list[str] = states
+        else:
+            state_list = self.names(states, "states", _line(top, "states"), _sub(top, "states"), "state names")
+            if not state_list:
+                raise self.err("states: expected a non-empty list of state names", _line(top, "states"))
+            for s, line in state_list:
+                b.declare_states([s], line)
+            state_names = [s for s, _ in state_list]
         action_list = self.names(data["actions"], "actions", _line(top, "actions"), _sub(top, "actions"), "action names")
         for a, line in action_list:
             b.declare_actions([a], line)
 
-        obs_of = self.observations(b, data.get("observations"), [s for s, _ in state_list])
+        need_obs_of = bool(targets) or bool(avoid)  # only a spec selects by observation
+        obs_of = self.observations(b, data.get("observations"), state_names, need_obs_of)
         self.initial(b, data["initial"])
         self.transitions(b, data["transitions"])
+        if self.consume:
+            for key in _LAZY:
+                if isinstance(data.get(key), _Members):
+                    data[key].release()  # the file's text is no longer needed
         labels = self.labels(b, data.get("labels"))
 
         if not replaces(targets):
@@ -348,13 +570,21 @@ class _NativeBuilder:
         for s, line in self.names(value, key, _line(top, key), _sub(top, key), "state names"):
             add(s, line)
 
-    def observations(self, b: PomdpBuilder, value: Any, states: list[str]) -> dict[str, str]:
+    def observations(self, b: PomdpBuilder, value: Any, states: list[str], need_map: bool = True) -> dict[str, str] | None:
+        """Give the builder each state's observation; the map state -> observation name is
+        returned when ``need_map`` (without lines a missing observation is the builder's error)."""
         if value is None:
-            return {s: s for s in states}
+            return {s: s for s in states} if need_map else None
         line = _line(self.lines, "observations")
         sub = _sub(self.lines, "observations")
         if not isinstance(value, Mapping):
             raise self.err(f"observations: expected a mapping state -> observation name, got {_kind(value)}", line)
+        if sub is None and not need_map:  # no lines: the builder reports a missing observation
+            for s, z in value.items():
+                if not _is_scalar(z):
+                    raise self.err(f"observations: expected an observation name for state {s!r}, got {_kind(z)}", line)
+                b.set_observation(str(s), str(z))
+            return None
         obs_of: dict[str, str] = {}
         for s, z in value.items():
             entry_line = _line(sub, s) or line
