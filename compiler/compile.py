@@ -1,9 +1,11 @@
 """Model + class + encoding + k → a DIMACS file and its symbol map, streamed.
 
-The encoder runs twice: once into a counter (for the exact header), once into the writer.
-Provenance (cnfgen style) goes into the header comments. ``stop`` (a callable the caller owns:
-a deadline, a cancelled attempt) is asked as the clauses stream; when it says True the compile
-raises :class:`~pomsat.compiler.errors.Stopped` and leaves no partial CNF behind.
+The encoder runs twice: once into a counter (for the exact header), once into the writer; a small
+instance (its literals within :data:`REPLAY_BYTES`) is kept by the counter and written from
+there instead of being encoded again. Provenance (cnfgen style) goes into the header comments.
+``stop`` (a callable the caller owns: a deadline, a cancelled attempt) is asked as the clauses
+stream; when it says True the compile raises :class:`~pomsat.compiler.errors.Stopped` and leaves
+no partial CNF behind.
 
 With a ``feed`` (:class:`LayerFeed`: an incremental solver's input) the second run goes to the
 writer and to the feed alike, so the file is exactly what the solver was given, in the order an
@@ -29,6 +31,9 @@ from pomsat.compiler.preprocess import Preprocessed, preprocess
 from pomsat.compiler.strategy import StrategyClass
 from pomsat.compiler.text import token
 from pomsat.compiler.symbols import SymbolMap, build_map, map_path_for, write_map
+
+#: an instance whose literals take at most this many bytes (8 per literal) is encoded once
+REPLAY_BYTES = 64 << 20
 
 
 @dataclass
@@ -106,7 +111,7 @@ def compile_to_file(
     if pre is None:
         pre = preprocess_for(pomdp, encoding, preprocess_enabled)
     enc = make_encoding(encoding, pomdp, cls, pre, k, symmetry)
-    counter = ClauseCounter(stop)
+    counter = ClauseCounter(stop, keep_bytes=REPLAY_BYTES if feed is None else 0)
     enc.emit(counter)
     info = enc.info()
     comments = [
@@ -125,7 +130,10 @@ def compile_to_file(
     info.num_vars = counter.max_var
     writer = DimacsWriter(out, info.num_vars, counter.clauses, comments, stop=stop)
     try:
-        if feed is None:
+        if feed is None and counter.kept is not None:
+            counter.replay(writer)
+            counter.kept = None
+        elif feed is None:
             enc.emit(writer)
         else:
             tee = _Tee(writer, feed)

@@ -112,15 +112,35 @@ class ClauseSink(Protocol):
 
 
 class ClauseCounter:
-    """A sink that only counts clauses (and literals, for statistics) per family label."""
+    """A sink that only counts clauses (and literals, for statistics) per family label.
 
-    def __init__(self, stop: Callable[[], bool] | None = None) -> None:
+    With ``keep_bytes`` it also keeps a copy of the clauses while they take no more than that
+    many bytes, so that a small instance is written by :meth:`replay` instead of running its
+    encoder a second time (:attr:`kept` is None once the budget is exceeded).
+
+    >>> c = ClauseCounter(keep_bytes=1 << 10); c.block(np.array([[1, -2], [2, 3]]))
+    >>> c.clauses, c.max_var, len(c.kept)
+    (2, 3, 1)
+    """
+
+    def __init__(self, stop: Callable[[], bool] | None = None, keep_bytes: int = 0) -> None:
         self._poll = _Poll(stop)
         self.clauses = 0
         self.literals = 0
         self.max_var = 0  # the header's V: the largest variable that occurs
         self.by_label: dict[str, int] = {}
         self.label = "other"
+        self._budget = keep_bytes
+        self.kept: list[np.ndarray] | None = [] if keep_bytes > 0 else None
+
+    def _keep(self, lits: np.ndarray) -> None:
+        if self.kept is None:
+            return
+        self._budget -= lits.nbytes
+        if self._budget < 0:
+            self.kept = None
+        else:
+            self.kept.append(np.array(lits, dtype=np.int64, copy=True))
 
     def block(self, lits: np.ndarray) -> None:
         n = int(lits.shape[0])
@@ -131,6 +151,7 @@ class ClauseCounter:
         self.literals += n * int(lits.shape[1])
         self.max_var = max(self.max_var, int(np.abs(lits).max()))
         self.by_label[self.label] = self.by_label.get(self.label, 0) + n
+        self._keep(lits)
 
     def clause(self, lits: Sequence[int]) -> None:
         self._poll(1)
@@ -138,6 +159,14 @@ class ClauseCounter:
         self.literals += len(lits)
         self.max_var = max([self.max_var, *(abs(x) for x in lits)])
         self.by_label[self.label] = self.by_label.get(self.label, 0) + 1
+        self._keep(np.array([list(lits)], dtype=np.int64).reshape(1, len(lits)))
+
+    def replay(self, sink: "ClauseSink") -> None:
+        """Send the kept clauses, in their order, to ``sink``."""
+        if self.kept is None:
+            raise RuntimeError("internal error: the clauses were not kept")
+        for lits in self.kept:
+            sink.block(lits)
 
 
 def open_output(path: Path) -> IO[bytes]:

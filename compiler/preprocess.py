@@ -16,6 +16,8 @@ from __future__ import annotations
 from collections import deque
 from dataclasses import dataclass
 
+import numpy as np
+
 from pomsat.compiler.model import Pomdp
 
 UNREACHABLE = 1 << 30
@@ -36,18 +38,49 @@ class Preprocessed:
         return max(1, sum(self.kept) * memory)
 
 
+def _edges(pomdp: Pomdp) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(state, choice, successor) of every transition, from the model's arrays."""
+    t = pomdp.trans
+    s_e, _, t_e = t.edges()
+    per_choice = np.diff(np.frombuffer(t.choice_ptr, dtype=np.int64))
+    return s_e, np.repeat(np.arange(t.num_choices, dtype=np.int64), per_choice), t_e
+
+
+def _backward_bfs(n: int, starts: list[int], src: np.ndarray, dst: np.ndarray) -> list[int]:
+    """BFS distance from every state to ``starts`` over the edges ``src[i] -> dst[i]``."""
+    order = np.argsort(dst, kind="stable")
+    ptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(dst, minlength=n), out=ptr[1:])
+    preds, bounds = src[order].tolist(), ptr.tolist()
+    dist = [UNREACHABLE] * n
+    queue = deque(starts)
+    for t in starts:
+        dist[t] = 0
+    while queue:
+        t = queue.popleft()
+        d = dist[t] + 1
+        for i in range(bounds[t], bounds[t + 1]):
+            s = preds[i]
+            if dist[s] == UNREACHABLE:
+                dist[s] = d
+                queue.append(s)
+    return dist
+
+
 def reachable_states(pomdp: Pomdp) -> list[bool]:
+    t = pomdp.trans
+    sp, cp, succ = t.state_ptr.tolist(), t.choice_ptr.tolist(), t.succ.tolist()
     seen = [False] * pomdp.num_states
     queue = deque(pomdp.initial_support())
     for s in queue:
         seen[s] = True
     while queue:
         s = queue.popleft()
-        for row in pomdp.trans[s].values():
-            for t, _ in row:
-                if not seen[t]:
-                    seen[t] = True
-                    queue.append(t)
+        for k in range(cp[sp[s]], cp[sp[s + 1]]):  # the choices of s are consecutive
+            u = succ[k]
+            if not seen[u]:
+                seen[u] = True
+                queue.append(u)
     return seen
 
 
@@ -58,53 +91,33 @@ def mdp_winning_region(pomdp: Pomdp, within: list[bool]) -> list[bool]:
     whose whole support stays inside the current set.
     """
     n = pomdp.num_states
-    cur = [within[s] and s not in pomdp.avoid for s in range(n)]
-    targets = pomdp.targets
+    is_target = np.zeros(n, dtype=bool)
+    is_target[list(pomdp.targets)] = True
+    is_avoid = np.zeros(n, dtype=bool)
+    is_avoid[list(pomdp.avoid)] = True
+    cur = np.array(within, dtype=bool) & ~is_avoid
+    s_e, c_e, t_e = _edges(pomdp)
+    num_choices = pomdp.trans.num_choices
     while True:
-        preds: list[list[int]] = [[] for _ in range(n)]
-        for s in range(n):
-            if not cur[s] or s in targets:
-                continue
-            for row in pomdp.trans[s].values():
-                if all(cur[t] for t, _ in row):
-                    for t, _ in row:
-                        preds[t].append(s)
-        reach = [False] * n
-        queue = deque(t for t in targets if cur[t])
-        for t in queue:
-            reach[t] = True
-        while queue:
-            t = queue.popleft()
-            for s in preds[t]:
-                if not reach[s]:
-                    reach[s] = True
-                    queue.append(s)
-        if reach == cur:
-            return cur
+        # a choice is safe when its whole support is in the current set
+        leaves = np.bincount(c_e, weights=~cur[t_e], minlength=num_choices) > 0
+        on = ~leaves[c_e] & cur[s_e] & ~is_target[s_e]
+        starts = np.nonzero(cur & is_target)[0].tolist()
+        reach = np.array(_backward_bfs(n, starts, s_e[on], t_e[on])) != UNREACHABLE
+        if np.array_equal(reach, cur):
+            return cur.tolist()
         cur = reach
 
 
 def distances(pomdp: Pomdp, region: list[bool]) -> list[int]:
     """Backward BFS distance to a target over edges inside ``region``."""
     n = pomdp.num_states
-    preds: list[list[int]] = [[] for _ in range(n)]
-    for s in range(n):
-        if region[s] and s not in pomdp.targets:
-            for row in pomdp.trans[s].values():
-                for t, _ in row:
-                    if region[t]:
-                        preds[t].append(s)
-    dist = [UNREACHABLE] * n
-    queue = deque(t for t in pomdp.targets)
-    for t in queue:
-        dist[t] = 0
-    while queue:
-        t = queue.popleft()
-        for s in preds[t]:
-            if dist[s] == UNREACHABLE:
-                dist[s] = dist[t] + 1
-                queue.append(s)
-    return dist
+    inside = np.array(region, dtype=bool)
+    is_target = np.zeros(n, dtype=bool)
+    is_target[list(pomdp.targets)] = True
+    s_e, _, t_e = _edges(pomdp)
+    on = inside[s_e] & ~is_target[s_e] & inside[t_e]
+    return _backward_bfs(n, sorted(pomdp.targets), s_e[on], t_e[on])
 
 
 def preprocess(pomdp: Pomdp, enabled: bool = True) -> Preprocessed:

@@ -17,16 +17,17 @@ from pomsat.compiler.verify import verify
 
 
 #: shrinking may spend this share of the solver's CPU time (at least SHRINK_FLOOR_S): the
-#: answer is the solver's, a smaller strategy is a nicety (RockSample spent 53 % of a task here)
-SHRINK_SHARE = 0.1
-SHRINK_FLOOR_S = 0.25
+#: answer is the solver's, a smaller strategy is a nicety (RockSample spent 53 % of a task here,
+#: and with 0.25 s at least still a tenth of a short one)
+SHRINK_SHARE = 0.05
+SHRINK_FLOOR_S = 0.05
 
 
 def shrink_budget(solver_cpu_s: float | None) -> float:
     """CPU seconds shrinking may take after a solver run of ``solver_cpu_s`` CPU seconds.
 
     >>> shrink_budget(100.0), shrink_budget(0.5), shrink_budget(None)
-    (10.0, 0.25, 0.25)
+    (5.0, 0.05, 0.05)
     """
     return max(SHRINK_FLOOR_S, SHRINK_SHARE * (solver_cpu_s or 0.0))
 

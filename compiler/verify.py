@@ -107,6 +107,10 @@ def verify(pomdp: Pomdp, strategy: Strategy) -> Verdict:
     mu = strategy.memory
     n = pomdp.num_states
     obs, trans = pomdp.obs, pomdp.trans
+    # the model's arrays as lists (fast to index): choices of s are sp[s]:sp[s+1], each with its
+    # action (ca) and successors succ[cp[c]:cp[c+1]]
+    sp, ca, cp, succ = trans.state_ptr.tolist(), trans.choice_action.tolist(), trans.choice_ptr.tolist(), \
+        trans.succ.tolist()
     targets, avoid = pomdp.targets, pomdp.avoid
     sn, an, zn = pomdp.state_names, pomdp.action_names, pomdp.obs_names
     mn = Strategy.memory_name
@@ -142,13 +146,14 @@ def verify(pomdp: Pomdp, strategy: Strategy) -> Verdict:
         acts = act_cache.get(key)
         if acts is None:
             acts = act_cache[key] = strategy.act(m, z)
-        row = trans[s]
-        played = [a for a in acts if a in row]
+        lo = sp[s]
+        enabled = ca[lo:sp[s + 1]]
+        played = [(a, lo + enabled.index(a)) for a in acts if a in enabled]
         if not played:
             defect[p] = f"plays no enabled action (act({mn(m)}, {zn[z]!r}) = {_names(an, acts)})"
             continue
-        for a in played:
-            for t, _prob in row[a]:
+        for a, c in played:
+            for t in succ[cp[c]:cp[c + 1]]:
                 ukey = (m, obs[t], a)
                 nxt = upd_cache.get(ukey)
                 if nxt is None:

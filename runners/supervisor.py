@@ -56,9 +56,11 @@ MB = 1024 * 1024
 
 #: seconds between samples: dense at first (short runs still get a figure), then every 50 ms
 SAMPLE_STEPS = (0.001, 0.001, 0.002, 0.001, 0.005, 0.01, 0.02, 0.05)
-#: a full scan of /proc must not cost more CPU time than this share of the time between scans
-#: (on a host with thousands of processes a scan costs milliseconds)
-SCAN_SHARE = 0.1
+#: a full scan of /proc (the only way to find the run's new processes where the kernel has no
+#: ``/proc/PID/task/TID/children``) must not cost more CPU time than this share of the time
+#: between scans (on a host with thousands of processes a scan costs milliseconds); between
+#: scans only the run's known processes are sampled
+SCAN_SHARE = 0.01
 _CLOCK_TICKS = os.sysconf("SC_CLK_TCK")
 _PAGE = resource.getpagesize()
 _STOP_SIGNALS = (signal.SIGTERM, signal.SIGHUP, signal.SIGINT)
@@ -198,6 +200,7 @@ class Run:
         self.stop: str | None = None
         self.scan_every = SAMPLE_STEPS[-1]
         self.last_scan = 0.0
+        self.members: list[int] = []  # the run's processes found by the last full scan
         self.out_fds: list[int] = []
         self.output_size = 0
 
@@ -219,11 +222,20 @@ class Run:
                     self.peak_hwm = max(self.peak_hwm, _high_water(pid))
             live = sum(info[1] for info in members.values())
             self.cpu = max(self.cpu, live + self._reaped_cpu())
-        else:  # the first milliseconds: the solver alone, cheaply
-            info = _stat(self.pid) if self.solver_status is None else None
-            rss = info[2] if info else 0
-            if info:
-                self.peak_hwm = max(self.peak_hwm, _high_water(self.pid))
+            self.members = [pid for pid, info in members.items() if info[3] != "Z"]
+        else:  # between scans: the processes known, cheaply (at first the solver alone)
+            known = self.members or ([self.pid] if self.solver_status is None else [])
+            rss = 0
+            live = 0.0
+            for pid in known:
+                info = _stat(pid)
+                if info is None or info[3] == "Z":
+                    continue
+                rss += info[2]
+                live += info[1]
+                self.peak_hwm = max(self.peak_hwm, _high_water(pid))
+            if self.members:
+                self.cpu = max(self.cpu, live + self._reaped_cpu())
         self.peak_rss = max(self.peak_rss, rss)
         self.output_size = 0
         for fd in self.out_fds:

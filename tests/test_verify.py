@@ -406,4 +406,4 @@ def test_shrinking_is_bounded_by_its_budget() -> None:
     assert shrink(p, both).act(0, 0) == frozenset({1})  # no budget: one action dropped
     unshrunk = shrink(p, both, budget_s=0.0)
     assert unshrunk.act(0, 0) == frozenset({0, 1}) and verify(p, unshrunk).ok
-    assert shrink_budget(1000.0) == 100.0
+    assert shrink_budget(1000.0) == 50.0

@@ -39,6 +39,8 @@ class FamilyBuilder:
 
     def move(self, state: str, action: str, dist: dict[str, Prob]) -> None:
         """δ(state, action) = dist (successor name -> probability)."""
+        if self.builder.try_add_row(state, action, dist):
+            return
         for succ, p in dist.items():
             self.builder.add_transition(state, action, succ, p)
 
@@ -46,7 +48,7 @@ class FamilyBuilder:
         """Self-loops on every action: the builder drops them while ``state`` is a target or avoid
         state, and they keep the model valid when ``--target``/``--avoid`` specs say otherwise."""
         for action in actions:
-            self.builder.add_transition(state, action, state, 1)
+            self.move(state, action, {state: 1})
 
     def finish(
         self,
