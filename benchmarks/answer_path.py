@@ -69,19 +69,10 @@ def main() -> int:
     rows = []
     with tempfile.TemporaryDirectory() as tmpdir:
         tmp = Path(tmpdir)
-        codes = [("this checkout", checkouts.import_path(checkouts.ROOT, tmp / "this-path"))]
-        tree = None
-        try:
-            if args.baseline:
-                tree = checkouts.checkout(args.baseline, tmp / "baseline")
-                codes.insert(0, (f"baseline {args.baseline}", checkouts.import_path(tree, tmp / "baseline-path")))
+        with checkouts.versions(tmp, args.baseline) as codes:
             for spec, mem in instances:
-                runs: dict[str, list[dict]] = {label: [] for label, _ in codes}
-                for _ in range(args.reps):
-                    for label, path in codes:  # interleaved: both versions share the machine's load
-                        run = one_run(spec, mem, checkouts.env_for(path), extra)
-                        runs[label].append(run)
-                        print(spec, mem, label, json.dumps(run), flush=True)
+                runs = checkouts.interleaved(codes, args.reps, lambda env: one_run(spec, mem, env, extra),
+                                             f"{spec} {mem}")
                 for label, _ in codes:
                     rs = runs[label]
                     med = lambda key: statistics.median(r[key] for r in rs)  # noqa: E731
@@ -90,9 +81,6 @@ def main() -> int:
                                  "task_cpu_s": med("task_cpu_s"), "solver_cpu_s": med("solver_cpu_s"),
                                  "solver_share": med("solver_share"), "wall_s": med("wall_s"),
                                  "attempts": rs[0]["attempts"], "runs": rs})
-        finally:
-            if tree is not None:
-                checkouts.remove(tree)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     meta = {"command": "python benchmarks/answer_path.py " + " ".join(sys.argv[1:]),

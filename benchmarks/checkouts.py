@@ -8,10 +8,13 @@ current folder first on ``sys.path`` (:data:`NEUTRAL_CWD`).
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import tempfile
 from pathlib import Path
+from contextlib import contextmanager
+from typing import Callable, Iterator
 
 ROOT = Path(__file__).resolve().parent.parent
 NEUTRAL_CWD = tempfile.gettempdir()
@@ -42,3 +45,37 @@ def remove(dest: Path) -> None:
 def env_for(path: Path) -> dict[str, str]:
     """The environment of a child that runs the code at ``path`` (from :func:`import_path`)."""
     return dict(os.environ, PYTHONPATH=str(path) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+
+
+def interleaved(codes: list[tuple[str, Path]], reps: int, run: Callable[[dict[str, str]], dict],
+                tag: str = "") -> dict[str, list[dict]]:
+    """``reps`` results of ``run(env)`` per version (label, :func:`import_path` folder), the
+    versions taking turns so that they share the machine's load; each result is printed."""
+    runs: dict[str, list[dict]] = {label: [] for label, _ in codes}
+    for _ in range(reps):
+        for label, path in codes:
+            result = run(env_for(path))
+            runs[label].append(result)
+            print(tag, label, json.dumps(result), flush=True)
+    return runs
+
+
+def short_sha(ref: str) -> str:
+    return subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", ref], capture_output=True, text=True,
+                          check=True).stdout.strip()
+
+
+@contextmanager
+def versions(tmp: Path, baseline: str | None) -> Iterator[list[tuple[str, Path]]]:
+    """[(label, import folder)]: revision ``baseline`` (if given; labelled with its commit) first,
+    then this checkout; the baseline's worktree is removed afterwards."""
+    codes = [("this checkout", import_path(ROOT, tmp / "this-path"))]
+    tree = None
+    try:
+        if baseline:
+            tree = checkout(baseline, tmp / "baseline")
+            codes.insert(0, (f"baseline {short_sha(baseline)}", import_path(tree, tmp / "baseline-path")))
+        yield codes
+    finally:
+        if tree is not None:
+            remove(tree)

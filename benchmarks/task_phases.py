@@ -135,33 +135,19 @@ def main() -> int:
     args = ap.parse_args()
     instances = [(item.rpartition(":")[0], int(item.rpartition(":")[2])) for item in args.instances.split(",")]
     rows = []
-    baseline_sha = None
     with tempfile.TemporaryDirectory() as tmpdir:
         tmp = Path(tmpdir)
-        codes = [("this checkout", checkouts.import_path(checkouts.ROOT, tmp / "this-path"))]
-        tree = None
-        try:
-            if args.baseline:
-                baseline_sha = subprocess.run(["git", "-C", str(checkouts.ROOT), "rev-parse", "--short", args.baseline],
-                                              capture_output=True, text=True, check=True).stdout.strip()
-                tree = checkouts.checkout(args.baseline, tmp / "baseline")
-                codes.insert(0, (f"baseline {baseline_sha}", checkouts.import_path(tree, tmp / "baseline-path")))
+        with checkouts.versions(tmp, args.baseline) as codes:
+            baseline_sha = checkouts.short_sha(args.baseline) if args.baseline else None
             for spec, mem in instances:
-                runs: dict[str, list[dict]] = {label: [] for label, _ in codes}
-                for _ in range(args.reps):
-                    for label, path in codes:  # interleaved: both versions share the machine's load
-                        run = one_run(spec, mem, checkouts.env_for(path), tmp)
-                        runs[label].append(run)
-                        print(spec, mem, label, json.dumps(run), flush=True)
+                runs = checkouts.interleaved(codes, args.reps, lambda env: one_run(spec, mem, env, tmp),
+                                             f"{spec} {mem}")
                 for label, _ in codes:
                     rs = runs[label]
                     med = {c: statistics.median(r[c] for r in rs) for c in COLUMNS}
                     rows.append({"instance": spec, "memory": mem, "code": label,
                                  "answers": sorted({r["answer"] for r in rs}), "attempts": rs[0]["attempts"],
                                  "wall_s": statistics.median(r["wall_s"] for r in rs), **med, "runs": rs})
-        finally:
-            if tree is not None:
-                checkouts.remove(tree)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     meta = {"command": "python benchmarks/task_phases.py " + " ".join(sys.argv[1:]), "baseline": baseline_sha,

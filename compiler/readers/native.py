@@ -29,7 +29,7 @@ import json
 import os
 import re
 from collections.abc import Mapping as _MappingABC
-from typing import Any, Iterator, Mapping, Sequence
+from typing import Any, Callable, Iterator, Mapping, Sequence
 
 import yaml
 
@@ -196,9 +196,19 @@ def _file_members(path: str, offset: int) -> Iterator[tuple[str, Any]]:
             yield key, value
 
 
-def _members(text: str, i: int, seen: set[str] | None) -> Iterator[tuple[str, Any]]:
+def _scan(text: str, i: int) -> tuple[Any, int]:
+    """The JSON value at ``text[i]`` and the position after it."""
+    try:
+        return _SCAN(text, i)
+    except StopIteration as exc:
+        raise _Syntax(exc.value) from None
+
+
+def _members(text: str, i: int, seen: set[str] | None,
+             value_at: Callable[[str, int], tuple[Any, int]] | None = None) -> Iterator[tuple[str, Any]]:
     """(key, value) of the object at ``text[i] == "{"``; with ``seen``, keys are checked to be
-    distinct and the position after the object is the generator's return value."""
+    distinct. ``value_at(key, position)`` reads a value (default: decodes it). The position after
+    the object is the generator's return value."""
     ws = _WS.match
     i = ws(text, i + 1).end()
     if text.startswith("}", i):
@@ -210,14 +220,11 @@ def _members(text: str, i: int, seen: set[str] | None) -> Iterator[tuple[str, An
         i = ws(text, i).end()
         if not text.startswith(":", i):
             raise _Syntax(i)
-        try:
-            value, i = _SCAN(text, ws(text, i + 1).end())
-        except StopIteration as exc:
-            raise _Syntax(exc.value) from None
         if seen is not None:
             if key in seen:
                 raise _Unusual("duplicate key")
             seen.add(key)
+        value, i = (value_at or _scan_at(text))(key, ws(text, i + 1).end())
         yield key, value
         i = ws(text, i).end()
         if text.startswith(",", i):
@@ -228,15 +235,26 @@ def _members(text: str, i: int, seen: set[str] | None) -> Iterator[tuple[str, An
         raise _Syntax(i)
 
 
+def _scan_at(text: str) -> Callable[[str, int], tuple[Any, int]]:
+    return lambda _key, i: _scan(text, i)
+
+
+def _walk(walk: Iterator[tuple[str, Any]], into: dict[str, Any] | None = None) -> int:
+    """Run a :func:`_members` walk to its end (its members into ``into``); the position after."""
+    while True:
+        try:
+            key, value = next(walk)
+        except StopIteration as stop:
+            return stop.value
+        if into is not None:
+            into[key] = value
+
+
 def _skip(text: str, i: int) -> tuple[int, int]:
     """Check the object at ``text[i]`` member by member: (members, position after it)."""
     seen: set[str] = set()
-    walk = _members(text, i, seen)
-    while True:
-        try:
-            next(walk)
-        except StopIteration as stop:
-            return len(seen), stop.value
+    end = _walk(_members(text, i, seen))
+    return len(seen), end
 
 
 def _json_load(text: str, path: str | None = None) -> Any:
@@ -268,36 +286,14 @@ def _json_load(text: str, path: str | None = None) -> Any:
 
 def _top_level(text: str, i: int, data: dict[str, Any]) -> int:
     """Fill ``data`` with the top-level object at ``text[i]``; returns the position after it."""
-    ws = _WS.match
-    i = ws(text, i + 1).end()
-    if text.startswith("}", i):
-        return i + 1
-    while True:
-        if not text.startswith('"', i):
-            raise _Syntax(i)
-        key, i = _STRING(text, i + 1)
-        i = ws(text, i).end()
-        if not text.startswith(":", i):
-            raise _Syntax(i)
-        i = ws(text, i + 1).end()
-        if key in data:
-            raise _Unusual("duplicate key")
-        if key in _LAZY and text.startswith("{", i):
-            count, end = _skip(text, i)
-            data[key] = _Members(text, i, count)
-            i = end
-        else:
-            try:
-                data[key], i = _SCAN(text, i)
-            except StopIteration as exc:
-                raise _Syntax(exc.value) from None
-        i = ws(text, i).end()
-        if text.startswith(",", i):
-            i = ws(text, i + 1).end()
-            continue
-        if text.startswith("}", i):
-            return i + 1
-        raise _Syntax(i)
+
+    def value_at(key: str, j: int) -> tuple[Any, int]:
+        if key in _LAZY and text.startswith("{", j):
+            count, end = _skip(text, j)
+            return _Members(text, j, count), end
+        return _scan(text, j)
+
+    return _walk(_members(text, i, set(), value_at), data)
 
 
 class _FastYamlLoader(_Loader):  # type: ignore[misc, valid-type]
