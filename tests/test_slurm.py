@@ -285,3 +285,26 @@ def test_packed_elements_and_passed_through_options(slurm: SlurmCluster, tmp_pat
     logs = sorted(p.name for p in (run_dir / "logs").glob("*.out"))
     assert logs == [f"{job}_0.out", f"{job}_1.out", f"{job}_2.out"]
     assert (run_dir / "logs" / f"{job}_2.out").read_text().count("pomsat task ") == 2
+
+
+def test_calibration_rounds_as_arrays(slurm: SlurmCluster, tmp_path: Path) -> None:  # noqa: F811
+    """``instances --calibrate --slurm``: each round is submitted with ``pomsat array``, merged with
+    ``pomsat collect``, and the next call plans from the merged records until the family is written."""
+    suite = tmp_path / "cal.yaml"
+    suite.write_text("name: cal-slurm\nlimits: {time_s: 60}\ninstances: [escape:3, corridor:5]\n"
+                     "configurations:\n  - {name: ml, solver: kissat, encoding: rank, strategy: memoryless}\n")
+    out, results = tmp_path / "family", tmp_path / "results"
+    args = ("instances", str(suite), "-o", str(out), "--calibrate", "--window", "0:30", "--per-track", "2",
+            "--max-points", "2", "--slurm", "--results", str(results), "-q")
+    for number in (1, 2):
+        step = pomsat(slurm, *args)
+        round_file = out / "calibration" / f"round-{number:03d}.yaml"
+        assert f"next round: {round_file}" in step.stdout
+        run_dir = tmp_path / f"run{number}"
+        pomsat(slurm, "array", str(round_file), "--out", str(run_dir))
+        wait_until_gone(slurm, job_ids(run_dir), [])
+        summary = collect(slurm, run_dir, results)
+        assert summary["counts"]["done"] == 2 and summary["merged"]["added"] == 2, summary
+    last = pomsat(slurm, *args, timeout=300)
+    assert "next round" not in last.stdout and "wrote 4 instances" in last.stdout, last.stdout
+    assert len(records_by_id(results / "cal-slurm-calibration")) == 4
