@@ -221,3 +221,27 @@ def test_a_partner_must_be_incremental() -> None:
     with pytest.raises(UsageError, match="not incremental"):
         solve(load_model("hallway:HW1"), request(StrategyClass("fsc", 2, "paper"), "kissat", jobs=2,
                                                  partner="minisat"))
+
+
+def test_a_suite_runs_the_incremental_solver(tmp_path: Path) -> None:
+    """Suites name the incremental solver like any other."""
+    suite = tmp_path / "suite.yaml"
+    suite.write_text(f"""
+name: inc
+limits: {{time_s: 120}}
+instances:
+  - {{model: {ROOT}/examples/paper-m3.yaml, expected: winning}}
+  - {{model: corridor:5, expected: no-strategy}}
+  - {{model: 'hallway:HW1', expected: winning}}
+configurations:
+  - {{name: inc-fsc2, solver: pysat-cadical-inc, strategy: fsc, memory: 2, controller: paper}}
+""")
+    results = tmp_path / "results"
+    proc = subprocess.run([sys.executable, "-m", "pomsat", "bench", str(suite), "--jobs", "1",
+                           "--results", str(results)], capture_output=True, text=True, timeout=600, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    records = [json.loads(p.read_text()) for p in sorted((results / "inc" / "records").glob("*.json"))]
+    assert len(records) == 3
+    for rec in records:
+        assert rec["solver"]["name"] == "pysat-cadical-inc"
+        assert rec["verdict"] == "right", rec
