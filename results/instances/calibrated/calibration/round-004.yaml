@@ -1,0 +1,48 @@
+# written by pomsat instances --calibrate: the candidates of one round (instances-calibrated.yaml)
+name: instances-calibrated-calibration
+description: calibration of instances-calibrated into the window 1:10 s
+limits:
+  time_s: 20.0
+  mem_mb: 6144
+instances:
+- model: hallway:HW1,free_cells=3015
+  name: hallway.free_cells-3015
+  params: {}
+- model: escape:3,size=12
+  name: escape.size-12
+  params: {}
+- model: rocksample:RS4,rocks=7
+  name: rocksample.rocks-7
+  params: {}
+configurations:
+- name: blind.kissat
+  solver: kissat
+  encoding: rank
+  controller: paper
+  strategy: fsc
+  memory: 1
+  deterministic: false
+  preprocess: true
+  symmetry: true
+  only:
+  - hallway.free_cells-3015
+- name: ml.kissat
+  solver: kissat
+  encoding: rank
+  controller: obs
+  strategy: memoryless
+  deterministic: false
+  preprocess: true
+  symmetry: true
+  only:
+  - escape.size-12
+- name: det-ml.kissat
+  solver: kissat
+  encoding: rank
+  controller: obs
+  strategy: memoryless
+  deterministic: true
+  preprocess: true
+  symmetry: true
+  only:
+  - rocksample.rocks-7
