@@ -5,7 +5,7 @@ script writes a seeded random POMDP in the native format (60,000 states, 3 actio
 each: 360,000 transitions; probabilities mix ``p/q`` strings, integers and decimals), then measures,
 each in a fresh process, REPS times:
 
-* ``load``: ``compiler.load.load_model`` alone (wall time, peak RSS from wait4);
+* ``load``: ``compiler.load.load_model`` alone (CPU and wall time, peak RSS: the process's VmHWM);
 * ``compile``: ``pomsat compile MODEL -o X.cnf --json`` end to end (wall, clauses/s, peak RSS).
 
 With ``--baseline REF`` the same measurements are taken with the code of git revision REF (checked
@@ -81,7 +81,8 @@ _LOAD = (
     "import pomsat.compiler.readers.native as nat; "
     "print(json.dumps({'load_s': time.perf_counter() - t, 'load_call_cpu_s': c, 'states': m.num_states, "
     "'code': nat.__file__, "
-    "'transitions': sum(len(r) for row in m.trans for r in row.values())}))"
+    "'transitions': sum(len(r) for row in m.trans for r in row.values()), "
+    "'hwm_mb': int(open('/proc/self/status').read().split('VmHWM:')[1].split()[0]) / 1024}))"
 )
 
 
@@ -108,7 +109,8 @@ def measure(model: Path, code: Path, reps: int, tmp: Path, label: str, compile_a
     loads, compiles = [], []
     for _ in range(reps):
         summary, wall, rss = _run_rusage([sys.executable, "-c", _LOAD, str(model)], env)
-        loads.append({"wall_s": wall, "load_s": summary["load_s"], "cpu_s": summary["cpu_s"], "peak_rss_mb": rss,
+        loads.append({"wall_s": wall, "load_s": summary["load_s"], "cpu_s": summary["cpu_s"], "maxrss_mb": rss,
+                      "peak_rss_mb": summary["hwm_mb"],
                       "load_call_cpu_s": summary["load_call_cpu_s"],
                       "code": summary["code"]})
         if len(compiles) >= compile_reps:
@@ -129,6 +131,7 @@ def measure(model: Path, code: Path, reps: int, tmp: Path, label: str, compile_a
         "load_cpu_s": med(loads, "cpu_s"),
         "load_call_cpu_s": med(loads, "load_call_cpu_s"),
         "load_peak_rss_mb": med(loads, "peak_rss_mb"),
+        "load_maxrss_mb": med(loads, "maxrss_mb"),
         "runs": {"load": loads, "compile": compiles},
     }
     if compiles:  # --compile-reps 0: loads only
@@ -164,7 +167,10 @@ def main() -> int:
     with tempfile.TemporaryDirectory() as tmpdir:
         tmp = Path(tmpdir)
         model = tmp / "big.json"
-        write_model(model, args.states)
+        # written by a child: the model's dicts would stay in this process's heap, and a child's
+        # wait4 peak counts the copy of this process it was before exec
+        subprocess.run([sys.executable, __file__, "--write-only", str(model), "--states", str(args.states)],
+                       check=True)
         size_mb = model.stat().st_size / 2**20
         rows = []
         tree = None
@@ -172,7 +178,8 @@ def main() -> int:
             if args.baseline:
                 tree = checkouts.checkout(args.baseline, tmp / "baseline")
                 rows.append(measure(model, checkouts.import_path(tree, tmp / "baseline-path"), args.reps, tmp,
-                                    f"baseline {args.baseline}", compile_args, args.compile_reps))
+                                    f"baseline {checkouts.short_sha(args.baseline)}", compile_args,
+                                    args.compile_reps))
             rows.append(measure(model, checkouts.import_path(ROOT, tmp / "this-path"), args.reps, tmp,
                                 "this checkout", compile_args, args.compile_reps))
         finally:
@@ -189,12 +196,14 @@ def main() -> int:
         f"Command: `{meta['command']}`  ",
         f"Machine: {meta['machine']}, {meta['date']} (shared with other jobs: noisy)  ",
         f"Model: {args.states:,} states, {args.states * 6:,} transitions, {size_mb:.1f} MB JSON. "
-        f"Medians of {args.reps} loads and {args.compile_reps} compiles, each in a fresh process; CPU time (user + system) and peak RSS "
+        f"Medians of {args.reps} loads and {args.compile_reps} compiles, each in a fresh process; CPU time (user + system) "
         "of that process from wait4 (the machine is shared: wall times are noisy, CPU times less so); "
-        "load_model CPU: the call alone (process_time), without starting Python and importing pomsat.\n",
-        "| code | load_model CPU s | load process CPU s | load wall s | load peak RSS MB | RSS / file | compile end-to-end CPU s | wall s | clauses "
-        "| clauses per CPU s end to end | compile peak RSS MB |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "load_model CPU: the call alone (process_time), without starting Python and importing pomsat; load peak RSS: "
+        "the loading process's VmHWM after it loaded (wait4's ru_maxrss beside it also counts the copy of the benchmark "
+        "the child was before exec); compile peak RSS: wait4's ru_maxrss.\n",
+        "| code | load_model CPU s | load process CPU s | load wall s | load peak RSS MB | RSS / file | wait4 maxrss MB "
+        "| compile end-to-end CPU s | wall s | clauses | clauses per CPU s end to end | compile peak RSS MB |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rows:
         comp = (f"{r['compile_cpu_s']:.2f} | {r['compile_wall_s']:.2f} | {r['clauses']:,} | "
@@ -202,7 +211,7 @@ def main() -> int:
             "- | - | - | - | - |"
         lines.append(
             f"| {r['code']} | {r['load_call_cpu_s']:.2f} | {r['load_cpu_s']:.2f} | {r['load_wall_s']:.2f} | "
-            f"{r['load_peak_rss_mb']:.0f} | {r['load_peak_rss_mb'] / size_mb:.1f} | " + comp
+            f"{r['load_peak_rss_mb']:.0f} | {r['load_peak_rss_mb'] / size_mb:.1f} | {r['load_maxrss_mb']:.0f} | " + comp
         )
     Path(str(out) + ".md").write_text("\n".join(lines) + "\n")
     print(f"wrote {out}.md and {out}.json")

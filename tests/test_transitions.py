@@ -140,3 +140,26 @@ def test_loading_a_big_json_model_makes_no_python_object_per_transition(tmp_path
     made = len(gc.get_objects()) - before
     assert p.trans.num_transitions > 30_000 and transitions > 30_000
     assert made < 2_000, f"{made} container objects kept for {p.trans.num_transitions} transitions"
+
+
+def test_a_drn_model_is_read_into_arrays_and_repeated_successors_still_add_up(tmp_path: Path) -> None:
+    from pomsat.compiler.writers import write_drn
+
+    big = tmp_path / "big.drn"
+    write_drn(from_dict(_model(20_000)), big)
+    gc.collect()
+    before = len(gc.get_objects())
+    p = load_model(str(big), targets=["label:goal"])
+    gc.collect()
+    assert p.trans.num_transitions > 30_000 and len(gc.get_objects()) - before < 2_000
+    # one choice listing a successor twice: the entries add up (then the sum is checked)
+    text = ("@type: POMDP\n@nr_states\n2\n@nr_choices\n2\n@model\nstate 0 {0} init\naction go\n"
+            "0 : 0.25\n0 : 0.25\n1 : 0.5\nstate 1 {1} goal\naction go\n1 : 1\n")
+    small = tmp_path / "twice.drn"
+    small.write_text(text)
+    q = load_model(str(small), targets=["label:goal"])
+    assert q.trans[0][0] == ((0, 0.5), (1, 0.5))
+    small.write_text(text.replace("1 : 0.5\n", "1 : 0.75\n", 1))
+    with pytest.raises(ModelError, match="sum to 1.25") as err:
+        load_model(str(small), targets=["label:goal"])
+    assert err.value.line is not None

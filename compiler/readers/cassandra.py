@@ -566,6 +566,9 @@ def _split(t: _Tables, path: str | None, targets: Sequence[str], avoid: Sequence
             rows.append((aname, out))
         for c in live:
             for aname, out in rows:
+                dist = dict(out)
+                if len(dist) == len(out) and b.try_add_row(c, aname, dist):
+                    continue  # one row, into the builder's arrays
                 for succ, p in out:
                     b.add_transition(c, aname, succ, p)
     return b.build()

@@ -199,12 +199,38 @@ class _DrnParser:
         placeholders = self.placeholders
         add = b.add_transition
         probs: dict[str, Fraction | float] = {}
+        # the current choice's transitions: given to the builder as one row (arrays, no Python
+        # object per transition) when it is complete; entry by entry, with their lines, when the
+        # row needs the checks (a successor twice, out of range, a wrong sum)
+        row: dict[str, Fraction | float] = {}
+        entries: list[tuple[str, Fraction | float, int]] = []
+        choice_line = 0
+
+        def flush() -> None:
+            if action is None or state is None:
+                return
+            if len(row) == len(entries) and entries and b.try_add_row(state, action, row):
+                row.clear()
+                entries.clear()
+                return
+            b.enable_action(state, action, choice_line)
+            for succ_, value_, line_ in entries:
+                try:
+                    add(state, action, succ_, value_, line_)
+                except ModelError:
+                    if int(succ_) >= n:
+                        raise ModelError(f"successor {succ_} is out of range (@nr_states is {n}: expected 0..{n - 1})",
+                                         self.path, line_) from None
+                    raise
+            row.clear()
+            entries.clear()
 
         for lineno, raw in it:
             line = raw.strip()
             if not line or line.startswith("//"):
                 continue
             if line.startswith("state "):
+                flush()
                 err.line = lineno
                 state, obs, labs = self.state_line(line[6:], pomdp)
                 if not (0 <= int(state) < n):
@@ -222,6 +248,7 @@ class _DrnParser:
                 action = None
                 actions_here = set()
             elif line.startswith("action ") or line == "action":
+                flush()
                 err.line = lineno
                 if state is None:
                     raise err("an action line before the first state line (expected `state N ...`)")
@@ -234,7 +261,7 @@ class _DrnParser:
                 actions_here.add(action)
                 has_action.add(state)
                 choices += 1
-                b.enable_action(state, action, lineno)
+                choice_line = lineno
             else:
                 succ, sep, prob = line.partition(":")
                 if not sep:
@@ -258,14 +285,9 @@ class _DrnParser:
                 value = probs.get(prob)
                 if value is None:  # probability texts repeat a lot: parse each once
                     value = probs[prob] = self.probability(prob, lineno)
-                try:
-                    add(state, action, succ, value, lineno)
-                except ModelError:
-                    if int(succ) >= n:
-                        raise ModelError(
-                            f"successor {succ} is out of range (@nr_states is {n}: expected 0..{n - 1})", self.path, lineno
-                        ) from None
-                    raise
+                row[succ] = value
+                entries.append((succ, value, lineno))
+        flush()
 
         err.line = None
         if len(state_line) != n:

@@ -308,8 +308,12 @@ def read(path: str, targets: Sequence[str] = (), avoid: Sequence[str] = (), *,
                               "one action per label in a state (give the commands distinct labels)",
                               second)
             here[name] = c
-            for entry in matrix.get_row(c):
-                b.add_transition(names[s], name, names[entry.column], _probability(entry.value), choice_line(c))
+            entries = [(names[entry.column], _probability(entry.value)) for entry in matrix.get_row(c)]
+            dist = dict(entries)
+            if len(dist) == len(entries) and b.try_add_row(names[s], name, dist):
+                continue  # one row, into the builder's arrays
+            for succ, p in entries:
+                b.add_transition(names[s], name, succ, p, choice_line(c))
         actions_of.append(here)
 
     init = sorted(int(s) for s in model.initial_states)
