@@ -11,9 +11,10 @@ everything inside shrinking (its verifier calls) counts as shrinking. Per run:
 
 * ``main``: the pomsat process's CPU time; ``start``: before the command ran (the interpreter,
   imports, argument parsing); each phase; ``other``: the rest of the process;
-* ``solver``: the solver processes' CPU time (the record's attempts, measured by the supervisors);
-  ``supervisors``: the children's CPU time minus the solvers';
-* ``share``: solver / (main + children).
+* ``solver``: the CPU time of the solver runs that answered (the record's attempts, measured by
+  the supervisors); ``race partner``: that of the runs the k race killed (the record's ``race``);
+  ``supervisors``: the children's CPU time minus both;
+* ``share``: solver / (main + children); ``share with partner``: (solver + race partner) / the same.
 
 With ``--baseline REF`` git revision REF runs in the same loop (interleaved).
 
@@ -113,17 +114,21 @@ def one_run(spec: str, memory: int, env: dict[str, str], tmp: Path) -> dict:
     rec = json.loads(proc.stdout)
     got = json.loads(stats.read_text())
     solver = sum(a.get("cpu_s") or 0.0 for a in rec.get("attempts", []))
+    killed = sum(k.get("cpu_s") or 0.0 for r in rec.get("race") or [] for k in r.get("killed") or [])
     phases = {name: got["phases"].get(name, 0.0) for _, _, name in PHASES}
     measured = got["start"] + sum(phases.values())
     row = {"answer": rec["answer"], "wall_s": wall, "main_s": got["main"], "start_s": got["start"], **phases,
-           "other_s": got["main"] - measured, "solver_s": solver, "supervisors_s": got["children"] - solver,
+           "other_s": got["main"] - measured, "solver_s": solver, "partner_s": killed,
+           "supervisors_s": got["children"] - solver - killed,
            "attempts": [(a.get("k"), a.get("status")) for a in rec.get("attempts", [])]}
     row["task_s"] = got["main"] + got["children"]
     row["share"] = solver / row["task_s"] if row["task_s"] else None
+    row["share_all"] = (solver + killed) / row["task_s"] if row["task_s"] else None
     return row
 
 
-COLUMNS = ["task_s", "solver_s", "share", "start_s", *[name for _, _, name in PHASES], "other_s", "supervisors_s"]
+COLUMNS = ["task_s", "solver_s", "share", "partner_s", "share_all", "start_s", *[name for _, _, name in PHASES],
+           "other_s", "supervisors_s"]
 
 
 def main() -> int:
@@ -154,7 +159,8 @@ def main() -> int:
             "machine": f"{platform.node()} {platform.machine()} {os.cpu_count()} cores, Python {platform.python_version()}",
             "date": time.strftime("%Y-%m-%d %H:%M:%S"), "load_average": os.getloadavg()}
     Path(str(out) + ".json").write_text(json.dumps({"meta": meta, "rows": rows}, indent=1))
-    head = ["instance", "μ", "code", "answer", "task CPU s", "solver s", "solver share", "start+imports",
+    head = ["instance", "μ", "code", "answer", "task CPU s", "solver s", "solver share", "race partner s",
+            "share with partner", "start+imports",
             *[name for _, _, name in PHASES], "other (main)", "supervisors", "wall s"]
     lines = ["# Where a solve task's CPU time goes, phase by phase\n", f"Command: `{meta['command']}`  ",
              f"Machine: {meta['machine']}, {meta['date']}, load average {meta['load_average'][0]:.1f} "
@@ -164,7 +170,8 @@ def main() -> int:
              "| " + " | ".join(head) + " |", "|" + "---|" * 4 + "---:|" * (len(head) - 4)]
     for r in rows:
         cells = [r["instance"], str(r["memory"]), r["code"], ", ".join(r["answers"]), f"{r['task_s']:.2f}",
-                 f"{r['solver_s']:.2f}", f"{r['share']:.0%}", f"{r['start_s']:.2f}",
+                 f"{r['solver_s']:.2f}", f"{r['share']:.0%}", f"{r['partner_s']:.2f}", f"{r['share_all']:.0%}",
+                 f"{r['start_s']:.2f}",
                  *[f"{r[name]:.2f}" for _, _, name in PHASES], f"{r['other_s']:.2f}", f"{r['supervisors_s']:.2f}",
                  f"{r['wall_s']:.1f}"]
         lines.append("| " + " | ".join(cells) + " |")

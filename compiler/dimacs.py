@@ -64,7 +64,7 @@ def format_block(lits: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """DIMACS text of equal-width clauses as a byte array, and the positions of its newlines.
 
     Vectorised: every literal gets a fixed-width cell (sign, digits, space) filled a decimal
-    digit at a time, then the cells' unused bytes are dropped; 1.4-1.6 times faster than one
+    digit at a time, then the cells' unused bytes are dropped; 1.5-2 times faster than one
     Python ``%`` per literal, which was most of a big ``pomsat compile``'s time.
 
     >>> text, ends = format_block(np.array([[1, -23], [-4, 560]]))
@@ -80,25 +80,25 @@ def format_block(lits: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     while digits < len(_POW10) and top >= _POW10[digits]:
         digits += 1
     cell = digits + 2
-    text = np.empty((n, w, cell), dtype=np.uint8)
+    planes = np.empty((cell, n, w), dtype=np.uint8)  # one contiguous plane per byte of a cell
+    shown = np.empty((cell, n, w), dtype=bool)
     rest = a.astype(np.uint32) if top < 1 << 32 else a.astype(np.uint64)
     for k in range(digits):  # the last digit first
         q = rest // 10
-        text[:, :, digits - k] = rest - q * 10 + 48
+        np.add(rest - q * 10, 48, out=planes[digits - k], casting="unsafe")
         rest = q
-    text[:, :, 0] = 45  # "-"
-    text[:, :, digits + 1] = 32  # " "
-    shown = np.empty((n, w, cell), dtype=bool)
-    shown[:, :, 0] = lits < 0
-    shown[:, :, digits] = shown[:, :, digits + 1] = True
-    for j in range(1, digits):  # digit column digits - j is written when the literal has > j digits
-        shown[:, :, digits - j] = a >= _POW10[j]
+    planes[0] = 45  # "-"
+    planes[digits + 1] = 32  # " "
+    np.less(lits, 0, out=shown[0])
+    shown[digits] = shown[digits + 1] = True
+    for j in range(1, digits):  # digit plane digits - j is written when the literal has > j digits
+        np.greater_equal(a, _POW10[j], out=shown[digits - j])
     lines = np.empty((n, w * cell + 2), dtype=np.uint8)
-    lines[:, :-2] = text.reshape(n, -1)
+    lines[:, :-2].reshape(n, w, cell)[...] = planes.transpose(1, 2, 0)
     lines[:, -2] = 48  # "0"
     lines[:, -1] = 10  # newline
     keep = np.empty(lines.shape, dtype=bool)
-    keep[:, :-2] = shown.reshape(n, -1)
+    keep[:, :-2].reshape(n, w, cell)[...] = shown.transpose(1, 2, 0)
     keep[:, -2:] = True
     return lines[keep], np.cumsum(keep.sum(axis=1)) - 1
 
