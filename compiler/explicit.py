@@ -288,7 +288,8 @@ class _Search:
         initial = set(self.initial)
 
         def remove(start: list[int]) -> None:
-            stack = [b for b in start if alive[b]]
+            # a dead support starts out not alive, yet its predecessors must lose the actions into it
+            stack = list(dict.fromkeys(start))
             for b in stack:
                 alive[b] = False
             while stack:

@@ -245,6 +245,32 @@ def test_nothing_propagates_out_of_a_target() -> None:
     assert r.winning and r.supports == 2  # {L} is never explored
 
 
+def test_a_support_with_no_common_safe_action_loses_its_predecessors_too() -> None:
+    """s0 -a-> G or {y1, y2} (one observation): y1 wins only by b, y2 only by c, so the support
+    {y1, y2} has no safe action and loses, and so does s0, whose only action may lead there.
+    (The fixpoint once pruned predecessors only of supports it removed itself, not of supports
+    born dead: it called s0 winning, and building the witness failed.)"""
+    b = PomdpBuilder(name="no-common-action")
+    b.add_transition("s0", "a", "G", "1/2")
+    b.add_transition("s0", "a", "y1", "1/4")
+    b.add_transition("s0", "a", "y2", "1/4")
+    for y, good, bad in (("y1", "b", "c"), ("y2", "c", "b")):
+        b.add_transition(y, good, "G", 1)
+        b.add_transition(y, bad, "X", 1)
+    for state, obs in (("s0", "start"), ("y1", "fork"), ("y2", "fork"), ("G", "goal"), ("X", "crash")):
+        b.set_observation(state, obs)
+    b.set_initial({"s0": 1})
+    b.add_target("G")
+    b.add_avoid("X")
+    p = b.build()
+    assert not check_explicit_answer(p)  # losing, and the reference implementation agrees
+    from pomsat.compiler.families import generate_spec
+
+    refuel = generate_spec("refuel", "5-6")  # the gridworld where it showed
+    r = explicit(refuel)
+    assert r.winning and r.strategy is not None and verify(refuel, r.strategy).ok
+
+
 def test_avoid_states_lose() -> None:
     b = PomdpBuilder(name="avoid")
     b.add_transition("s0", "a", "G", "1/2")
