@@ -13,12 +13,20 @@ the other (never two at once on the shared machine), each under the same wall li
 * **explicit**: ``pomsat explicit FILE.drn … --json``, the belief-support algorithm with its
   verified witness, the whole process.
 
+Every child runs with Python's bytecode cache allowed (``PYTHONDONTWRITEBYTECODE`` is dropped
+from the environment, and one warm-up call of each tool writes the caches first), as an installed
+package runs: stormpy's files come compiled from its wheel, and pomsat's should not be compiled
+afresh in every timed process either.
+
 Medians of ``--reps`` runs; a configuration whose first run hits the wall limit is run
 ``--timeout-reps`` times in all (default 1; the table says how many runs each median has).
 Every row is checked for contradictions (Storm "yes" against a pomsat no-strategy, pomsat's
 default path against the explicit algorithm); they are listed under the table, and the command
 exits 1 if there is one. ``--before CSV``: an earlier ``table.csv``, whose pomsat column is shown
-beside the new one. Writes ``table.md``, ``table.csv`` and ``cactus.png`` under ``--out``
+beside the new one; ``--ref REV --tools pomsat`` measures git revision REV's pomsat (a temporary
+worktree first on the children's ``PYTHONPATH``, :mod:`checkouts`), which is how the "before"
+column is measured on the same machine, in the same conditions; ``--rewrite`` only rewrites
+``table.md`` and ``cactus.png`` from ``table.csv`` (e.g. with another ``--before``). Writes ``table.md``, ``table.csv`` and ``cactus.png`` under ``--out``
 (default ``results/vs-storm``). stormpy is optional (the ``prism`` extra); without it the Storm
 column says ``no stormpy``.
 
@@ -43,6 +51,11 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from pomsat.runners.storm_search import TIMEOUT, storm_qualitative  # noqa: E402
+
+import checkouts  # noqa: E402  (benchmarks/checkouts.py)
+
+#: the children's environment and folder when ``--ref`` measures another revision's pomsat
+_CHILD: dict[str, object] = {"env": None, "cwd": None}
 
 #: the CAV'21 parameters as far as we know them, smaller instances first
 INSTANCES = ["obstacle:6", "obstacle:8", "intercept:5-1", "evade:4-1", "refuel:6-8", "rocks:4",
@@ -91,7 +104,8 @@ def contradictions(row: dict[str, object]) -> list[str]:
 def run_pomsat(cmd: list[str], limit: float) -> tuple[str, float, str]:
     """(answer, wall seconds, detail) of one pomsat process killed at ``limit``."""
     start = time.monotonic()
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            env=_CHILD["env"], cwd=_CHILD["cwd"])  # type: ignore[arg-type]
     try:
         out, err = proc.communicate(timeout=limit)
     except subprocess.TimeoutExpired:
@@ -137,6 +151,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--timeout-reps", type=int, default=1, help="runs of a configuration whose first run hit the limit")
     ap.add_argument("--all", action="store_true", help="every preset of the six families")
     ap.add_argument("--before", default=None, metavar="CSV", help="an earlier table.csv to show beside")
+    ap.add_argument("--tools", default=",".join(TOOLS), help="which of storm,pomsat,explicit to run")
+    ap.add_argument("--ref", default=None, metavar="REV", help="run git revision REV's pomsat (the before column)")
+    ap.add_argument("--rewrite", action="store_true", help="only rewrite table.md and cactus.png from table.csv")
     ap.add_argument("--out", default=str(ROOT / "results" / "vs-storm"))
     ap.add_argument("instances", nargs="*")
     args = ap.parse_args(argv)
@@ -147,6 +164,30 @@ def main(argv: list[str] | None = None) -> int:
             before = {r["instance"]: r for r in csv.DictReader(fh)}
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    if args.rewrite:
+        with (out / "table.csv").open(newline="") as fh:
+            old_rows: list[dict[str, object]] = list(csv.DictReader(fh))
+        for r in old_rows:
+            prev = before.get(str(r["instance"]))
+            r["before_answer"] = prev["pomsat_answer"] if prev else ""
+            r["before_s"] = prev["pomsat_s"] if prev else ""
+            r["before_detail"] = prev["pomsat_detail"] if prev else ""
+        write(out, old_rows, args)
+        return 0
+    tools = [t for t in args.tools.split(",") if t]
+    tree = None
+    if args.ref:
+        tmp = Path(tempfile.mkdtemp(prefix="vs-storm-ref-"))
+        tree = checkouts.checkout(args.ref, tmp / "tree")
+        _CHILD.update(env=checkouts.env_for(checkouts.import_path(tree, tmp / "path")), cwd=checkouts.NEUTRAL_CWD)
+    os.environ.pop("PYTHONDONTWRITEBYTECODE", None)  # the children cache bytecode, as installed packages do
+    warm_drn = Path(tempfile.mkdtemp(prefix="vs-storm-warm-")) / "warm.drn"
+    subprocess.run([sys.executable, "-m", "pomsat", "generate", "obstacle:4", "-o", str(warm_drn)], check=True,
+                   capture_output=True)
+    model = [str(warm_drn), "--target", "label:goal", "--avoid", "label:avoid"]
+    for warm in (["solve", *model, "-q"], ["solve", *model, "-q", "--strategy", "memoryless"], ["explicit", *model]):
+        subprocess.run([sys.executable, "-m", "pomsat", *warm], check=True, capture_output=True)
+    subprocess.run([sys.executable, "-c", "import pomsat.runners.storm_search, stormpy.pomdp"], capture_output=True)
     drn_dir = Path(tempfile.mkdtemp(prefix="vs-storm-"))  # regenerated by pomsat generate, not kept
     rows: list[dict[str, object]] = []
     for spec in args.instances:
@@ -156,6 +197,9 @@ def main(argv: list[str] | None = None) -> int:
         states = sum(1 for line in drn.open() if line.startswith("state "))
         row: dict[str, object] = {"instance": spec, "states": states}
         for tool in TOOLS:
+            if tool not in tools:
+                row.update({f"{tool}_answer": "not run", f"{tool}_s": "", f"{tool}_runs": 0, f"{tool}_detail": ""})
+                continue
             answers, times, details = [], [], []
             for rep in range(args.reps):
                 a, t, d = one_run(tool, drn, args.limit, args.budget)
@@ -176,6 +220,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{spec}: CONTRADICTION: {row['contradictions']}", flush=True)
         rows.append(row)
         write(out, rows, args)
+    if tree is not None:
+        checkouts.remove(tree)
     return 1 if any(r["contradictions"] for r in rows) else 0
 
 
@@ -186,7 +232,8 @@ def write(out: Path, rows: list[dict[str, object]], args: argparse.Namespace) ->
         w.writerows(rows)
     cmd = (f"python benchmarks/vs_storm.py --limit {args.limit:g} --budget {args.budget:g} --reps {args.reps}"
            + (f" --timeout-reps {args.timeout_reps}" if args.timeout_reps != 1 else "")
-           + (" --all" if args.all else "") + (f" --before {args.before}" if args.before else ""))
+           + (" --all" if args.all else "") + (f" --before {args.before}" if args.before else "")
+           + (f" --ref {args.ref}" if args.ref else "") + (f" --tools {args.tools}" if args.tools != ",".join(TOOLS) else ""))
     lines = [f"Command: `{cmd}` (wall limit {args.limit:g} s per run; medians of up to {args.reps} runs, "
              f"runs in brackets; a configuration whose first run hit the limit is run {args.timeout_reps} "
              "time(s) in all). The machine is shared (2 cores, other jobs running): the figures are noisy.", ""]
@@ -207,10 +254,15 @@ def write(out: Path, rows: list[dict[str, object]], args: argparse.Namespace) ->
         lines.append("| " + " | ".join(cells) + " |")
     yes = [r for r in rows if r["storm_answer"] == "yes"]
     fast = [r for r in yes if r["pomsat_answer"] == "winning" and float(r["pomsat_s"]) <= float(r["storm_s"])]  # type: ignore[arg-type]
+    if args.before:
+        fast_before = [r for r in yes if r["before_answer"] == "winning"
+                       and float(r["before_s"]) <= float(r["storm_s"])]  # type: ignore[arg-type]
     bad = [f"{r['instance']}: {r['contradictions']}" for r in rows if r["contradictions"]]
     lines += ["", f"Storm says yes on {len(yes)} of {len(rows)} instances; pomsat's default path is winning "
               f"(verified) on {sum(r['pomsat_answer'] == 'winning' for r in yes)} of them and at least as fast "
-              f"(median wall time) on {len(fast)} ({100 * len(fast) / max(1, len(yes)):.0f} %).",
+              f"(median wall time) on {len(fast)} ({100 * len(fast) / max(1, len(yes)):.0f} %)"
+              + (f"; before: {len(fast_before)} ({100 * len(fast_before) / max(1, len(yes)):.0f} %)." if args.before
+                 else "."),
               "Contradictions between Storm, pomsat's default path and the explicit algorithm: "
               + ("; ".join(bad) if bad else "none.")]
     (out / "table.md").write_text("\n".join(lines) + "\n")
@@ -223,8 +275,12 @@ def write(out: Path, rows: list[dict[str, object]], args: argparse.Namespace) ->
     fig, ax = plt.subplots(figsize=(6, 4))
     for tool in TOOLS:
         solved = sorted(float(r[f"{tool}_s"]) for r in rows  # type: ignore[arg-type]
-                        if str(r[f"{tool}_answer"]) in ("yes", "winning", "no-strategy"))
+                        if str(r[f"{tool}_answer"]) in ("yes", "winning", "no-strategy", "losing"))
         ax.step(range(1, len(solved) + 1), solved, where="post", marker="o", label=tool)
+    if args.before:
+        solved = sorted(float(r["before_s"]) for r in rows  # type: ignore[arg-type]
+                        if str(r["before_answer"]) in ("winning", "no-strategy"))
+        ax.step(range(1, len(solved) + 1), solved, where="post", marker="x", linestyle=":", label="pomsat before")
     ax.set_xlabel("instances answered (Storm: yes; pomsat: winning or no-strategy)")
     ax.set_ylabel("wall seconds (median)")
     ax.set_yscale("log")
