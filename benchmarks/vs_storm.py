@@ -126,7 +126,7 @@ def run_pomsat(cmd: list[str], limit: float) -> tuple[str, float, str]:
         detail += ", minimal"
     if data.get("first_answer_s") is not None:
         detail += f", first {data['first_answer_s']:.2f} s"
-    return answer, wall, detail
+    return answer, wall, detail.lstrip(", ")
 
 
 def one_run(tool: str, drn: Path, limit: float, budget: float) -> tuple[str, float, str]:
@@ -246,23 +246,24 @@ def write(out: Path, rows: list[dict[str, object]], args: argparse.Namespace) ->
     for r in rows:
         cells = [str(r["instance"]), str(r["states"])]
         for tool in TOOLS:
-            detail = f" ({r[f'{tool}_detail']})" if r[f"{tool}_detail"] else ""
+            detail = f" ({str(r[f'{tool}_detail']).lstrip(', ')})" if r[f"{tool}_detail"] else ""
             cells += [f"{r[f'{tool}_answer']}{detail}", f"{r[f'{tool}_s']} [{r[f'{tool}_runs']}]"]
         if args.before:
-            detail = f" ({r['before_detail']})" if r["before_detail"] else ""
+            detail = f" ({str(r['before_detail']).lstrip(', ')})" if r["before_detail"] else ""
             cells += [f"{r['before_answer']}{detail}" if r["before_answer"] else "-", str(r["before_s"] or "-")]
         lines.append("| " + " | ".join(cells) + " |")
     yes = [r for r in rows if r["storm_answer"] == "yes"]
     fast = [r for r in yes if r["pomsat_answer"] == "winning" and float(r["pomsat_s"]) <= float(r["storm_s"])]  # type: ignore[arg-type]
     if args.before:
+        with_before = [r for r in yes if r["before_answer"]]
         fast_before = [r for r in yes if r["before_answer"] == "winning"
                        and float(r["before_s"]) <= float(r["storm_s"])]  # type: ignore[arg-type]
     bad = [f"{r['instance']}: {r['contradictions']}" for r in rows if r["contradictions"]]
     lines += ["", f"Storm says yes on {len(yes)} of {len(rows)} instances; pomsat's default path is winning "
               f"(verified) on {sum(r['pomsat_answer'] == 'winning' for r in yes)} of them and at least as fast "
               f"(median wall time) on {len(fast)} ({100 * len(fast) / max(1, len(yes)):.0f} %)"
-              + (f"; before: {len(fast_before)} ({100 * len(fast_before) / max(1, len(yes)):.0f} %)." if args.before
-                 else "."),
+              + (f"; before: {len(fast_before)} of the {len(with_before)} with a before figure "
+                 f"({100 * len(fast_before) / max(1, len(with_before)):.0f} %)." if args.before else "."),
               "Contradictions between Storm, pomsat's default path and the explicit algorithm: "
               + ("; ".join(bad) if bad else "none.")]
     (out / "table.md").write_text("\n".join(lines) + "\n")

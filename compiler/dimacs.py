@@ -209,9 +209,10 @@ class DimacsWriter:
         n, w = lits.shape
         if n == 0:
             return
-        self._poll(n)
         for start in range(0, n, _CHUNK_ROWS):
-            text, ends = format_block(lits[start:start + _CHUNK_ROWS])
+            chunk = lits[start:start + _CHUNK_ROWS]
+            self._poll(len(chunk))  # per chunk: a block of millions of clauses stops within one chunk
+            text, ends = format_block(chunk)
             self._out.write(text.data)
             text[ends] = 32  # the hash joins the clauses with single spaces
             if self._started:
