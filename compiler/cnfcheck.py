@@ -202,10 +202,15 @@ def check_model_detail(path: str | Path, assignment: Iterable[int]) -> ModelChec
     with open_cnf(path) as f:
         nvars, nclauses, _ = _lenient_header(f, path)
         given = list(assignment)
-        beyond = next((x for x in given if not -nvars <= x <= nvars), None)
+        try:  # numpy, not a Python loop: a model has millions of literals
+            arr = np.asarray(given, dtype=np.int64).reshape(-1)
+            far = np.flatnonzero((arr < -nvars) | (arr > nvars))
+            beyond = int(arr[far[0]]) if far.size else None
+        except OverflowError:  # a literal beyond any header's variables
+            beyond = next(x for x in given if not -nvars <= x <= nvars)
         if beyond is not None:  # a model of another formula, not a model of this one
             raise ValueError(f"the model sets variable {abs(beyond)}, beyond the header's {nvars} variables of {path}")
-        lits = np.fromiter((x for x in given if x), dtype=np.int64)
+        lits = arr[arr != 0]
         # truth[nvars + lit] == 1 iff lit is true; truth[nvars] == 2 marks a clause end
         truth = np.zeros(2 * nvars + 1, dtype=np.int8)
         truth[nvars + lits] = 1
