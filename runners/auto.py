@@ -13,7 +13,8 @@ The schedule (docs/semantics.md, "The default answer path"), under one wall-cloc
    sizes at a time (one per core): memoryless, then doubling μ = 2, 4, 8, … below the witness,
    then the sizes in between; a SAT size is tried with the layered encoding and deepening k first
    (SAT often comes at a small k), then with the complete ``rank`` encoding (its UNSAT is a proof,
-   and proves every smaller size insufficient too);
+   and proves every smaller size insufficient too); once the time limit stops a size's compile,
+   no larger size is started (its slice, a share of what is left, could only be smaller);
 3. the first verified answer fixes ``first_answer_s``; from then on the narrowing (smaller sizes,
    between the largest μ proven insufficient and the smallest found) may take at most
    :data:`NARROW_FACTOR` times ``first_answer_s`` more, unless asked for more (``minimize``:
@@ -142,6 +143,9 @@ class _State:
         default_factory=lambda: {"compile_s": 0.0, "solve_s": 0.0, "verify_s": 0.0, "explicit_s": 0.0})
     explicit: ExplicitResult | None = None
     explicit_timed_out: bool = False
+    #: the smallest size whose compile the time limit stopped: larger ones, with no more time (slices
+    #: are shares of what is left), would only be stopped too
+    compile_wall: int | None = None
 
     @property
     def hi(self) -> int | None:
@@ -204,7 +208,8 @@ class _Schedule:
                 if now >= self.sat_from:
                     self._launch(until)
                     if not self.running and self.explicit_done:
-                        stopped = ("nothing left to try" if self._next_size() is None
+                        # sizes left that only lack time (a smaller one's compile was stopped) are the budget's
+                        stopped = ("nothing left to try" if self._next_size(ignore_wall=True) is None
                                    else "time limit" if until >= self.deadline else "narrowing budget")
                         break
                 wait = until - now if now >= self.sat_from else min(until, self.sat_from) - now
@@ -269,7 +274,7 @@ class _Schedule:
             self.first_at, self.first_by = time.monotonic(), by
             self.sat_from = min(self.sat_from, self.first_at)  # narrowing need not wait
 
-    def _next_size(self) -> int | None:
+    def _next_size(self, ignore_wall: bool = False) -> int | None:
         st = self.st
         hi = st.hi
         cap = self.max_memory if hi is None else min(self.max_memory, hi - 1)
@@ -278,6 +283,8 @@ class _Schedule:
             picks = narrowing(st.lo, min(st.best.memory, cap + 1), st.failed)
             rest = [mu for mu in range(min(st.best.memory, cap + 1) - 1, st.lo - 1, -1)]
             return next((mu for mu in [*picks, *rest] if mu not in busy), None)
+        if st.compile_wall is not None and not ignore_wall:
+            cap = min(cap, st.compile_wall - 1)
         for mu in [1, *doubling(2, cap), *range(2, cap + 1)]:
             if st.lo <= mu <= cap and mu not in busy:
                 return mu
@@ -351,6 +358,8 @@ class _Schedule:
             for key in ("compile_s", "solve_s", "verify_s"):
                 st.times[key] += r.times.get(key, 0.0)
             st.attempts.extend(r.attempts)
+            if any(a.get("stopped") == "compile" and a.get("cancelled") is False for a in r.attempts):
+                st.compile_wall = mu if st.compile_wall is None else min(st.compile_wall, mu)
             if r.answer == WINNING and r.strategy is not None:
                 strategy = merge_equivalent_memory(drop_unused_memory(self.pomdp, r.strategy))
                 if strategy is not r.strategy and not verify(self.pomdp, strategy).ok:
