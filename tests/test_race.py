@@ -21,6 +21,8 @@ PAPER2 = StrategyClass(kind="fsc", memory=2, controller="paper")
 
 
 def _both(model: str, solver: str, cls: StrategyClass, **extra: object) -> tuple:
+    # the strategies as decoded: shrinking is budgeted in CPU time, so where it stops may differ
+    extra.setdefault("shrink", False)
     pomdp = load_model(model)
     one = solve(pomdp, SolveRequest(classes=(cls,), solver=solver, jobs=1, **extra))
     two = solve(pomdp, SolveRequest(classes=(cls,), solver=solver, jobs=2, **extra))
@@ -69,7 +71,7 @@ def test_the_losing_run_is_killed_with_its_children(tmp_path: Path) -> None:
 
 def test_cli_records_the_race_and_no_race_turns_it_off(tmp_path: Path) -> None:
     base = [sys.executable, "-m", "pomsat", "solve", "hallway:HW1", "--strategy", "fsc", "--memory", "2",
-            "--controller", "paper", "--json"]
+            "--controller", "paper", "--json", "--no-shrink"]
     raced = json.loads(subprocess.run(base + ["--jobs", "2"], capture_output=True, text=True, check=True).stdout)
     plain = json.loads(subprocess.run(base + ["--no-race"], capture_output=True, text=True, check=True).stdout)
     assert raced["race"][0]["bounds"] == [11, 22] and "race" not in plain
