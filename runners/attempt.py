@@ -81,13 +81,15 @@ class Attempt:
         return self.status == SAT and self.verdict is not None and not self.verdict.ok
 
     def solve(self, entry: SolverEntry, limits: Limits, workdir: Path, proof: Path | None = None,
-              cancel: Cancel | None = None) -> SolverResult:
+              cancel: Cancel | None = None, seek_sat: bool = False) -> SolverResult:
         """Run ``entry`` on the compiled CNF (the model is checked against it by the solver runner).
 
         ``proof``: ask the solver for a proof there (checked by :meth:`certify`). ``cancel``: a
         token another thread may use to kill the run (:class:`~pomsat.runners.executor.Cancelled`).
+        ``seek_sat``: the run is expected to be SAT (the entry's ``sat_args``).
         """
-        self.run = run_solver(entry, self.compiled.cnf_path, limits, workdir, proof=proof, cancel=cancel)
+        self.run = run_solver(entry, self.compiled.cnf_path, limits, workdir, proof=proof, cancel=cancel,
+                              seek_sat=seek_sat)
         return self.run
 
     def certify(self, proof: Path, limits: Limits | None, workdir: Path) -> ProofCheck | None:

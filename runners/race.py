@@ -102,7 +102,8 @@ def race(steps: Sequence[Attempt], compile_next: Callable[[], Attempt] | None, e
 
         def work() -> None:
             try:
-                step.solve(entry, limits, workdir, cancel=token)
+                # the larger bound is the one expected to be SAT (Hallway: k0 UNSAT, 2*k0 SAT)
+                step.solve(entry, limits, workdir, cancel=token, seek_sat=index > 0)
                 check(step)
             except BaseException as exc:  # noqa: BLE001 - handed to the waiting thread
                 done.put((index, exc))

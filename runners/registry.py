@@ -12,6 +12,8 @@ overrides single keys of an entry with the same name. File format::
         convention: competition            # a key of runners.conventions.PARSERS
         time_limit_args: ["--time={time_limit}"]   # optional parts, added only when the value
         seed_args: ["--seed={seed}"]               #   is given, right after the binary
+        sat_args: ["--sat"]                # optional: added for a run expected to be SAT (the
+                                           #   larger bound of a race), right after the binary
         proof: drat-text                   # drat-binary | drat-text | frat | none (default)
         proof_args: ["--no-binary", "{proof}"]     # appended at the end when a proof is asked
         version_args: ["--version"]        # optional; no version query without it
@@ -58,7 +60,7 @@ VERSION_TIMEOUT_S = 5.0
 
 _KEYS = {
     "binary", "args", "convention", "time_limit_args", "seed_args", "proof", "proof_args",
-    "version_args", "version_regex", "soft_signal", "compressed", "description", "incremental",
+    "version_args", "version_regex", "soft_signal", "compressed", "description", "incremental", "sat_args",
 }
 _REQUIRED = ("binary", "args", "convention")
 _BASE_PLACEHOLDERS = frozenset({"cnf", "model_file"})
@@ -67,6 +69,7 @@ _ALLOWED = {
     "args": _BASE_PLACEHOLDERS,
     "time_limit_args": _BASE_PLACEHOLDERS | {"time_limit"},
     "seed_args": _BASE_PLACEHOLDERS | {"seed"},
+    "sat_args": _BASE_PLACEHOLDERS,
     "proof_args": _BASE_PLACEHOLDERS | {"proof"},
     "version_args": frozenset(),
 }
@@ -169,6 +172,8 @@ class SolverEntry:
     source: str = ""  # the file(s) that defined it
     #: a python-sat solver name: ``pomsat solve`` runs the k schedule in it incrementally
     incremental: str | None = None
+    #: arguments for a run expected to be SAT (kissat's ``--sat``)
+    sat_args: tuple[str, ...] = ()
 
     def resolve(self) -> str | None:
         """Absolute path of the first binary alternative found, or None."""
@@ -196,10 +201,11 @@ class SolverEntry:
 
     def argv(self, cnf: str | os.PathLike[str], model_file: str | os.PathLike[str],
              proof: str | os.PathLike[str] | None = None, time_limit: float | None = None,
-             seed: int = 0) -> list[str]:
+             seed: int = 0, seek_sat: bool = False) -> list[str]:
         """The command line for one run (the binary must be found).
 
         A proof asked of a solver that writes none is refused first, installed or not.
+        ``seek_sat``: the run is expected to be SAT (``sat_args`` are added).
         """
         if proof is not None and self.proof == "none":
             raise UsageError(f"solver {self.name!r} writes no proofs (proof: none in {self.source})")
@@ -211,6 +217,8 @@ class SolverEntry:
         if seed and self.seed_args:
             values["seed"] = str(int(seed))
             optional += [_render(t, values) for t in self.seed_args]
+        if seek_sat:
+            optional += [_render(t, values) for t in self.sat_args]
         out = [self.require(), *optional, *(_render(t, values) for t in self.args)]
         if proof is not None:
             values["proof"] = os.fspath(proof)

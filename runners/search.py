@@ -424,7 +424,8 @@ def _incremental_lane(pomdp: Pomdp, cls: StrategyClass, req: SolveRequest, ks: l
 def _solve_one(step: Attempt, pomdp: Pomdp, req: SolveRequest, entry: SolverEntry, limits: Limits, workdir: Path,
                token: Cancel) -> None:
     """The portfolio's binary lane: one compiled attempt solved (cancellable), decoded, verified."""
-    step.solve(entry, limits, workdir / (_stem(pomdp, step.cls, req.encoding, step.k) + ".run"), cancel=token)
+    step.solve(entry, limits, workdir / (_stem(pomdp, step.cls, req.encoding, step.k) + ".run"), cancel=token,
+               seek_sat=True)
     step.check(pomdp, shrink_strategy=req.shrink)
 
 

@@ -163,13 +163,15 @@ def _parse_output(entry: SolverEntry, cnf: Path, outcome: ProcessOutcome, model_
 def run_solver(entry: SolverEntry, cnf_path: str | os.PathLike[str], limits: Limits,
                workdir: str | os.PathLike[str], seed: int = 0, check: bool = True, *,
                proof: str | os.PathLike[str] | None = None,
-               solver_time_limit: float | None = None, cancel: Cancel | None = None) -> SolverResult:
+               solver_time_limit: float | None = None, cancel: Cancel | None = None,
+               seek_sat: bool = False) -> SolverResult:
     """Run ``entry`` on ``cnf_path`` under ``limits``, files in ``workdir``; classify and check.
 
     ``check``: verify a SAT model against the CNF (an unverifiable model is ERROR).
     ``proof``: ask the solver for a proof at this path (its registry entry must support proofs).
     ``solver_time_limit``: also pass the solver its own time-limit flag (the executor's limits
     hold regardless); by default solvers get no limit flag, so pomsat alone decides timeouts.
+    ``seek_sat``: the run is expected to be SAT (the entry's ``sat_args``, e.g. kissat's ``--sat``).
     """
     cnf = Path(cnf_path)
     if not cnf.is_file():
@@ -180,7 +182,7 @@ def run_solver(entry: SolverEntry, cnf_path: str | os.PathLike[str], limits: Lim
     if model_file.exists():
         model_file.unlink()
     argv = entry.argv(_input_for(entry, cnf, work), model_file, proof=proof,
-                      time_limit=solver_time_limit, seed=seed)
+                      time_limit=solver_time_limit, seed=seed, seek_sat=seek_sat)
     version = entry.version()
     # the output limit's message names the asked limit; the model's room comes on top of it
     outcome = execute(argv, with_model_room(limits, _header_vars(cnf)), work, soft_signal=entry.soft_signal,

@@ -245,3 +245,13 @@ configurations:
     for rec in records:
         assert rec["solver"]["name"] == "pysat-cadical-inc"
         assert rec["verdict"] == "right", rec
+
+
+def test_sat_args_only_for_a_run_expected_to_be_sat(tmp_path: Path) -> None:
+    kissat = load_registry().get("kissat")
+    assert "--sat" in kissat.argv(tmp_path / "f.cnf", tmp_path / "m", seek_sat=True)
+    assert "--sat" not in kissat.argv(tmp_path / "f.cnf", tmp_path / "m")
+    # the race gives it to the larger bound, which is still decoded and verified
+    pomdp = load_model("hallway:HW1")
+    r = solve(pomdp, request(StrategyClass("fsc", 2, "paper"), "kissat", jobs=2))
+    assert r.answer == WINNING and r.verified and r.k == 22 and r.race[0]["bounds"] == [11, 22]

@@ -9,6 +9,7 @@ solvers:
     convention: competition
     time_limit_args: ["--time={time_limit}"]
     seed_args: ["--seed={seed}"]
+    sat_args: ["--sat"]  # the race's larger bound: HW5 k = 50 1.7 s against 5.3 s (results/speed/incremental.md)
     proof: drat-text
     proof_args: ["--no-binary", "{proof}"]
     version_args: ["--version"]
