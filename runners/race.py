@@ -79,7 +79,8 @@ class RaceRecord:
 
 def race(steps: Sequence[Attempt], compile_next: Callable[[], Attempt] | None, entry: SolverEntry,
          limits: Limits, workdirs: Sequence[Path], check: Callable[[Attempt], None],
-         cancel: Cancel | None = None) -> tuple[list[Attempt], RaceRecord]:
+         cancel: Cancel | None = None,
+         seek_sat: Callable[[Attempt], bool] = lambda step: False) -> tuple[list[Attempt], RaceRecord]:
     """Solve the attempts at once; return the finished ones to judge (in order) and the record.
 
     ``steps``: compiled attempts (the first is started before ``compile_next`` compiles the
@@ -102,8 +103,7 @@ def race(steps: Sequence[Attempt], compile_next: Callable[[], Attempt] | None, e
 
         def work() -> None:
             try:
-                # the larger bound is the one expected to be SAT (Hallway: k0 UNSAT, 2*k0 SAT)
-                step.solve(entry, limits, workdir, cancel=token, seek_sat=index > 0)
+                step.solve(entry, limits, workdir, cancel=token, seek_sat=seek_sat(step))
                 check(step)
             except BaseException as exc:  # noqa: BLE001 - handed to the waiting thread
                 done.put((index, exc))

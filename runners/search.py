@@ -242,6 +242,11 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
             # an incremental solver takes the whole schedule of one memory size in one child
             lanes = partner is not None and jobs >= 2
             plan = [list(ks)] if entry.incremental or lanes else batches(ks, jobs)
+
+            def seek_sat(step: Attempt) -> bool:
+                """Every bound after the schedule's first is expected to be SAT (Hallway: k0 UNSAT)."""
+                return step.k is not None and step.k != ks[0]
+
             for batch in plan:
                 raced = len(batch) > 1 and not entry.incremental and not lanes
                 left = clock.remaining()
@@ -292,7 +297,8 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
                         first = compile_k(batch[0])
                         steps, record = race([first], lambda: compile_k(batch[1]), entry, limits,
                                              [workdir / (_stem(pomdp, cls, req.encoding, k) + ".run") for k in batch],
-                                             lambda st: st.check(pomdp, shrink_strategy=req.shrink), cancel=cancel)
+                                             lambda st: st.check(pomdp, shrink_strategy=req.shrink), cancel=cancel,
+                                             seek_sat=seek_sat)
                         result.race.append(record.as_dict())
                         if cancel is not None and cancel.cancelled:
                             result.attempts += [_halted_record(cls, req.encoding, kill["k"], "solve", True,
@@ -304,7 +310,8 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
                         if req.certify:
                             proofs[step.k] = workdir / (_stem(pomdp, cls, req.encoding, step.k) + ".drat")
                         current["started"] = time.perf_counter()
-                        step.solve(entry, limits, workdir, proof=proofs.get(step.k), cancel=cancel)
+                        step.solve(entry, limits, workdir, proof=proofs.get(step.k), cancel=cancel,
+                                   seek_sat=seek_sat(step))
                         step.check(pomdp, shrink_strategy=req.shrink)
                         steps = [step]
                 except (Stopped, Cancelled) as exc:  # the deadline passed, or the caller cancelled
