@@ -52,8 +52,10 @@ def test_the_walk_keeps_only_times_inside_the_window_and_resumes(tmp_path: Path)
     done = pomsat(*args)
     assert done.returncode == 0, done.stderr
     records = _records(out / "calibration" / "walk-calibration" / "records")
-    statuses = {r["status"] for r in records.values()}
-    assert "TIMEOUT" in statuses  # escape:6 sleeps 12 s: the growth went past the window, then bisected back
+    # the growth went past the window (escape:5 sleeps about 6 s, escape:6 12 s: which one the walk
+    # tries first depends on the times it measured), then bisected back
+    above = [r for r in records.values() if r["status"] == "TIMEOUT" or r["times"]["solve_s"] > 6]
+    assert above, records
     assert len(list((out / "calibration").glob("round-*.yaml"))) >= 2
     inside = {r["status"] for r in records.values()
               if r["status"] in ("SAT", "UNSAT") and 0.5 <= r["times"]["solve_s"] <= 6}
