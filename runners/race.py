@@ -71,10 +71,16 @@ class RaceRecord:
     winner: int | None = None
     killed: list[dict[str, Any]] = field(default_factory=list)
     wall_s: float = 0.0
+    #: runs that ended on their own (an error, a crash, an answer after the winner's) whose result
+    #: the winner overrides: not among the attempts returned, but what they used is the task's too
+    overridden: list[dict[str, Any]] = field(default_factory=list)
 
     def as_dict(self) -> dict[str, Any]:
-        return {"bounds": list(self.bounds), "winner": self.winner, "killed": [dict(k) for k in self.killed],
-                "wall_s": round(self.wall_s, 4)}
+        out = {"bounds": list(self.bounds), "winner": self.winner, "killed": [dict(k) for k in self.killed],
+               "wall_s": round(self.wall_s, 4)}
+        if self.overridden:
+            out["overridden"] = [dict(o) for o in self.overridden]
+        return out
 
 
 def race(steps: Sequence[Attempt], compile_next: Callable[[], Attempt] | None, entry: SolverEntry,
@@ -153,4 +159,11 @@ def race(steps: Sequence[Attempt], compile_next: Callable[[], Attempt] | None, e
     record.winner = all_steps[winner].k
     # an incomplete UNSAT that finished first stays on the record; anything else the winner overrides
     losers = [all_steps[i] for i in sorted(finished) if finished[i] is None and i != winner]
-    return [s for s in losers if s.status == UNSAT and not s.complete] + [all_steps[winner]], record
+    kept = [s for s in losers if s.status == UNSAT and not s.complete]
+    for step in losers:
+        if not any(step is k for k in kept):
+            run = step.run
+            record.overridden.append({"k": step.k, "encoding": step.encoding, "status": step.status,
+                                      "cpu_s": run.cpu_s if run else None,
+                                      "wall_s": round(run.wall_s, 4) if run else None})
+    return kept + [all_steps[winner]], record

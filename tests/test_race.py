@@ -69,6 +69,23 @@ def test_the_losing_run_is_killed_with_its_children(tmp_path: Path) -> None:
     assert survivors(marker) == []
 
 
+def test_a_run_the_winner_overrides_stays_on_the_record(tmp_path: Path) -> None:
+    """k = 11 crashes at once (not definitive, so the race waits for k = 22, which wins): the
+    crashed run is not among the attempts judged, but the race record keeps it and its cost."""
+    marker = new_marker()
+    registry = write_registry(tmp_path / "solvers.yaml", {
+        "split": fake_entry("race_split.py", marker, "--crash=-k11", "--real", "/usr/bin/cadical")})
+    pomdp = load_model("hallway:HW1")
+    result = solve(pomdp, SolveRequest(classes=(PAPER2,), solver="split", jobs=2, solvers_file=str(registry),
+                                       time_limit=60, workdir=tmp_path / "work"))
+    assert result.answer == "winning" and result.verified and result.k == 22
+    record = result.as_dict()["race"][0]
+    assert record["winner"] == 22 and record["killed"] == []
+    (crashed,) = record["overridden"]
+    assert crashed["k"] == 11 and crashed["status"] not in ("SAT", "UNSAT") and crashed["cpu_s"] is not None
+    assert survivors(marker) == []
+
+
 def test_cli_records_the_race_and_no_race_turns_it_off(tmp_path: Path) -> None:
     base = [sys.executable, "-m", "pomsat", "solve", "hallway:HW1", "--strategy", "fsc", "--memory", "2",
             "--controller", "paper", "--json", "--no-shrink"]

@@ -1,11 +1,16 @@
 #!/usr/bin/env python3
-"""Fake solver for races: hangs (with --children children) on a CNF whose path contains --hang;
-runs the real solver --real (competition output) on any other CNF."""
+"""Fake solver for races: hangs (with --children children) on a CNF whose path contains --hang,
+crashes (exit 1, no answer) on one whose path contains --crash; runs the real solver --real
+(competition output) on any other CNF."""
 import os
+import sys
 
 from _common import options, sleep_forever
 
-args = options(hang="", real="kissat", children=1)
+args = options(hang="", crash="", real="kissat", children=1)
+if args.crash and args.crash in args.cnf:
+    print("c crashing", flush=True)
+    sys.exit(1)
 if args.hang and args.hang in args.cnf:
     for _ in range(args.children):
         if os.fork() == 0:
