@@ -13,7 +13,7 @@ from __future__ import annotations
 from collections import deque
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Callable, Hashable, Mapping, Sequence
+from typing import Callable, ClassVar, Hashable, Mapping, Sequence
 
 from pomsat.compiler.families._common import FamilyBuilder
 from pomsat.compiler.model import Pomdp
@@ -44,6 +44,32 @@ def product(*dists: Sequence[tuple[Fraction, object]]) -> list[tuple[Fraction, t
     for branches in dists:
         out = [(p * q, us + (u,)) for p, us in out for q, u in branches]
     return out
+
+
+@dataclass(frozen=True)
+class GridRadius:
+    """The parameters of a gridworld with agents: grid size N and view radius R (Evade, Intercept,
+    Avoid). A family subclasses it with its ``FAMILY`` name and smallest ``MIN_SIZE``.
+
+    >>> class Demo(GridRadius):
+    ...     FAMILY = "Demo"
+    >>> Demo(5, 1)
+    Demo(size=5, radius=1)
+    >>> Demo(2, 1)
+    Traceback (most recent call last):
+    ...
+    ValueError: Demo needs N >= 4 and R >= 0, got N=2, R=1
+    """
+
+    FAMILY: ClassVar[str] = ""
+    MIN_SIZE: ClassVar[int] = 4
+    size: int  # N
+    radius: int  # R
+
+    def __post_init__(self) -> None:
+        if self.size < self.MIN_SIZE or self.radius < 0:
+            raise ValueError(f"{self.FAMILY} needs N >= {self.MIN_SIZE} and R >= 0, "
+                             f"got N={self.size}, R={self.radius}")
 
 
 @dataclass(frozen=True)

@@ -35,24 +35,17 @@ preset  states Storm
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from fractions import Fraction
 
-from pomsat.compiler.families._explore import Dist, Program, add, build, flag, product
+from pomsat.compiler.families._explore import GridRadius, Dist, Program, add, build, flag, product
 from pomsat.compiler.model import Pomdp
 
 ACTIONS = ("placement", "north", "south", "east", "west", "adv", "done")
 HALF = Fraction(1, 2)
 
 
-@dataclass(frozen=True)
-class AvoidParams:
-    size: int  # N
-    radius: int  # R
-
-    def __post_init__(self) -> None:
-        if self.size < 4 or self.radius < 0:
-            raise ValueError(f"Avoid needs N >= 4 and R >= 0, got N={self.size}, R={self.radius}")
+class AvoidParams(GridRadius):
+    FAMILY = "Avoid"
 
 
 _SIZES = ((4, 1), (5, 2), (6, 2), (7, 2))

@@ -35,23 +35,17 @@ preset  states Storm
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from fractions import Fraction
 
-from pomsat.compiler.families._explore import MOVES, Dist, Program, add, build, clamp, flag
+from pomsat.compiler.families._explore import GridRadius, MOVES, Dist, Program, add, build, clamp, flag
 from pomsat.compiler.model import Pomdp
 
 ACTIONS = ("placement", "north", "south", "east", "west", "scan", "adv")
 
 
-@dataclass(frozen=True)
-class EvadeParams:
-    size: int  # N
-    radius: int  # R
-
-    def __post_init__(self) -> None:
-        if self.size < 3 or self.radius < 0:
-            raise ValueError(f"Evade needs N >= 3 and R >= 0, got N={self.size}, R={self.radius}")
+class EvadeParams(GridRadius):
+    FAMILY = "Evade"
+    MIN_SIZE = 3
 
 
 _SIZES = ((4, 1), (5, 1), (5, 2), (6, 2), (7, 2))

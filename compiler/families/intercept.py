@@ -34,24 +34,17 @@ preset  states Storm
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from fractions import Fraction
 
-from pomsat.compiler.families._explore import MOVES, Dist, Program, add, build, clamp, flag
+from pomsat.compiler.families._explore import GridRadius, MOVES, Dist, Program, add, build, clamp, flag
 from pomsat.compiler.model import Pomdp
 
 ACTIONS = ("placement", "north", "south", "east", "west", "adv", "finished")
 QUARTER = Fraction(1, 4)
 
 
-@dataclass(frozen=True)
-class InterceptParams:
-    size: int  # N
-    radius: int  # R
-
-    def __post_init__(self) -> None:
-        if self.size < 4 or self.radius < 0:
-            raise ValueError(f"Intercept needs N >= 4 and R >= 0, got N={self.size}, R={self.radius}")
+class InterceptParams(GridRadius):
+    FAMILY = "Intercept"
 
 
 _SIZES = ((5, 1), (6, 1), (7, 1), (8, 1), (7, 2))
