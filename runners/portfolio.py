@@ -23,7 +23,7 @@ from typing import Any, Callable, Sequence
 from pomsat.compiler.result import UNSAT
 from pomsat.runners.attempt import Attempt
 from pomsat.runners.executor import Cancel, Cancelled, _sigterm_raises
-from pomsat.runners.race import _RECANCEL_S, definitive
+from pomsat.runners.race import definitive, stop_all
 
 #: a lane: given its cancel token and a callback for each finished attempt, returns its attempts
 LaneWork = Callable[[Cancel], list[Attempt]]
@@ -89,13 +89,7 @@ def portfolio(lanes: Sequence[tuple[str, LaneWork]]) -> tuple[list[Attempt], Por
                         if other != index:
                             token.cancel()
     finally:
-        for token, thread in zip(tokens, threads):
-            if thread.is_alive():
-                token.cancel()
-        for token, thread in zip(tokens, threads):
-            while thread.is_alive():
-                thread.join(_RECANCEL_S)
-                token.cancel()
+        stop_all(tokens, threads)
     record = PortfolioRecord(lanes=[name for name, _ in lanes], wall_s=time.monotonic() - t0)
     for index, exc in sorted(errors.items()):
         if isinstance(exc, Cancelled):

@@ -58,6 +58,18 @@ def batches(ks: Sequence[int | None], jobs: int) -> list[list[int | None]]:
     return [list(ks[i:i + size]) for i in range(0, len(ks), size)]
 
 
+def stop_all(tokens: Sequence[Cancel], threads: Sequence[threading.Thread]) -> None:
+    """Cancel every thread's run that is still going and wait for all of them; a cancel sent
+    before a run had started is sent again every ``_RECANCEL_S`` seconds until its thread ends."""
+    for token, thread in zip(tokens, threads):
+        if thread.is_alive():
+            token.cancel()
+    for token, thread in zip(tokens, threads):
+        while thread.is_alive():
+            thread.join(_RECANCEL_S)
+            token.cancel()
+
+
 def definitive(step: Attempt) -> bool:
     """The attempt settles the question (or shows a bug): verified, complete UNSAT, or unverifiable."""
     return step.verified or step.unverifiable or (step.status == UNSAT and step.complete)
@@ -139,13 +151,7 @@ def race(steps: Sequence[Attempt], compile_next: Callable[[], Attempt] | None, e
                         if other not in finished:
                             token.cancel()
     finally:
-        for token, thread in zip(tokens, threads):
-            if thread.is_alive():
-                token.cancel()
-        for token, thread in zip(tokens, threads):
-            while thread.is_alive():  # a cancel sent before the run had started is sent again
-                thread.join(_RECANCEL_S)
-                token.cancel()
+        stop_all(tokens, threads)
         while not done.empty():
             index, exc = done.get()
             finished.setdefault(index, exc)
