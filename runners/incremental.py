@@ -249,8 +249,9 @@ def run_job(job: str) -> dict[str, Any]:
 class IncrementalRun:
     """The schedule's attempts in k order (compiled, with their run records), and the child call.
 
-    ``status``, ``note``: when there is no attempt at all (the child stopped before its first
-    instance was compiled), the status that stopped it (e.g. MEMOUT) and why; else None and empty.
+    ``status``, ``note``: when the child stopped outside a solve (before its first instance was
+    compiled, or while compiling the next one), the status that stopped it (e.g. MEMOUT) and why;
+    else None and empty.
     """
 
     attempts: list[Attempt]
@@ -362,6 +363,10 @@ def solve_schedule(pomdp: Pomdp, cls: StrategyClass, encoding: str, ks: Sequence
         status, message = _stopped(call, limits)
         pending.run = _run_record(entry, call, limits, argv, status, call.outcome.wall_s, call.outcome.cpu_s,
                                   version, message, stopped=True)
+    elif attempts and not call.returned and len(attempts) < len(ks):  # stopped compiling the next k
+        status, message = _stopped(call, limits)
+        return IncrementalRun(attempts, call, status, f"incremental solver {entry.name}: {status} while "
+                                                      f"compiling k={ks[len(attempts)]}: {message}")
     if attempts:
         return IncrementalRun(attempts, call)
     status, message = _stopped(call, limits) if not call.returned else (ERROR, "no instance was compiled")

@@ -370,6 +370,9 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
                         continue
                     unknown_reason = f"solver status {run.status}" + (f": {run.message}" if run.message else "")
                     break
+                if not stop and entry.incremental and inc.status is not None:  # its child stopped between bounds
+                    unknown_reason, result.status = inc.note, inc.status
+                    break
                 if stop:
                     break
             if outcome == WINNING:
