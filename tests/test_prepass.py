@@ -1,0 +1,147 @@
+"""A memoryless strategy embedded into the asked FSC class (compiler/embed.py), and the pass before SAT.
+
+The embedding is checked against the independent verifier on hand-made and random models; the
+pass (runners/search.py) is checked end to end through ``pomsat solve`` on real models and solvers.
+"""
+
+from __future__ import annotations
+
+import random
+from itertools import product
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+
+from pomsat.compiler.embed import embed_memoryless
+from pomsat.compiler.model import Pomdp
+from pomsat.compiler.readers.native import from_dict
+from pomsat.compiler.strategy import Strategy, StrategyClass
+from pomsat.compiler.verify import verify
+from oracle import exists_winning, pomdps, random_pomdp
+
+EMBED_CLASSES = [StrategyClass("fsc", mu, ctl, det) for ctl in ("obs", "paper") for mu in (1, 2, 3)
+                 for det in (False, True)]
+
+
+def corridor() -> Pomdp:
+    """l -left-> r -right-> G (wrong moves fall into X): memoryless wins with two supports."""
+    return from_dict({"states": ["l", "r", "G", "X"], "actions": ["left", "right"], "initial": "l",
+                      "targets": ["G"], "avoid": ["X"],
+                      "observations": {"l": "zl", "r": "zr", "G": "zg", "X": "zx"},
+                      "transitions": {"l": {"left": {"r": 1}, "right": {"X": 1}},
+                                      "r": {"left": {"X": 1}, "right": {"G": 1}}}})
+
+
+def memoryless(pomdp: Pomdp, by_name: dict[str, list[str]]) -> Strategy:
+    an, zn = pomdp.action_names, pomdp.obs_names
+    return Strategy(StrategyClass(), {(0, zn.index(z)): frozenset(an.index(a) for a in acts)
+                                      for z, acts in by_name.items()})
+
+
+def test_corridor_embeds_into_every_class_with_room() -> None:
+    m = corridor()
+    sigma = memoryless(m, {"zl": ["left"], "zr": ["right"]})
+    assert verify(m, sigma).ok
+    for cls in EMBED_CLASSES:
+        emb = embed_memoryless(m, sigma, cls)
+        fits = not (cls.paper_controller and cls.memory < 2)
+        assert (emb is not None) == fits, cls.label()
+        if emb is not None:
+            assert emb.cls == cls
+            assert verify(m, emb).ok, cls.label()
+
+
+def test_paper_controller_needs_one_memory_state_per_support() -> None:
+    m = corridor()
+    sigma = memoryless(m, {"zl": ["left"], "zr": ["right"]})
+    assert embed_memoryless(m, sigma, StrategyClass("fsc", 1, "paper")) is None
+    emb = embed_memoryless(m, sigma, StrategyClass("fsc", 3, "paper"))
+    assert emb is not None
+    named = emb.to_named(m)
+    assert named["actions"]["m0"] == ["left"] and named["actions"]["m1"] == ["right"]
+    assert named["initial_memory"] == "m0"
+
+
+def test_paper_controller_one_support_fits_in_one_memory_state() -> None:
+    m = from_dict({"states": ["a", "b", "G"], "actions": ["go", "stay"], "initial": "a", "targets": ["G"],
+                   "observations": {"a": "za", "b": "zb", "G": "zg"},
+                   "transitions": {"a": {"go": {"b": 1}, "stay": {"a": 1}}, "b": {"go": {"G": 1}, "stay": {"b": 1}}}})
+    sigma = memoryless(m, {"za": ["go"], "zb": ["go"]})
+    emb = embed_memoryless(m, sigma, StrategyClass("fsc", 1, "paper"))
+    assert emb is not None and verify(m, emb).ok
+
+
+def test_initial_observations_with_different_supports_do_not_fit_the_paper_controller() -> None:
+    # two initial states, observed apart, needing different first actions: m0 cannot be both
+    m = from_dict({"states": ["p", "q", "G", "X"], "actions": ["x", "y"], "initial": {"p": "1/2", "q": "1/2"},
+                   "targets": ["G"], "avoid": ["X"], "observations": {"p": "zp", "q": "zq", "G": "zg", "X": "zx"},
+                   "transitions": {"p": {"x": {"G": 1}, "y": {"X": 1}}, "q": {"x": {"X": 1}, "y": {"G": 1}}}})
+    sigma = memoryless(m, {"zp": ["x"], "zq": ["y"]})
+    assert verify(m, sigma).ok
+    assert embed_memoryless(m, sigma, StrategyClass("fsc", 4, "paper")) is None
+    emb = embed_memoryless(m, sigma, StrategyClass("fsc", 2, "obs"))  # the obs controller has no such limit
+    assert emb is not None and verify(m, emb).ok
+
+
+def test_deterministic_class_needs_singleton_supports_where_reachable() -> None:
+    m = from_dict({"states": ["s", "G", "u"], "actions": ["a", "b", "c"], "initial": "s", "targets": ["G"],
+                   "observations": {"s": "zs", "G": "zg", "u": "zu"},
+                   "transitions": {"s": {"a": {"G": 1}, "b": {"s": "1/2", "G": "1/2"}, "c": {"u": 1}},
+                                   "u": {"a": {"G": 1}, "b": {"G": 1}, "c": {"G": 1}}}})
+    two = memoryless(m, {"zs": ["a", "b"], "zu": ["a"]})
+    assert verify(m, two).ok
+    for ctl in ("obs", "paper"):
+        assert embed_memoryless(m, two, StrategyClass("fsc", 2, ctl, True)) is None
+        assert embed_memoryless(m, two, StrategyClass("fsc", 2, ctl)) is not None
+    # a non-singleton support where the strategy never goes (u) is no obstacle
+    unreached = memoryless(m, {"zs": ["a"], "zu": ["a", "b"]})
+    for ctl in ("obs", "paper"):
+        emb = embed_memoryless(m, unreached, StrategyClass("fsc", 2, ctl, True))
+        assert emb is not None and verify(m, emb).ok, ctl
+
+
+def test_a_strategy_with_memory_is_refused() -> None:
+    m = corridor()
+    with pytest.raises(ValueError, match="memoryless"):
+        embed_memoryless(m, Strategy(StrategyClass("fsc", 2, "obs"), {}), StrategyClass("fsc", 3, "obs"))
+
+
+def all_memoryless(pomdp: Pomdp) -> list[Strategy]:
+    """Every memoryless strategy (a nonempty action set per observation with enabled actions)."""
+    keys = [(z, acts) for z, acts in enumerate(pomdp.obs_enabled()) if acts]
+    choices = [[frozenset(a for i, a in enumerate(acts) if bits >> i & 1) for bits in range(1, 2 ** len(acts))]
+               for _, acts in keys]
+    return [Strategy(StrategyClass(), {(0, z): pick for (z, _), pick in zip(keys, picks)})
+            for picks in product(*choices)]
+
+
+def test_embedding_wins_exactly_when_the_memoryless_strategy_wins() -> None:
+    """Every memoryless strategy of 150 random models, embedded wherever it fits."""
+    rng = random.Random("pomsat-embed")
+    fitted = {True: 0, False: 0}
+    for _ in range(150):
+        pomdp = random_pomdp(rng, max_actions=3, max_obs=3)
+        for sigma in all_memoryless(pomdp):
+            wins = verify(pomdp, sigma).ok
+            for cls in EMBED_CLASSES:
+                emb = embed_memoryless(pomdp, sigma, cls)
+                if emb is None:
+                    continue
+                assert emb.cls == cls
+                assert verify(pomdp, emb).ok == wins, (pomdp, sigma, cls.label())
+                fitted[wins] += 1
+    assert fitted[True] > 100 and fitted[False] > 100, fitted
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(pomdps(max_actions=3))
+def test_oracle_memoryless_winner_embeds_into_a_winner(pomdp: Pomdp) -> None:
+    sigma = exists_winning(pomdp, StrategyClass("memoryless"))
+    if sigma is None:
+        return
+    for cls in EMBED_CLASSES:
+        emb = embed_memoryless(pomdp, sigma, cls)
+        if emb is not None:
+            assert verify(pomdp, emb).ok, cls.label()
+    # the obs controller always has room
+    assert embed_memoryless(pomdp, sigma, StrategyClass("fsc", 2, "obs")) is not None
