@@ -28,7 +28,7 @@ def solve(model: Pomdp | str | os.PathLike[str], strategy: str | None = None, me
           mem_limit_mb: int | None = None, preprocess: bool = True, symmetry: bool = True, shrink: bool = True,
           targets: Sequence[str] = (), avoid: Sequence[str] = (), workdir: str | os.PathLike[str] | None = None,
           solvers_file: str | None = None, progress: Callable[[str], None] | None = None,
-          certify: bool = False, minimize: bool | float = False) -> SolveResult:
+          certify: bool = False, minimize: bool | float = False, prepass: bool = True) -> SolveResult:
     """Search for a verified winning strategy of the asked class, or prove that none exists.
 
     ``model``: a :class:`Pomdp`, a model file or a family spec (``escape:5``; ``targets`` and
@@ -38,6 +38,7 @@ def solve(model: Pomdp | str | os.PathLike[str], strategy: str | None = None, me
     ``strategy="auto"``, the command line's default schedule of :mod:`pomsat.runners.auto`).
     ``minimize`` (``strategy="auto"`` only): ``--minimize`` (True) or ``--minimize-time S`` (S);
     by default the auto schedule narrows the memory for at most twice what its first answer took.
+    ``prepass=False``: ``--no-prepass`` (no memoryless search before a μ-memory one, runners/prepass.py).
     The other arguments are ``pomsat solve``'s options.
     Bad arguments raise :class:`~pomsat.compiler.errors.UsageError`.
 
@@ -81,7 +82,8 @@ def solve(model: Pomdp | str | os.PathLike[str], strategy: str | None = None, me
     request = SolveRequest(classes=classes, k=k, encoding=encoding, solver=solver, time_limit=time_limit,
                            mem_limit_mb=mem_limit_mb, preprocess=preprocess, symmetry=symmetry,
                            workdir=Path(workdir) if workdir is not None else None, shrink=shrink,
-                           solvers_file=solvers_file, command_line=["pomsat.solve"], certify=certify)
+                           solvers_file=solvers_file, command_line=["pomsat.solve"], certify=certify,
+                           prepass=prepass)
     if auto:
         result = solve_auto(pomdp, request, max_memory=AUTO_MAX_MEMORY if max_memory is None else max_memory,
                             progress=progress, minimize=minimize)

@@ -382,7 +382,7 @@ class _Schedule:
                 workdir = self.req.workdir / f"mu{mu}-{encoding}" if self.req.workdir else None
                 sub = dataclasses.replace(self.req, classes=(auto_class(mu),), encoding=encoding, k="auto",
                                           time_limit=min(slice_s, self.deadline - time.monotonic()),
-                                          workdir=workdir, jobs=1)
+                                          workdir=workdir, jobs=1, prepass=False)  # memoryless runs beside
                 self.say(f"auto: memory {mu}, {encoding} encoding, {slice_s:.1f} s")
                 r = solve(self.pomdp, sub, self.registry, cancel=token)
                 out.append(r)

@@ -31,6 +31,7 @@ from pomsat.compiler.result import ANSWER_UNKNOWN, ERROR, NO_STRATEGY, PREPROCES
 from pomsat.compiler.strategy import Strategy, StrategyClass
 from pomsat.compiler.verify import verify
 from pomsat.runners.executor import Cancel, Cancelled, Limits
+from pomsat.runners.prepass import applies, memoryless_first
 from pomsat.runners.proof_check import REJECTED, certificate, check_limits, require_proofs
 from pomsat.runners.registry import Registry, SolverEntry, load_registry
 
@@ -61,6 +62,9 @@ class SolveRequest:
     #: an incremental solver (registry key ``incremental``) to run beside ``solver`` when racing:
     #: it takes the whole schedule, ``solver`` the schedule from its second bound (runners/portfolio.py)
     partner: str | None = None
+    #: before the μ-memory attempts of one FSC size μ >= 2, a memoryless search whose strategy is
+    #: embedded into the class and verified (runners/prepass.py); the command line's ``solve`` sets it
+    prepass: bool = False
 
     def __post_init__(self) -> None:
         if not self.classes:
@@ -102,6 +106,8 @@ class SolveResult:
     first_answer_s: float | None = None
     #: ``--strategy auto``: how the schedule spent its budget (``schedule`` in JSON, runners/auto.py)
     schedule: dict[str, Any] = field(default_factory=dict)
+    #: the memoryless pass before SAT, when it was considered (``prepass`` in JSON, runners/prepass.py)
+    prepass: dict[str, Any] = field(default_factory=dict)
 
     def as_dict(self) -> dict[str, Any]:
         """The result object as JSON holds it (strategy with the model's names).
@@ -124,6 +130,8 @@ class SolveResult:
             out["first_answer_s"] = round(self.first_answer_s, 4)
         if self.schedule:
             out["schedule"] = dict(self.schedule)
+        if self.prepass:
+            out["prepass"] = dict(self.prepass)
         if self.answer == WINNING:
             out["memory_minimal"] = self.memory_minimal
         if self.certify:
@@ -227,6 +235,9 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
         return result
     # first k of the --k auto schedule: the initial states' distance (outside W: no shorter k helps)
     k0 = min(max(init_dist), max(1, sum(schedule_pre.kept)))
+    if applies(req) and memoryless_first(pomdp, req, result, lambda sub: solve(pomdp, sub, registry, say, cancel),
+                                         clock.remaining(), say):
+        return result  # a memoryless strategy, embedded into the class and verified
 
     with tempfile.TemporaryDirectory(prefix="pomsat-") as tmp:
         workdir = Path(req.workdir) if req.workdir else Path(tmp)

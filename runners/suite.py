@@ -25,7 +25,8 @@ data with a stable id and a lossless ``as_dict`` / ``from_dict``::
 Configuration keys and defaults mean what the command-line class options mean
 (:mod:`runners.options`): ``solver`` kissat, ``encoding`` layered, ``controller`` obs,
 ``strategy`` memoryless (fsc when ``memory`` is given), ``memory`` 1 (or ``auto``), ``max_memory``
-4, ``k`` auto, ``deterministic``/``preprocess``/``symmetry`` as the flags.
+4, ``k`` auto, ``deterministic``/``preprocess``/``symmetry`` as the flags; ``prepass: true``
+runs ``pomsat solve``'s memoryless pass first (off in suites, so a configuration is its encoding).
 """
 
 from __future__ import annotations
@@ -48,7 +49,7 @@ SUITE_KEYS = ("name", "description", "solvers", "limits", "repetitions", "instan
 INSTANCE_KEYS = ("model", "name", "target", "avoid", "expected", "params")
 LIMIT_KEYS = ("time_s", "mem_mb")
 SAT_KEYS = ("solver", "encoding", "controller", "strategy", "memory", "max_memory", "k",
-            "deterministic", "preprocess", "symmetry", "certify")
+            "deterministic", "preprocess", "symmetry", "certify", "prepass")
 CONFIG_KEYS = ("name", "explicit", "only", *SAT_KEYS)
 DEFAULT_LIMITS = {"time_s": 60.0, "mem_mb": None}
 
@@ -372,6 +373,8 @@ def _normalise_configuration(where: _Where, kp: list[str | int], entry: Mapping[
         conf["controller"] = "obs"
     if _as_bool(where, [*kp, "certify"], entry.get("certify", False)):
         conf["certify"] = True  # only when asked: configurations without it keep their old shape
+    if _as_bool(where, [*kp, "prepass"], entry.get("prepass", False)):
+        conf["prepass"] = True  # the same: only when asked
     return conf
 
 

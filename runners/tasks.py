@@ -126,10 +126,13 @@ def _run_sat(task: Task, pomdp: Pomdp, record: dict[str, Any], workdir: Path | N
         time_limit=task.limits.time_s, mem_limit_mb=task.limits.mem_mb, preprocess=bool(c["preprocess"]),
         symmetry=bool(c["symmetry"]), workdir=workdir, shrink=True, solvers_file=c.get("solvers_file"),
         command_line=["pomsat", "task", task.suite, task.id], certify=bool(c.get("certify")),
+        prepass=bool(c.get("prepass")),
     )
     result = solve(pomdp, req).as_dict()
     if req.certify:
         record.update(certified=result["certified"], certificate=result["certificate"])
+    if "prepass" in result:
+        record["prepass"] = result["prepass"]
     attempts = result.get("attempts") or []
     record.update(
         {key: result.get(key) for key in ("class", "k", "encoding", "solver", "status", "answer", "complete",

@@ -57,6 +57,8 @@ def test_solve_result_to_json_is_the_cli_json(tmp_path: Path) -> None:
 
     cli, api = json.loads(proc.stdout), json.loads(result.to_json())
     assert list(cli) == list(api)
+    for record in (cli, api):  # the memoryless pass's wall time is a time, too
+        record.get("prepass", {}).pop("wall_s", None)
     for key in cli:
         if key not in ("times", "attempts", "solver"):
             assert cli[key] == api[key], key

@@ -6,18 +6,28 @@ pass (runners/search.py) is checked end to end through ``pomsat solve`` on real 
 
 from __future__ import annotations
 
+import json
 import random
+import subprocess
+import sys
 from itertools import product
+from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings
 
+import pomsat
 from pomsat.compiler.embed import embed_memoryless
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.readers.native import from_dict
+from pomsat.compiler.result import NO_STRATEGY, WINNING
 from pomsat.compiler.strategy import Strategy, StrategyClass
 from pomsat.compiler.verify import verify
-from oracle import exists_winning, pomdps, random_pomdp
+from pomsat.runners import prepass as prepass_module
+from pomsat.runners.prepass import DID_NOT_FIT, EMBEDDED, KIND, NO_MEMORYLESS, REJECTED, SKIPPED
+from pomsat.runners.suite import expand, load_suite
+from pomsat.runners.tasks import run_task
+from oracle import exists_winning, memory_needed, pomdps, random_pomdp
 
 EMBED_CLASSES = [StrategyClass("fsc", mu, ctl, det) for ctl in ("obs", "paper") for mu in (1, 2, 3)
                  for det in (False, True)]
@@ -145,3 +155,114 @@ def test_oracle_memoryless_winner_embeds_into_a_winner(pomdp: Pomdp) -> None:
             assert verify(pomdp, emb).ok, cls.label()
     # the obs controller always has room
     assert embed_memoryless(pomdp, sigma, StrategyClass("fsc", 2, "obs")) is not None
+
+
+# -- the pass before SAT: pomsat solve --strategy fsc --memory N ------------------------------------
+
+
+
+def solve_cli(*args: str, cwd: Path) -> dict:
+    done = subprocess.run([sys.executable, "-m", "pomsat", "solve", *args, "--json"], capture_output=True, text=True,
+                          cwd=cwd, timeout=600)
+    assert done.returncode == 0, done.stderr
+    return json.loads(done.stdout)
+
+
+def marked(record: dict) -> list[dict]:
+    return [a for a in record["attempts"] if a.get("prepass") == KIND]
+
+
+@pytest.mark.parametrize("mu", [4, 5])
+def test_escape_paper_controller_answers_with_an_embedded_memoryless_strategy(mu: int, tmp_path: Path) -> None:
+    out = tmp_path / "strategy.yaml"
+    rec = solve_cli("escape:Escape3", "--strategy", "fsc", "--memory", str(mu), "--controller", "paper",
+                    "--strategy-out", str(out), cwd=tmp_path)
+    assert rec["answer"] == WINNING and rec["verified"] and rec["complete"]
+    assert rec["prepass"]["outcome"] == EMBEDDED and rec["prepass"]["class"] == "memoryless-det"
+    assert rec["class"] == {"kind": "fsc", "memory": mu, "controller": "paper", "deterministic": False}
+    assert rec["strategy"]["class"]["memory"] == mu
+    # only the memoryless search ran: no attempt of the mu-memory instance
+    assert rec["attempts"] and rec["attempts"] == marked(rec) and {a["memory"] for a in rec["attempts"]} == {1}
+    done = subprocess.run([sys.executable, "-m", "pomsat", "verify", "escape:Escape3", str(out)],
+                          capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    assert done.returncode == 0 and "verified" in done.stdout, done.stdout + done.stderr
+
+
+def test_no_prepass_still_wins_by_sat(tmp_path: Path) -> None:
+    rec = solve_cli("escape:Escape3", "--strategy", "fsc", "--memory", "4", "--controller", "paper", "--no-prepass",
+                    cwd=tmp_path)
+    assert rec["answer"] == WINNING and rec["verified"]
+    assert "prepass" not in rec and not marked(rec)
+    assert {a["memory"] for a in rec["attempts"]} == {4}
+
+
+def test_hallway_paper_controller_mu2_is_unchanged(tmp_path: Path) -> None:
+    """Three actions, two memory states: skipped without a solver call, winning by SAT as before."""
+    rec = solve_cli("hallway:HW1", "--strategy", "fsc", "--memory", "2", "--controller", "paper", cwd=tmp_path)
+    assert rec["prepass"]["outcome"] == SKIPPED and "3 actions" in rec["prepass"]["reason"]
+    assert not marked(rec)
+    assert rec["answer"] == WINNING and rec["status"] == "SAT" and {a["memory"] for a in rec["attempts"]} == {2}
+
+
+def test_obs_controller_mu2_embeds_where_memoryless_wins() -> None:
+    r = pomsat.solve("escape:Escape3", memory=2)
+    assert r.answer == WINNING and r.prepass["outcome"] == EMBEDDED and r.prepass["class"] == "memoryless"
+    assert r.strategy is not None and r.strategy.cls == StrategyClass("fsc", 2, "obs")
+    assert pomsat.verify(r.pomdp, r.strategy).ok
+    det = pomsat.solve("escape:Escape3", memory=2, deterministic=True)
+    assert det.answer == WINNING and det.prepass["outcome"] == EMBEDDED and det.prepass["class"] == "memoryless-det"
+    assert det.strategy is not None and det.strategy.cls.deterministic and pomsat.verify(det.pomdp, det.strategy).ok
+
+
+@pytest.mark.parametrize("controller", ["obs", "paper"])
+def test_memoryless_no_strategy_is_no_answer(controller: str) -> None:
+    """The memoryless proof of no strategy says nothing about two memory states: the search goes on."""
+    with_pass = pomsat.solve(memory_needed(), memory=2, controller=controller)
+    without = pomsat.solve(memory_needed(), memory=2, controller=controller, prepass=False)
+    assert with_pass.prepass["outcome"] == NO_MEMORYLESS
+    assert [a["status"] for a in marked(with_pass.as_dict())] and all(a["memory"] == 1 for a in marked(with_pass.as_dict()))
+    assert with_pass.answer == without.answer and with_pass.complete == without.complete
+    assert with_pass.strategy_class == without.strategy_class == StrategyClass("fsc", 2, controller)
+    if controller == "obs":
+        assert with_pass.answer == WINNING and with_pass.strategy is not None and with_pass.strategy.memory == 2
+    assert with_pass.answer in (WINNING, NO_STRATEGY)
+
+
+def test_paper_initial_observations_disagreeing_do_not_fit() -> None:
+    m = from_dict({"states": ["p", "q", "G", "X"], "actions": ["x", "y"], "initial": {"p": "1/2", "q": "1/2"},
+                   "targets": ["G"], "avoid": ["X"], "observations": {"p": "zp", "q": "zq", "G": "zg", "X": "zx"},
+                   "transitions": {"p": {"x": {"G": 1}, "y": {"X": 1}}, "q": {"x": {"X": 1}, "y": {"G": 1}}}})
+    r = pomsat.solve(m, memory=2, controller="paper")
+    assert r.prepass["outcome"] == DID_NOT_FIT
+    assert r.answer == pomsat.solve(m, memory=2, controller="paper", prepass=False).answer
+
+
+def test_an_embedding_the_verifier_rejects_is_not_an_answer(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A broken embedding (impossible to cause without a bug, hence the patch) leaves the search to SAT."""
+    def broken(pomdp: Pomdp, strategy: Strategy, cls: StrategyClass) -> Strategy:
+        return Strategy(cls, {}, {})
+
+    monkeypatch.setattr(prepass_module, "embed_memoryless", broken)
+    r = pomsat.solve("escape:Escape3", memory=2)
+    assert r.prepass["outcome"] == REJECTED
+    assert r.answer == WINNING and r.strategy is not None and r.strategy.actions
+    assert r.as_dict()["attempts"][-1]["memory"] == 2 and "prepass" not in r.as_dict()["attempts"][-1]
+
+
+def test_memory_auto_and_the_auto_schedule_have_no_pass() -> None:
+    assert "prepass" not in pomsat.solve("escape:Escape3", memory="auto", max_memory=2).as_dict()
+    r = pomsat.solve(memory_needed(), "auto")
+    assert "prepass" not in r.as_dict() and not marked(r.as_dict())
+
+
+def test_suite_configurations_run_the_pass_only_when_asked(tmp_path: Path) -> None:
+    suite = tmp_path / "s.yaml"
+    suite.write_text("name: pre\nlimits: {time_s: 120}\ninstances: [escape:Escape3]\nconfigurations:\n"
+                     "  - {name: plain, strategy: fsc, memory: 4, controller: paper}\n"
+                     "  - {name: pre, strategy: fsc, memory: 4, controller: paper, prepass: true}\n")
+    tasks = {t.config["name"]: t for t in expand(load_suite(suite))}
+    assert "prepass" not in tasks["plain"].config and tasks["pre"].config["prepass"] is True
+    plain, pre = run_task(tasks["plain"]), run_task(tasks["pre"])
+    assert plain["answer"] == pre["answer"] == WINNING
+    assert "prepass" not in plain and pre["prepass"]["outcome"] == EMBEDDED
+    assert pre["attempts"] == marked(pre)

@@ -56,6 +56,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="write the Markov chain the strategy induces (Storm DRN, label goal) for Storm to check")
     p.add_argument("--workdir", default=None, metavar="DIR", help="keep the CNF files and solver outputs here")
     p.add_argument("--no-shrink", dest="shrink", action="store_false", help="report the strategy as decoded")
+    p.add_argument("--no-prepass", dest="prepass", action="store_false",
+                   help="--strategy fsc --memory N (N >= 2): no memoryless search first (by default a memoryless "
+                        "strategy found within a tenth of the time limit, embedded into the class and verified, "
+                        "answers winning before the N-memory instance is compiled)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress lines on stderr")
     add_exit_status_option(p)
     add_draw_options(p)
@@ -71,7 +75,7 @@ def request_from_args(args: argparse.Namespace) -> SolveRequest:
         mem_limit_mb=args.mem_limit, preprocess=args.preprocess, symmetry=args.symmetry,
         workdir=_workdir(args.workdir), shrink=args.shrink,
         solvers_file=args.solvers, command_line=["pomsat", *sys.argv[1:]], certify=args.certify,
-        jobs=default_jobs() if args.jobs is None else args.jobs, partner=args.partner,
+        jobs=default_jobs() if args.jobs is None else args.jobs, partner=args.partner, prepass=args.prepass,
     )
 
 
