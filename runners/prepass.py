@@ -38,10 +38,11 @@ Result = Any
 
 KIND = "memoryless-embedding"
 #: the pass may spend this share of the time limit (at least PREPASS_FLOOR_S), and
-#: PREPASS_NO_LIMIT_S without one; a memoryless search of Escape8 takes about 0.8 s idle
+#: PREPASS_NO_LIMIT_S without one: a winning memoryless search of Escape8 takes about 1 s at load
+#: 2.6 on 2 cores, and a losing one (comb:1, rocks:4) spends the whole budget (results/speed/README.md)
 PREPASS_SHARE = 0.1
 PREPASS_FLOOR_S = 1.0
-PREPASS_NO_LIMIT_S = 3.0
+PREPASS_NO_LIMIT_S = 2.0
 
 EMBEDDED = "embedded"
 DID_NOT_FIT = "did not fit"
@@ -67,7 +68,7 @@ def prepass_budget(time_limit: float | None, remaining: float | None) -> float:
     """Seconds the pass may take: a share of the time limit, never more than what is left.
 
     >>> prepass_budget(120.0, 120.0), prepass_budget(5.0, 5.0), prepass_budget(60.0, 0.5), prepass_budget(None, None)
-    (12.0, 1.0, 0.5, 3.0)
+    (12.0, 1.0, 0.5, 2.0)
     """
     budget = PREPASS_NO_LIMIT_S if time_limit is None else max(PREPASS_FLOOR_S, PREPASS_SHARE * time_limit)
     return budget if remaining is None else max(0.0, min(budget, remaining))

@@ -58,8 +58,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-shrink", dest="shrink", action="store_false", help="report the strategy as decoded")
     p.add_argument("--no-prepass", dest="prepass", action="store_false",
                    help="--strategy fsc --memory N (N >= 2): no memoryless search first (by default a memoryless "
-                        "strategy found within a tenth of the time limit, embedded into the class and verified, "
-                        "answers winning before the N-memory instance is compiled)")
+                        "strategy found within a tenth of the time limit (2 s without one), embedded into the class "
+                        "and verified, answers winning before the N-memory instance is compiled)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress lines on stderr")
     add_exit_status_option(p)
     add_draw_options(p)
