@@ -266,3 +266,11 @@ def test_suite_configurations_run_the_pass_only_when_asked(tmp_path: Path) -> No
     assert plain["answer"] == pre["answer"] == WINNING
     assert "prepass" not in plain and pre["prepass"]["outcome"] == EMBEDDED
     assert pre["attempts"] == marked(pre)
+
+
+def test_certify_keeps_the_pass_and_its_answer_is_certified_by_the_strategy(tmp_path: Path) -> None:
+    rec = solve_cli("escape:Escape3", "--strategy", "fsc", "--memory", "4", "--controller", "paper", "--certify",
+                    cwd=tmp_path)
+    assert rec["answer"] == WINNING and rec["prepass"]["outcome"] == EMBEDDED
+    assert rec["certified"] is True and rec["certificate"]["kind"] == "strategy"
+    assert not any(a.get("proof_check") for a in rec["attempts"])  # the memoryless search asked for no proof
