@@ -13,6 +13,13 @@ unchanged), and waits:
   waited for, and the caller judges the finished attempts in k order, exactly as it judges
   attempts made one after the other.
 
+When a run ends with an incomplete UNSAT while the other still runs (Hallway: k0 refuted,
+2·k0 still searching), a core is free: ``refill`` may then start a second solver on the bound
+that still runs (the registry's ``sat_partner``, e.g. CaDiCaL beside kissat), and whichever of
+the two answers first wins. Solvers differ by an order of magnitude on single instances (HW6
+μ = 2, k = 56: kissat 28.9 s, CaDiCaL 2.8 s; HW8 k = 90: kissat 14.9 s, CaDiCaL 54.3 s), so the
+race's time becomes the faster one's. At most two runs go at any time.
+
 A decoded strategy that fails the verifier stops the race too (the caller reports it as an
 internal error). Nothing is answered here; :func:`race` only returns finished attempts and a
 record of who won (:class:`RaceRecord`), which :func:`~pomsat.runners.search.solve` adds to the
@@ -86,19 +93,30 @@ class RaceRecord:
     #: runs that ended on their own (an error, a crash, an answer after the winner's) whose result
     #: the winner overrides: not among the attempts returned, but what they used is the task's too
     overridden: list[dict[str, Any]] = field(default_factory=list)
+    #: the second solver started on the running bound once a core was free (``refill``)
+    partner: dict[str, Any] = field(default_factory=dict)
+    winner_solver: str | None = None
 
     def as_dict(self) -> dict[str, Any]:
         out = {"bounds": list(self.bounds), "winner": self.winner, "killed": [dict(k) for k in self.killed],
                "wall_s": round(self.wall_s, 4)}
         if self.overridden:
             out["overridden"] = [dict(o) for o in self.overridden]
+        if self.partner:
+            out["partner"] = dict(self.partner)
+            out["winner_solver"] = self.winner_solver
         return out
+
+
+#: what ``refill`` starts: the attempt (usually a copy of the running one), its solver, its run folder
+Refill = Callable[["Attempt"], "tuple[Attempt, SolverEntry, Path] | None"]
 
 
 def race(steps: Sequence[Attempt], compile_next: Callable[[], Attempt] | None, entry: SolverEntry,
          limits: Limits, workdirs: Sequence[Path], check: Callable[[Attempt], None],
          cancel: Cancel | None = None,
-         seek_sat: Callable[[Attempt], bool] = lambda step: False) -> tuple[list[Attempt], RaceRecord]:
+         seek_sat: Callable[[Attempt], bool] = lambda step: False,
+         refill: Refill | None = None) -> tuple[list[Attempt], RaceRecord]:
     """Solve the attempts at once; return the finished ones to judge (in order) and the record.
 
     ``steps``: compiled attempts (the first is started before ``compile_next`` compiles the
@@ -106,22 +124,26 @@ def race(steps: Sequence[Attempt], compile_next: Callable[[], Attempt] | None, e
     verifies a SAT run (called in the run's thread). A definitive attempt comes last in the
     list and every other run is killed; otherwise every attempt is returned in k order.
     ``cancel``: the caller's token; cancelling it kills every run of the race (they are then
-    only on the record's ``killed`` list).
+    only on the record's ``killed`` list). ``refill``: called once, with the attempt still
+    running, when the other ends with an incomplete UNSAT; what it returns is started at once.
     """
     t0 = time.monotonic()
     done: queue.Queue[tuple[int, BaseException | None]] = queue.Queue()
     tokens: list[Cancel] = []
     threads: list[threading.Thread] = []
     all_steps: list[Attempt] = []
+    solvers: list[SolverEntry] = []
+    partner: dict[str, Any] = {}
 
-    def start(step: Attempt, workdir: Path) -> None:
+    def start(step: Attempt, workdir: Path, solver: SolverEntry = entry) -> None:
         index, token = len(all_steps), Cancel(cancel)
         all_steps.append(step)
+        solvers.append(solver)
         tokens.append(token)
 
         def work() -> None:
             try:
-                step.solve(entry, limits, workdir, cancel=token, seek_sat=seek_sat(step))
+                step.solve(solver, limits, workdir, cancel=token, seek_sat=seek_sat(step))
                 check(step)
             except BaseException as exc:  # noqa: BLE001 - handed to the waiting thread
                 done.put((index, exc))
@@ -150,19 +172,31 @@ def race(steps: Sequence[Attempt], compile_next: Callable[[], Attempt] | None, e
                     for other, token in enumerate(tokens):
                         if other not in finished:
                             token.cancel()
+                elif exc is None and winner is None and refill is not None and not partner \
+                        and all_steps[index].status == UNSAT:
+                    running = [i for i in range(len(all_steps)) if i not in finished]
+                    extra = refill(all_steps[running[-1]]) if len(running) == 1 else None
+                    if extra is not None:
+                        partner.update(solver=extra[1].name, k=extra[0].k,
+                                       started_s=round(time.monotonic() - t0, 4))
+                        start(extra[0], extra[2], extra[1])
     finally:
         stop_all(tokens, threads)
         while not done.empty():
             index, exc = done.get()
             finished.setdefault(index, exc)
-    record = RaceRecord(bounds=[s.k for s in all_steps], wall_s=time.monotonic() - t0)
+    record = RaceRecord(bounds=[s.k for s in all_steps], wall_s=time.monotonic() - t0, partner=partner)
     for index, exc in sorted(finished.items()):
         if isinstance(exc, Cancelled):
             record.killed.append({"k": all_steps[index].k, "encoding": all_steps[index].encoding,
+                                  "solver": solvers[index].name,
                                   "cpu_s": exc.figures.get("cpu_s"), "wall_s": exc.figures.get("wall_s")})
+    if partner:
+        record.bounds = list(dict.fromkeys(record.bounds))
     if winner is None:
         return [all_steps[i] for i in sorted(finished) if finished[i] is None], record
     record.winner = all_steps[winner].k
+    record.winner_solver = solvers[winner].name
     # an incomplete UNSAT that finished first stays on the record; anything else the winner overrides
     losers = [all_steps[i] for i in sorted(finished) if finished[i] is None and i != winner]
     kept = [s for s in losers if s.status == UNSAT and not s.complete]
@@ -170,6 +204,7 @@ def race(steps: Sequence[Attempt], compile_next: Callable[[], Attempt] | None, e
         if not any(step is k for k in kept):
             run = step.run
             record.overridden.append({"k": step.k, "encoding": step.encoding, "status": step.status,
+                                      "solver": run.solver if run else None,
                                       "cpu_s": run.cpu_s if run else None,
                                       "wall_s": round(run.wall_s, 4) if run else None})
     return kept + [all_steps[winner]], record

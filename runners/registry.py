@@ -20,6 +20,9 @@ overrides single keys of an entry with the same name. File format::
         version_regex: "version (\\S+)"    # optional; group 1 (or the match), else first line
         soft_signal: SIGTERM               # sent first at a time limit; SIGINT for minisat
         compressed: [gz, xz]               # compressed inputs it reads itself (others: unpacked)
+        sat_partner: cadical               # optional: another entry's name; when a k race's smaller
+                                           #   bound is refuted, it also starts on the larger one
+                                           #   (runners/race.py), the first answer wins
         incremental: cadical195            # optional: a python-sat solver name; pomsat solve then
                                            #   solves a k schedule in one child, incrementally
                                            #   (runners/incremental.py); files still go to binary
@@ -61,6 +64,7 @@ VERSION_TIMEOUT_S = 5.0
 _KEYS = {
     "binary", "args", "convention", "time_limit_args", "seed_args", "proof", "proof_args",
     "version_args", "version_regex", "soft_signal", "compressed", "description", "incremental", "sat_args",
+    "sat_partner",
 }
 _REQUIRED = ("binary", "args", "convention")
 _BASE_PLACEHOLDERS = frozenset({"cnf", "model_file"})
@@ -172,6 +176,8 @@ class SolverEntry:
     source: str = ""  # the file(s) that defined it
     #: a python-sat solver name: ``pomsat solve`` runs the k schedule in it incrementally
     incremental: str | None = None
+    #: another entry started beside this one on a race's larger bound once the smaller is refuted
+    sat_partner: str | None = None
     #: arguments for a run expected to be SAT (kissat's ``--sat``)
     sat_args: tuple[str, ...] = ()
 
@@ -377,6 +383,10 @@ def _fields(raw: Mapping[str, Any], path: str, entry: str) -> dict[str, Any]:
             out[key] = value
         elif key == "description":
             out[key] = str(value)
+        elif key == "sat_partner":
+            if not isinstance(value, str) or not value or value == entry:
+                raise _fail(path, entry, key, "must name another solver of the registry (e.g. cadical)")
+            out[key] = value
         elif key == "incremental":
             if not isinstance(value, str) or not value:
                 raise _fail(path, entry, key, "must be a python-sat solver name (e.g. cadical195)")

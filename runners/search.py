@@ -309,7 +309,7 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
                         steps, record = race([first], lambda: compile_k(batch[1]), entry, limits,
                                              [workdir / (_stem(pomdp, cls, req.encoding, k) + ".run") for k in batch],
                                              lambda st: st.check(pomdp, shrink_strategy=req.shrink), cancel=cancel,
-                                             seek_sat=seek_sat)
+                                             seek_sat=seek_sat, refill=_partner_refill(registry, entry, workdir, say))
                         result.race.append(record.as_dict())
                         if cancel is not None and cancel.cancelled:
                             result.attempts += [_halted_record(cls, req.encoding, kill["k"], "solve", True,
@@ -355,7 +355,9 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
                     if lanes:
                         entry_dict["solver"] = run.solver
                     if raced:
-                        entry_dict["race"] = "won" if k == record.winner else "finished"
+                        entry_dict["race"] = "won" if step is steps[-1] and k == record.winner else "finished"
+                        if record.partner:
+                            entry_dict["solver"] = run.solver
                     result.attempts.append(entry_dict)
                     stop = True
                     if check is not None and not check.ok:
@@ -440,6 +442,24 @@ def _incremental_lane(pomdp: Pomdp, cls: StrategyClass, req: SolveRequest, ks: l
         return run.attempts
 
     return work
+
+
+def _partner_refill(registry: Registry, entry: SolverEntry, workdir: Path,
+                    say: Callable[[str], None]) -> Callable[[Attempt], tuple[Attempt, SolverEntry, Path] | None]:
+    """The race's ``refill``: ``entry``'s ``sat_partner`` on a copy of the bound still running
+    (nothing when the entry names none, or its binary is not installed)."""
+    from pomsat.runners.attempt import Attempt  # noqa: PLC0415 - numpy loads with the encoders
+
+    def refill(running: Attempt) -> tuple[Attempt, SolverEntry, Path] | None:
+        if entry.sat_partner is None or entry.sat_partner not in registry:
+            return None
+        partner = registry.get(entry.sat_partner)
+        if partner.incremental or partner.resolve() is None:
+            return None
+        say(f"a core is free: {partner.name} joins {entry.name} on k={running.k}")
+        copy = Attempt(running.cls, running.encoding, running.k, running.compiled)
+        return copy, partner, workdir / f"{running.compiled.cnf_path.stem}.{_safe(partner.name)}.run"
+    return refill
 
 
 def _solve_one(step: Attempt, pomdp: Pomdp, req: SolveRequest, entry: SolverEntry, limits: Limits, workdir: Path,

@@ -37,7 +37,8 @@ def test_race_gives_the_answer_and_strategy_of_the_sequential_search(model: str,
     assert two.answer == one.answer and two.complete == one.complete
     if one.strategy is not None:
         assert two.strategy is not None and verify(pomdp, two.strategy).ok
-        if two.k == one.k:  # the same bound answered: the same instance, the same strategy
+        same_solver = all(r.get("winner_solver", solver) == solver for r in two.race)
+        if two.k == one.k and same_solver:  # the same bound and solver: the same strategy
             assert two.strategy.to_named(pomdp) == one.strategy.to_named(pomdp)
     assert "race" not in one.as_dict()
     if two.race:  # the record names the bound that won and says which attempt it was
@@ -52,7 +53,8 @@ def test_hallway_races_k0_against_twice_k0_and_the_sat_bound_wins() -> None:
     assert one.answer == two.answer == "winning" and one.k == two.k == 22
     assert two.race and two.race[0]["bounds"] == [11, 22] and two.race[0]["winner"] == 22
     assert two.strategy is not None and one.strategy is not None
-    assert two.strategy.to_named(two.pomdp) == one.strategy.to_named(one.pomdp)
+    if two.race[0].get("winner_solver", "kissat") == "kissat":  # not kissat's sat_partner (CaDiCaL)
+        assert two.strategy.to_named(two.pomdp) == one.strategy.to_named(one.pomdp)
 
 
 def test_the_losing_run_is_killed_with_its_children(tmp_path: Path) -> None:
@@ -67,6 +69,36 @@ def test_the_losing_run_is_killed_with_its_children(tmp_path: Path) -> None:
     assert [k["k"] for k in result.race[0]["killed"]] == [11]
     assert [a["k"] for a in result.attempts] == [22] and result.attempts[0]["race"] == "won"
     assert survivors(marker) == []
+
+
+def test_a_free_core_starts_the_sat_partner_on_the_bound_still_running(tmp_path: Path) -> None:
+    """HW1 at mu = 2: k = 11 is refuted, the run on k = 22 hangs. Once k = 11 is done the entry's
+    sat_partner (the real CaDiCaL) starts on k = 22 and answers; the hanging run is killed with its
+    children, and the record says who joined, when, and who won."""
+    marker = new_marker()
+    split = fake_entry("race_split.py", marker, "--hang=-k22", "--children", "2", "--real", "/usr/bin/cadical")
+    registry = write_registry(tmp_path / "solvers.yaml", {"split": {**split, "sat_partner": "cadical"}})
+    pomdp = load_model("hallway:HW1")
+    result = solve(pomdp, SolveRequest(classes=(PAPER2,), solver="split", jobs=2, solvers_file=str(registry),
+                                       time_limit=60, workdir=tmp_path / "work"))
+    assert result.answer == "winning" and result.verified and result.k == 22
+    record = result.as_dict()["race"][0]
+    assert record["bounds"] == [11, 22] and record["winner"] == 22 and record["winner_solver"] == "cadical"
+    assert record["partner"]["solver"] == "cadical" and record["partner"]["k"] == 22
+    assert [(k["k"], k["solver"]) for k in record["killed"]] == [(22, "split")]
+    assert [(a["k"], a["status"], a["race"]) for a in result.attempts] == [(11, "UNSAT", "finished"), (22, "SAT", "won")]
+    assert result.attempts[-1]["solver"] == result.solver["name"] != "split"
+    assert survivors(marker) == []
+
+
+@pytest.mark.parametrize("value", ["split", "", 3])
+def test_a_sat_partner_must_name_another_solver(tmp_path: Path, value: object) -> None:
+    from pomsat.compiler.errors import UsageError
+    from pomsat.runners.registry import load_registry
+    split = fake_entry("race_split.py", "m", "--real", "/usr/bin/cadical")
+    path = write_registry(tmp_path / "solvers.yaml", {"split": {**split, "sat_partner": value}})
+    with pytest.raises(UsageError, match="sat_partner.*must name another solver"):
+        load_registry(str(path))
 
 
 def test_a_run_the_winner_overrides_stays_on_the_record(tmp_path: Path) -> None:
