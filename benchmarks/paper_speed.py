@@ -23,6 +23,10 @@ its questions' ratios (median wall of the baseline ÷ median wall of the class f
 ``--only class,nopre`` runs some configurations only and ``--append`` adds to an existing JSON
 (the tables read every run in it), so an expensive baseline need not be repeated in a later run;
 each run records its start time, load average and the revision of the measured code.
+
+The children run with Python's bytecode cache on (``PYTHONDONTWRITEBYTECODE`` removed from their
+environment, as on a user's machine): where a session sets it, every process compiles pomsat's
+sources again, about 0.1 s of each run here, which is not what a user waits for.
 """
 
 from __future__ import annotations
@@ -51,6 +55,8 @@ EXTRA = [("hallway", f"HW{i}", 2, k) for i, k in ((7, 40), (8, 45), (9, 50))]
 CONFIG_KEYS = {"class": "class flags", "minisat": "paper, minisat", "nopre": "paper, minisat -no-pre"}
 CONFIGS = tuple(CONFIG_KEYS.values())
 BASELINES = CONFIGS[1:]
+#: the tables also give the median ratio over the questions whose baseline takes at least this long
+LONG_S = 10.0
 
 
 def argv_for(config: str, family: str, name: str, mu: int, k: int, time_limit: float) -> list[str]:
@@ -79,6 +85,9 @@ def run_all(args: argparse.Namespace, out: Path) -> list[dict]:
     questions = ([q for q in QUESTIONS + EXTRA if f"{q[1]}:{q[2]}" in args.questions] if args.questions
                  else QUESTIONS)
     rev = revision()
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    subprocess.run([sys.executable, "-m", "pomsat", "solve", "rocksample:RS4", "--strategy", "fsc", "--memory", "2",
+                    "--controller", "paper", "--json"], env=env, capture_output=True, check=False)  # warm the cache
     for rep in range(args.reps):
         for family, name, mu, k in questions:
             for config in configs:
@@ -88,7 +97,7 @@ def run_all(args: argparse.Namespace, out: Path) -> list[dict]:
                 run = {"family": family, "instance": name, "mu": mu, "paper_k": k, "config": config, "rep": rep,
                        "command": " ".join(["pomsat", *argv[3:]]), "revision": rev,
                        "started": time.strftime("%Y-%m-%d %H:%M:%S", time.gmtime()),
-                       "load": round(os.getloadavg()[0], 2), **measure(argv)}
+                       "load": round(os.getloadavg()[0], 2), "bytecode_cache": True, **measure(argv, env)}
                 runs.append(run)
                 print(json.dumps({key: run[key] for key in ("instance", "mu", "config", "wall_s", "cpu_s", "answer")}),
                       flush=True)
@@ -124,11 +133,11 @@ def tables(runs: list[dict]) -> str:
     lines += ["", "Ratios (baseline median ÷ class-flag median, wall / CPU) over the questions both answer "
               "`winning` (median run):", "",
               "| family | baseline | questions both decide | median wall ratio | median CPU ratio | min–max wall ratio |"
-              " not decided by the baseline |",
-              "|---|---|---:|---:|---:|---|---|"]
+              f" median wall ratio where the baseline takes ≥ {LONG_S:.0f} s | not decided by the baseline |",
+              "|---|---|---:|---:|---:|---|---|---|"]
     for family in dict.fromkeys(k[0] for k in keys):
         for base in BASELINES:
-            wall_r, cpu_r, missing = [], [], []
+            wall_r, cpu_r, missing, long_r = [], [], [], []
             for key in (k for k in keys if k[0] == family):
                 ours, theirs = cell.get((*key, "class flags")), cell.get((*key, base))
                 if not ours or not theirs:
@@ -136,6 +145,8 @@ def tables(runs: list[dict]) -> str:
                 if ours["answer"] == "winning" and theirs["answer"] == "winning":
                     wall_r.append(theirs["wall"] / max(ours["wall"], 0.01))
                     cpu_r.append(theirs["cpu"] / max(ours["cpu"], 0.01))
+                    if theirs["wall"] >= LONG_S:
+                        long_r.append(wall_r[-1])
                 elif ours["answer"] == "winning":
                     missing.append(f"{key[1]} μ={key[2]} ({theirs['answer']}, {theirs['wall']:.0f} s)")
             if not wall_r and not missing:
@@ -143,7 +154,9 @@ def tables(runs: list[dict]) -> str:
             span = f"{min(wall_r):.1f}×–{max(wall_r):.1f}×" if wall_r else ""
             med_w = f"**{statistics.median(wall_r):.1f}×**" if wall_r else "–"
             med_c = f"{statistics.median(cpu_r):.1f}×" if cpu_r else "–"
-            lines.append(f"| {family} | {base} | {len(wall_r)} | {med_w} | {med_c} | {span} | {'; '.join(missing)} |")
+            med_l = f"{statistics.median(long_r):.1f}× ({len(long_r)})" if long_r else "–"
+            lines.append(f"| {family} | {base} | {len(wall_r)} | {med_w} | {med_c} | {span} | {med_l} | "
+                         f"{'; '.join(missing)} |")
     return "\n".join(lines) + "\n"
 
 

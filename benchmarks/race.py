@@ -30,9 +30,9 @@ def configurations(model: str, paper_k: int, paper: bool = True) -> dict[str, li
     return out
 
 
-def measure(argv: list[str]) -> dict[str, object]:
+def measure(argv: list[str], env: dict[str, str] | None = None) -> dict[str, object]:
     t0 = time.monotonic()
-    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, env=env)
     out = proc.stdout.read() if proc.stdout else b""
     _, status, usage = os.wait4(proc.pid, 0)
     proc.returncode = os.waitstatus_to_exitcode(status)
