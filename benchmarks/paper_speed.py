@@ -18,6 +18,7 @@ both configurations answered ``winning`` in their median run; a family's figure 
 its questions' ratios (median wall of the baseline ÷ median wall of the class flags).
 
     python benchmarks/paper_speed.py --reps 3 --plain-reps 1 --out results/speed/paper-speed
+    python benchmarks/paper_speed.py --set extra --reps 3 --nopre-reps 1 --plain-reps 1 --append --out results/speed/paper-speed
     python benchmarks/paper_speed.py --report results/speed/paper-speed   # tables from the JSON only
 
 ``--only class,nopre`` runs some configurations only and ``--append`` adds to an existing JSON
@@ -50,8 +51,14 @@ QUESTIONS = [
     *[("rocksample", f"RS{i}", 2, 8) for i in range(4, 8)],
 ]
 #: short key (for --only) → the configuration's name in the tables
-#: asked only by name (--questions HW9:2): the paper configurations run out of memory or time there
-EXTRA = [("hallway", f"HW{i}", 2, k) for i, k in ((7, 40), (8, 45), (9, 50))]
+#: the paper's larger questions (``--set extra``): the paper configurations run out of time or
+#: memory on most of them, so their baselines are run once (``--nopre-reps 1``)
+EXTRA = [
+    *[("hallway", f"HW{i}", 2, k) for i, k in ((7, 40), (8, 45), (9, 50))],
+    *[("escape", f"Escape{i}", 5, 2) for i in range(10, 13)],
+    *[("escape", f"Escape{i}", 4, 8) for i in range(8, 10)],
+    *[("rocksample", f"RS{i}", 2, 8) for i in range(8, 10)],
+]
 CONFIG_KEYS = {"class": "class flags", "minisat": "paper, minisat", "nopre": "paper, minisat -no-pre"}
 CONFIGS = tuple(CONFIG_KEYS.values())
 BASELINES = CONFIGS[1:]
@@ -82,8 +89,8 @@ def revision() -> str:
 def run_all(args: argparse.Namespace, out: Path) -> list[dict]:
     runs: list[dict] = json.loads(out.read_text()) if args.append and out.exists() else []
     configs = [name for key, name in CONFIG_KEYS.items() if not args.only or key in args.only]
-    questions = ([q for q in QUESTIONS + EXTRA if f"{q[1]}:{q[2]}" in args.questions] if args.questions
-                 else QUESTIONS)
+    pool = {"base": QUESTIONS, "extra": EXTRA, "all": QUESTIONS + EXTRA}[args.set]
+    questions = [q for q in QUESTIONS + EXTRA if f"{q[1]}:{q[2]}" in args.questions] if args.questions else pool
     rev = revision()
     env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
     subprocess.run([sys.executable, "-m", "pomsat", "solve", "rocksample:RS4", "--strategy", "fsc", "--memory", "2",
@@ -92,6 +99,8 @@ def run_all(args: argparse.Namespace, out: Path) -> list[dict]:
         for family, name, mu, k in questions:
             for config in configs:
                 if config == "paper, minisat" and rep >= args.plain_reps:
+                    continue
+                if config == "paper, minisat -no-pre" and rep >= (args.reps if args.nopre_reps is None else args.nopre_reps):
                     continue
                 argv = argv_for(config, family, name, mu, k, args.time_limit)
                 run = {"family": family, "instance": name, "mu": mu, "paper_k": k, "config": config, "rep": rep,
@@ -173,6 +182,9 @@ def main() -> int:
     p.add_argument("--reps", type=int, default=3, help="repetitions of the class flags and of minisat -no-pre")
     p.add_argument("--plain-reps", type=int, default=1,
                    help="repetitions of plain minisat (it mostly runs to the time limit on Hallway)")
+    p.add_argument("--nopre-reps", type=int, default=None, help="repetitions of minisat -no-pre (default: --reps)")
+    p.add_argument("--set", choices=("base", "extra", "all"), default="base",
+                   help="base: the questions the paper configuration decides in seconds; extra: the larger ones")
     p.add_argument("--time-limit", type=float, default=100.0, help="pomsat solve --time-limit of every run")
     p.add_argument("--only", type=lambda s: s.split(","), default=None, help="configurations to run: class, minisat, nopre (default: all three)")
     p.add_argument("--questions", type=lambda s: s.split(","), default=None, help="e.g. HW1:2,Escape6:5")
