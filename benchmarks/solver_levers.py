@@ -70,6 +70,8 @@ def main() -> int:
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--only", default=None, help="comma-separated solver labels")
     ap.add_argument("--out", default="results/speed/solver-levers")
+    ap.add_argument("--as-compiled", action="store_true",
+                    help="only the CNF as pomsat writes it (its layered numbering is compact already)")
     args = ap.parse_args()
     cmds = solvers()
     if args.only:
@@ -84,8 +86,9 @@ def main() -> int:
                             "-o", str(cnf)], check=True, capture_output=True, cwd=checkouts.NEUTRAL_CWD)
             compact = tmp / f"k{k}-compact.cnf"
             used, _ = compact_copy(cnf, compact)
+            files = [("as compiled", cnf)] + ([] if args.as_compiled else [("compact", compact)])
             for label, argv in cmds.items():
-                for name, path in (("as compiled", cnf), ("compact", compact)):
+                for name, path in files:
                     runs = [run([*argv, str(path)]) for _ in range(args.reps)]
                     row = {"k": k, "numbering": name, "solver": label, "used_variables": used,
                            "cpu_s": statistics.median(r["cpu_s"] for r in runs),
