@@ -11,14 +11,17 @@ unchanged), and waits:
   cancelled (its whole process tree killed and reaped) and waited for;
 * an UNSAT of an incomplete instance (or any other status) is not definitive: the other run is
   waited for, and the caller judges the finished attempts in k order, exactly as it judges
-  attempts made one after the other.
+  attempts made one after the other; but a run on a bound no larger than a refuted one is
+  killed, since UNSAT at k implies UNSAT at every smaller k (a strategy whose paths are at most
+  k' < k long also has paths at most k long).
 
 When a run ends with an incomplete UNSAT while the other still runs (Hallway: k0 refuted,
 2·k0 still searching), a core is free: ``refill`` may then start a second solver on the bound
 that still runs (the registry's ``sat_partner``, e.g. CaDiCaL beside kissat), and whichever of
 the two answers first wins. Solvers differ by an order of magnitude on single instances (HW6
 μ = 2, k = 56: kissat 28.9 s, CaDiCaL 2.8 s; HW8 k = 90: kissat 14.9 s, CaDiCaL 54.3 s), so the
-race's time becomes the faster one's. At most two runs go at any time.
+race's time becomes the faster one's. At most two runs go at any time, and the second solver
+gets only what is left of the race's time limit.
 
 A decoded strategy that fails the verifier stops the race too (the caller reports it as an
 internal error). Nothing is answered here; :func:`race` only returns finished attempts and a
@@ -28,6 +31,7 @@ result. Both runs get the time still left of the one budget; each gets the per-r
 
 from __future__ import annotations
 
+import dataclasses
 import queue
 import threading
 import time
@@ -135,7 +139,14 @@ def race(steps: Sequence[Attempt], compile_next: Callable[[], Attempt] | None, e
     solvers: list[SolverEntry] = []
     partner: dict[str, Any] = {}
 
-    def start(step: Attempt, workdir: Path, solver: SolverEntry = entry) -> None:
+    def time_left() -> Limits:
+        """``limits`` less the time the race has run: a run started later ends with the others."""
+        if limits.wall_s is None:
+            return limits
+        left = max(0.5, limits.wall_s - (time.monotonic() - t0))
+        return dataclasses.replace(limits, wall_s=left, cpu_s=left if limits.cpu_s is not None else None)
+
+    def start(step: Attempt, workdir: Path, solver: SolverEntry = entry, run_limits: Limits = limits) -> None:
         index, token = len(all_steps), Cancel(cancel)
         all_steps.append(step)
         solvers.append(solver)
@@ -143,7 +154,7 @@ def race(steps: Sequence[Attempt], compile_next: Callable[[], Attempt] | None, e
 
         def work() -> None:
             try:
-                step.solve(solver, limits, workdir, cancel=token, seek_sat=seek_sat(step))
+                step.solve(solver, run_limits, workdir, cancel=token, seek_sat=seek_sat(step))
                 check(step)
             except BaseException as exc:  # noqa: BLE001 - handed to the waiting thread
                 done.put((index, exc))
@@ -172,14 +183,20 @@ def race(steps: Sequence[Attempt], compile_next: Callable[[], Attempt] | None, e
                     for other, token in enumerate(tokens):
                         if other not in finished:
                             token.cancel()
-                elif exc is None and winner is None and refill is not None and not partner \
-                        and all_steps[index].status == UNSAT:
+                elif exc is None and winner is None and all_steps[index].status == UNSAT:
+                    # UNSAT at a bound is UNSAT at every smaller one: those runs can only repeat it
+                    refuted = all_steps[index].k
                     running = [i for i in range(len(all_steps)) if i not in finished]
-                    extra = refill(all_steps[running[-1]]) if len(running) == 1 else None
+                    implied = [i for i in running if refuted is not None and all_steps[i].k is not None
+                               and all_steps[i].k <= refuted]
+                    for i in implied:
+                        tokens[i].cancel()
+                    rest = [i for i in running if i not in implied]
+                    extra = refill(all_steps[rest[0]]) if refill is not None and not partner and len(rest) == 1 else None
                     if extra is not None:
                         partner.update(solver=extra[1].name, k=extra[0].k,
                                        started_s=round(time.monotonic() - t0, 4))
-                        start(extra[0], extra[2], extra[1])
+                        start(extra[0], extra[2], extra[1], time_left())
     finally:
         stop_all(tokens, threads)
         while not done.empty():

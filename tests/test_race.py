@@ -91,6 +91,23 @@ def test_a_free_core_starts_the_sat_partner_on_the_bound_still_running(tmp_path:
     assert survivors(marker) == []
 
 
+def test_a_refuted_bound_kills_the_run_on_a_smaller_one(tmp_path: Path) -> None:
+    """HW1 at mu = 2: the run on k = 11 hangs and k = 22 is refuted at once. UNSAT at 22 implies
+    UNSAT at 11, so the hanging run is killed (with its children) instead of waited for, and the
+    search goes on to k = 44, where the real CaDiCaL finds the strategy."""
+    marker = new_marker()
+    registry = write_registry(tmp_path / "solvers.yaml", {"split": fake_entry(
+        "race_split.py", marker, "--hang=-k11", "--unsat=-k22", "--children", "2", "--real", "/usr/bin/cadical")})
+    pomdp = load_model("hallway:HW1")
+    result = solve(pomdp, SolveRequest(classes=(PAPER2,), solver="split", jobs=2, solvers_file=str(registry),
+                                       time_limit=60, workdir=tmp_path / "work"))
+    assert result.answer == "winning" and result.verified and result.k == 44
+    first = result.race[0]
+    assert first["winner"] is None and [k["k"] for k in first["killed"]] == [11]
+    assert [(a["k"], a["status"]) for a in result.attempts][:2] == [(22, "UNSAT"), (44, "SAT")]
+    assert survivors(marker) == []
+
+
 @pytest.mark.parametrize("value", ["split", "", 3])
 def test_a_sat_partner_must_name_another_solver(tmp_path: Path, value: object) -> None:
     from pomsat.compiler.errors import UsageError

@@ -1,13 +1,17 @@
 #!/usr/bin/env python3
 """Fake solver for races: hangs (with --children children) on a CNF whose path contains --hang,
-crashes (exit 1, no answer) on one whose path contains --crash; runs the real solver --real
-(competition output) on any other CNF."""
+crashes (exit 1, no answer) on one whose path contains --crash, answers UNSAT at once (exit 20)
+on one whose path contains --unsat; runs the real solver --real (competition output) on any
+other CNF."""
 import os
 import sys
 
 from _common import options, sleep_forever
 
-args = options(hang="", crash="", real="kissat", children=1)
+args = options(hang="", crash="", unsat="", real="kissat", children=1)
+if args.unsat and args.unsat in args.cnf:
+    print("s UNSATISFIABLE", flush=True)
+    sys.exit(20)
 if args.crash and args.crash in args.cnf:
     print("c crashing", flush=True)
     sys.exit(1)
