@@ -151,8 +151,11 @@ def test_solvers_die_within_a_second_of_pomsat(tmp_path: Path, cnf: Path, kind: 
     pidfile = tmp_path / "grandchild.pid"
     registry = _fake_registry(tmp_path, marker, pidfile)
     argv = _command(kind, tmp_path, cnf, registry)
+    # a runner started under nohup passes SIGHUP on as ignored, and pomsat rightly keeps a
+    # signal its user chose to ignore: the child gets the default disposition, as from a terminal
     proc = subprocess.Popen(argv, env=_env(tmp_path, registry), start_new_session=True,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_DFL))
     try:
         wait_for(pidfile.exists, 60, "the escaped grandchild")
         assert survivors(marker), "the fake solver is not running"
