@@ -6,7 +6,9 @@ under ``tmp_path`` (which is also how a user adds a solver: a YAML edit, no code
 
 from __future__ import annotations
 
+import json
 import os
+import subprocess
 import sys
 import time
 import uuid
@@ -99,3 +101,12 @@ def run_env(tmp_path: Path, **extra: str) -> dict[str, str]:
     env.pop("POMSAT_SOLVERS", None)
     env.update(extra)
     return env
+
+
+def bench_records(suite: Path, results: Path, jobs: int, timeout: float, cwd: Path) -> list[dict[str, Any]]:
+    """Run ``pomsat bench SUITE`` (it must exit 0) and return its records, in file-name order."""
+    proc = subprocess.run([sys.executable, "-m", "pomsat", "bench", str(suite), "--jobs", str(jobs),
+                           "--results", str(results)], capture_output=True, text=True, timeout=timeout, cwd=cwd)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    name = yaml.safe_load(suite.read_text())["name"]
+    return [json.loads(p.read_text()) for p in sorted((results / name / "records").glob("*.json"))]

@@ -27,6 +27,7 @@ from pomsat.runners.registry import load_registry
 from pomsat.runners.search import SolveRequest, solve
 from pomsat.runners.solver_run import SolverResult, run_solver
 from oracle import exists_winning, pomdps, random_pomdp
+from tests.fakes import bench_records
 
 pytest.importorskip("pysat")
 
@@ -236,11 +237,7 @@ instances:
 configurations:
   - {{name: inc-fsc2, solver: pysat-cadical-inc, strategy: fsc, memory: 2, controller: paper}}
 """)
-    results = tmp_path / "results"
-    proc = subprocess.run([sys.executable, "-m", "pomsat", "bench", str(suite), "--jobs", "1",
-                           "--results", str(results)], capture_output=True, text=True, timeout=600, cwd=tmp_path)
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    records = [json.loads(p.read_text()) for p in sorted((results / "inc" / "records").glob("*.json"))]
+    records = bench_records(suite, tmp_path / "results", jobs=1, timeout=600, cwd=tmp_path)
     assert len(records) == 3
     for rec in records:
         assert rec["solver"]["name"] == "pysat-cadical-inc"

@@ -3,13 +3,11 @@ user registry file, runs a whole suite through `pomsat bench` with no code chang
 
 from __future__ import annotations
 
-import json
 import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from tests.fakes import bench_records
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -44,11 +42,7 @@ configurations:
   - {{name: my-sat-rank, solver: my-sat, encoding: rank}}
   - {{name: my-sat-fsc2, solver: my-sat, encoding: layered, strategy: fsc, memory: 2}}
 """)
-    results = tmp_path / "results"
-    proc = subprocess.run([sys.executable, "-m", "pomsat", "bench", str(suite), "--jobs", "2",
-                           "--results", str(results)], capture_output=True, text=True, timeout=300, cwd=tmp_path)
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    records = [json.loads(p.read_text()) for p in sorted((results / "newsolver" / "records").glob("*.json"))]
+    records = bench_records(suite, tmp_path / "results", jobs=2, timeout=300, cwd=tmp_path)
     assert len(records) == 6
     for rec in records:
         assert rec["solver"]["name"] == "my-sat"

@@ -3,14 +3,12 @@ configuration and pomsat's best, through the same suite machinery as the reprodu
 
 from __future__ import annotations
 
-import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
 from pomsat.runners.registry import load_registry
+from tests.fakes import bench_records
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -32,12 +30,7 @@ def test_smallest_instance_of_each_family(tmp_path: Path) -> None:
     assert "time_s: 40" in head
     suite.write_text(head + "instances:\n" + "\n".join(keep)
                      + "\nconfigurations:\n" + configs)
-    results = tmp_path / "results"
-    proc = subprocess.run([sys.executable, "-m", "pomsat", "bench", str(suite), "--jobs", "2",
-                           "--results", str(results)], capture_output=True, text=True, timeout=1200, cwd=tmp_path)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    records = {json.loads(p.read_text())["task"]: json.loads(p.read_text())
-               for p in (results / "paper-smallest" / "records").glob("*.json")}
+    records = {r["task"]: r for r in bench_records(suite, tmp_path / "results", jobs=2, timeout=1200, cwd=tmp_path)}
     by = {k.split("__r")[0]: r for k, r in records.items()}
     # explicit: winning for general strategies (on HW1 it needs minutes, as in the paper: 129 s)
     for name in ("escape-Escape3", "rocksample-RS4"):
