@@ -41,8 +41,8 @@ class LayeredEncoding(WitnessEncoding):
         if k is None or k < 1:
             raise ValueError("the layered encoding needs k >= 1")
         super().__init__(pomdp, cls, pre, k, symmetry)
-        self.layers = Layers(pre, k)
-        self.P = self.layers.allocate(self.pool, self.mu)
+        self.layers = Layers(pre, k, self.pool, self.mu)
+        self.P = self.layers.family
 
     def complete(self) -> bool:
         return self.k is not None and self.k >= self.pre.complete_k(self.mu)
@@ -105,16 +105,14 @@ class Layers:
 
     >>> from pomsat.compiler.preprocess import Preprocessed
     >>> pre = Preprocessed(kept=(True, True, False, True), dist=(1, 2, 0, 1), initial_losing=(), enabled=True)
-    >>> lay = Layers(pre, 3)
+    >>> lay = Layers(pre, 3, VarPool(), 2)
     >>> lay.sizes.tolist()  # states per layer j = 0..3
     [0, 2, 3, 3]
-    >>> from pomsat.compiler.varpool import VarPool
-    >>> fam = lay.allocate(VarPool(), 2)
-    >>> fam.shape, lay.ids(1, 3, 1).item(), lay.ids(2, 1, 0).item(), lay.ids(3, 0, 0).item()
+    >>> lay.family.shape, lay.ids(1, 3, 1).item(), lay.ids(2, 1, 0).item(), lay.ids(3, 0, 0).item()
     ((8, 2), 4, 9, 11)
     """
 
-    def __init__(self, pre: Preprocessed, k: int) -> None:
+    def __init__(self, pre: Preprocessed, k: int, pool: VarPool, mu: int) -> None:
         dist = np.array(pre.dist, dtype=np.int64)
         kept = np.array(pre.kept, dtype=bool)
         key = np.where(kept, dist, np.iinfo(np.int64).max)
@@ -126,19 +124,13 @@ class Layers:
         self.sizes = np.cumsum(np.bincount(d, minlength=k + 2))[: k + 1]
         self.start = np.zeros(k + 2, dtype=np.int64)  # start[j]: slots of layers 1..j-1
         self.start[2:] = np.cumsum(self.sizes[1:])
-        self.mu = 1
-        self.base = 0
-
-    def allocate(self, pool: VarPool, mu: int) -> Family:
         self.mu = mu
-        slots = int(self.start[-1])
-        fam = pool.family("P", (slots, mu), ("slot", "memory"),
-                          "a compatible path of length <= j to a target exists; slot = (layer j's first slot) + "
-                          "the rank of s among the kept states by (dist, state), only for 1 <= dist(s) <= j <= k")
-        self.base = fam.base
-        return fam
+        self.family: Family = pool.family(
+            "P", (int(self.start[-1]), mu), ("slot", "memory"),
+            "a compatible path of length <= j to a target exists; slot = (layer j's first slot) + "
+            "the rank of s among the kept states by (dist, state), only for 1 <= dist(s) <= j <= k")
 
     def ids(self, j: int, s: np.ndarray | int, m: np.ndarray | int) -> np.ndarray:
         """Ids of P[j, s, m] (vectorised over ``s`` and ``m``); the caller keeps dist(s) ≤ j."""
         slot = self.start[j] + self.rank[np.asarray(s, dtype=np.int64)]
-        return self.base + self.mu * slot + np.asarray(m, dtype=np.int64)
+        return self.family.base + self.mu * slot + np.asarray(m, dtype=np.int64)
