@@ -41,6 +41,7 @@ import sys
 import time
 from pathlib import Path
 
+from incremental import solver_cpu  # benchmarks/incremental.py: the solver runs' CPU of a record
 from race import measure  # benchmarks/race.py: one whole process, wall + CPU (wait4)
 
 #: (family, instance, μ, the paper's k)
@@ -167,14 +168,6 @@ def tables(runs: list[dict]) -> str:
             lines.append(f"| {family} | {base} | {len(wall_r)} | {med_w} | {med_c} | {span} | {med_l} | "
                          f"{'; '.join(missing)} |")
     return "\n".join(lines) + "\n"
-
-
-def solver_cpu(run: dict) -> float:
-    """CPU of the solver runs as the attempts record them (killed race runs included)."""
-    cpu = sum(float(a.get("cpu_s") or 0.0) for a in run.get("attempts") or [])
-    for race in run.get("race") or []:
-        cpu += sum(float(k.get("cpu_s") or 0.0) for k in race.get("killed", []))
-    return cpu
 
 
 def main() -> int:
