@@ -201,7 +201,7 @@ def check_model_detail(path: str | Path, assignment: Iterable[int]) -> ModelChec
     """Check ``assignment`` (literals; a variable not in it makes both its literals false)."""
     with open_cnf(path) as f:
         nvars, nclauses, _ = _lenient_header(f, path)
-        given = list(assignment)
+        given = assignment if isinstance(assignment, np.ndarray) else list(assignment)
         try:  # numpy, not a Python loop: a model has millions of literals
             arr = np.asarray(given, dtype=np.int64).reshape(-1)
             far = np.flatnonzero((arr < -nvars) | (arr > nvars))

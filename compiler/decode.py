@@ -17,7 +17,10 @@ from pomsat.compiler.symbols import SymbolMap
 
 def truth_table(true_literals: Iterable[int], num_vars: int) -> np.ndarray:
     """Boolean array indexed by variable id (index 0 unused) from a list of literals."""
-    lits = np.fromiter((x for x in true_literals if 0 < x <= num_vars), dtype=np.int64)
+    if isinstance(true_literals, np.ndarray):
+        lits = true_literals[(true_literals > 0) & (true_literals <= num_vars)]
+    else:
+        lits = np.fromiter((x for x in true_literals if 0 < x <= num_vars), dtype=np.int64)
     table = np.zeros(num_vars + 1, dtype=bool)
     table[lits] = True
     return table

@@ -108,7 +108,7 @@ class Attempt:
         if self.run is None or self.run.status != SAT:
             return
         t0 = time.perf_counter()
-        strategy = decode(self.compiled.symmap, pomdp, self.run.assignment or ())
+        strategy = decode(self.compiled.symmap, pomdp, () if self.run.assignment is None else self.run.assignment)
         verdict = verify(pomdp, strategy)
         if verdict.ok and shrink_strategy:
             strategy = shrink(pomdp, strategy, budget_s=shrink_budget(self.run.cpu_s))

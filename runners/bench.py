@@ -44,7 +44,7 @@ from pomsat.runners.pool import JobFailed, Pool, WorkerDied
 from pomsat.runners.progress import progress_bar
 from pomsat.runners.records import (JSONL_NAME, RECORDS_DIR, RecordExists, claim, has_record, read_record,
                                     record_path, regenerate_jsonl, remove_tmp_of, task_done, write_record)
-from pomsat.runners.suite import Suite, Task, expand
+from pomsat.runners.suite import Suite, Task, expand, task_cores
 from pomsat.runners.tasks import error_record, run_task
 
 #: seconds between two regenerations of ``records.jsonl`` while the bench runs
@@ -68,18 +68,21 @@ class BenchSummary:
     notes: list[str] = field(default_factory=list)
 
 
-def choose_jobs(requested: int | None, mem_mb: int | None, notes: list[str]) -> int:
+def choose_jobs(requested: int | None, mem_mb: int | None, notes: list[str], per_task: int = 1) -> int:
     """Workers to start: the request (default: every usable core), never more than the cores or
-    than the machine's memory divided by the per-run memory limit."""
-    cores = usable_cores()
+    than the machine's memory divided by the per-run memory limit. ``per_task``: the solver runs
+    one task may have at once (a configuration's ``jobs``), so that workers × runs stay within
+    the cores and the memory."""
+    cores = max(1, usable_cores() // per_task)
     jobs = requested or cores
     if jobs > cores:
-        notes.append(f"--jobs {jobs} lowered to {cores}: more would oversubscribe the cores")
+        runs = f" of {per_task} solver runs each" if per_task > 1 else ""
+        notes.append(f"--jobs {jobs} lowered to {cores}: more tasks{runs} would oversubscribe the cores")
         jobs = cores
     if mem_mb:
-        fit = max(1, int(psutil.virtual_memory().total // (mem_mb * 1024 * 1024)))
+        fit = max(1, int(psutil.virtual_memory().total // (mem_mb * per_task * 1024 * 1024)))
         if jobs > fit:
-            notes.append(f"jobs lowered to {fit}: {jobs} runs of {mem_mb} MB do not fit in memory")
+            notes.append(f"jobs lowered to {fit}: {jobs * per_task} runs of {mem_mb} MB do not fit in memory")
             jobs = fit
     return max(1, jobs)
 
@@ -222,7 +225,8 @@ def bench(suite: Suite, results_root: str | os.PathLike[str] = "results", jobs: 
         tasks = [t for t in tasks if filter_text in t.id]
     summary = BenchSummary(suite=suite.name, results=suite_dir, total=len(tasks))
     todo, summary.skipped = pending_tasks(tasks, results, force, warn)
-    summary.jobs = choose_jobs(jobs, suite.limits.mem_mb, summary.notes) if todo else 0
+    per_task = max((task_cores(t.config) for t in todo), default=1)
+    summary.jobs = choose_jobs(jobs, suite.limits.mem_mb, summary.notes, per_task) if todo else 0
     start = time.monotonic()
     suite_dir.mkdir(parents=True, exist_ok=True)
     quiet = (lambda message: None)  # the warnings were given once, by pending_tasks

@@ -29,8 +29,11 @@ from __future__ import annotations
 
 import os
 import re
+import warnings
 from dataclasses import dataclass
 from typing import Callable, Iterable, Iterator
+
+import numpy as np
 
 from pomsat.compiler.errors import UsageError
 from pomsat.compiler.result import SAT, UNKNOWN, UNSAT
@@ -43,12 +46,14 @@ _ANSWER_FOR_EXIT = {10: SAT, 20: UNSAT}
 class Parsed:
     """``answer``: what the output claims (SAT, UNSAT, UNKNOWN) or None if it claims nothing.
 
-    ``assignment``: the model's literals for SAT (None if none printed). ``error``: why the output
-    cannot be trusted (garbage, contradiction with the exit code, ...); None if it can.
+    ``assignment``: the model's literals for SAT, a numpy int64 array (None if none printed): a
+    model has millions of literals, and a Python list of them costs 36 bytes each where the array
+    costs 8. ``error``: why the output cannot be trusted (garbage, contradiction with the exit
+    code, ...); None if it can.
     """
 
     answer: str | None
-    assignment: list[int] | None = None
+    assignment: np.ndarray | None = None
     error: str | None = None
 
 
@@ -131,15 +136,112 @@ def _literals(tokens: list[str], where: str, max_var: int | None = None) -> list
     return out
 
 
-def _contradiction(assignment: list[int]) -> str | None:
-    seen = set(assignment)
-    for lit in assignment:
-        if -lit in seen:
-            return f"model sets variable {abs(lit)} both true and false"
-    return None
+def literal_array(text: str, max_var: int | None = None) -> np.ndarray | None:
+    """The literals of ``text`` (whitespace-separated, read as strictly as :func:`_literals`) as
+    an int64 array, or None if any token is not a literal or is beyond ``max_var``; the caller
+    then reads the text token by token to say where. One pass of numpy over the bytes, not a
+    Python object per literal: minisat's result file for the paper's HW9 question has tens of
+    millions of literals.
+
+    >>> literal_array("1 -2\\n3 0").tolist(), literal_array("").size
+    ([1, -2, 3, 0], 0)
+    >>> [literal_array(t) for t in ("1_0", "+5", "01", "-0", "--1", "1-2", "1" * 19)]
+    [None, None, None, None, None, None, None]
+    >>> literal_array("7 -8", max_var=7) is None
+    True
+    """
+    try:
+        data = text.encode("ascii")
+    except UnicodeEncodeError:
+        return None
+    b = np.frombuffer(data, dtype=np.uint8)
+    if not b.size:
+        return np.zeros(0, dtype=np.int64)
+    ws = (b == 32) | (b == 9) | (b == 10) | (b == 13)
+    digit = (b >= 48) & (b <= 57)
+    minus = b == 45
+    if not (ws | digit | minus).all():
+        return None
+    prev_ws = np.concatenate(([True], ws[:-1]))
+    next_ws = np.concatenate((ws[1:], [True]))
+    at = np.flatnonzero(minus)  # a sign starts a token and is followed by 1-9
+    if at.size and (at[-1] + 1 >= b.size or not prev_ws[at].all() or not ((b[at + 1] >= 49) & (b[at + 1] <= 57)).all()):
+        return None
+    if ((b == 48) & prev_ws & ~next_ws).any():  # no leading zeros
+        return None
+    starts = np.flatnonzero(~ws & prev_ws)
+    ends = np.flatnonzero(~ws & next_ws) + 1
+    if starts.size and (ends - starts - minus[starts]).max() > 18:
+        return None
+    if not starts.size:
+        return np.zeros(0, dtype=np.int64)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        try:
+            out = np.fromstring(text, dtype=np.int64, sep=" ")
+        except ValueError:
+            return None
+    if out.size != starts.size:
+        return None
+    if max_var is not None and out.size and int(np.abs(out).max()) > max_var:
+        return None
+    return out
+
+
+def _contradiction(assignment: np.ndarray) -> str | None:
+    """The message for a variable set both ways, or None.
+
+    >>> _contradiction(np.array([1, -2, 2])), _contradiction(np.array([1, 1, -2]))
+    ('model sets variable 2 both true and false', None)
+    """
+    if not assignment.size:
+        return None
+    top = int(np.abs(assignment).max())
+    pos = np.zeros(top + 1, dtype=bool)
+    neg = np.zeros(top + 1, dtype=bool)
+    pos[assignment[assignment > 0]] = True
+    neg[-assignment[assignment < 0]] = True
+    both = np.flatnonzero(pos & neg)
+    return f"model sets variable {int(both[0])} both true and false" if both.size else None
 
 
 _S_ANSWERS = {"SATISFIABLE": SAT, "UNSATISFIABLE": UNSAT, "UNKNOWN": UNKNOWN, "INDETERMINATE": UNKNOWN}
+
+
+def _value_lines(vlines: list[tuple[int, str]], where: str, max_var: int | None) -> tuple[np.ndarray, bool]:
+    """The model of the ``v`` lines (their numbers and texts after ``v``) and whether its final 0
+    was seen; ValueError naming the line of the first problem.
+
+    One numpy pass over all of them (:func:`literal_array`) when they are well formed; otherwise
+    line by line, to say which line is wrong and why.
+
+    >>> model, terminated = _value_lines([(2, "1 -2"), (3, "3 0")], "stdout line", None)
+    >>> model.tolist(), terminated
+    ([1, -2, 3], True)
+    """
+    fast = literal_array("\n".join(text for _, text in vlines), max_var)
+    if fast is not None:
+        zeros = np.flatnonzero(fast == 0)
+        limit_ok = max_var is None or fast.size - zeros.size <= max_var
+        if zeros.size == 0 and limit_ok:
+            return fast, False
+        if zeros.size == 1 and zeros[0] == fast.size - 1 and limit_ok:
+            return fast[:-1], True
+    model: list[int] = []
+    terminated = False
+    for lineno, text in vlines:
+        if terminated:
+            raise ValueError(f"{where} {lineno}: value line after the model's final 0")
+        lits = _literals(text.split(), f"{where} {lineno}", max_var)
+        if 0 in lits:
+            if lits.index(0) != len(lits) - 1:
+                raise ValueError(f"{where} {lineno}: literals after the model's final 0")
+            lits.pop()
+            terminated = True
+        model.extend(lits)
+        if max_var is not None and len(model) > max_var:  # no model of the CNF is longer
+            raise ValueError(f"{where} {lineno}: more literals than the CNF's {max_var} variables")
+    return np.array(model, dtype=np.int64), terminated
 
 
 def parse_competition(stdout: str | Iterable[str], model_file: str | None, returncode: int, *,
@@ -147,15 +249,31 @@ def parse_competition(stdout: str | Iterable[str], model_file: str | None, retur
     """The ``competition`` convention (``model_file`` is not used). ``stdout``: the text or its
     lines. ``stdout_name`` names the text in messages (``stdout line 3: ...``).
 
-    >>> parse_competition("s SATISFIABLE\\nv 1 -2 0", None, 10).assignment
+    The value lines are kept as text and read at the end, all at once; once they hold more text
+    than any model of the CNF could (``max_var``), they are read there and then, so a solver that
+    prints too much is stopped at the line where the literals pass the CNF's variables.
+
+    >>> parse_competition("s SATISFIABLE\\nv 1 -2 0", None, 10).assignment.tolist()
     [1, -2]
     >>> parse_competition(iter(["s SATISFIABLE", "v 1 1 1 0"]), None, 10, max_var=2).error
     "stdout line 2: more literals than the CNF's 2 variables"
     """
     where = f"{stdout_name} line" if stdout_name else "line"
     answers: list[str] = []
-    model: list[int] = []
-    has_v = terminated = False
+    vlines: list[tuple[int, str]] = []
+    vchars = 0
+    # a model of the CNF: at most max_var + 1 literals of len(str(max_var)) + 2 characters with
+    # their sign and space, and "v " and a newline per line
+    vcap = float("inf") if max_var is None else (len(str(max_var)) + 2) * (max_var + 1)
+    has_v = False
+
+    def first_error(message: str) -> Parsed:  # a value line before it may be wrong already
+        try:
+            _value_lines(vlines, where, max_var)
+        except ValueError as exc:
+            return Parsed(None, error=str(exc))
+        return Parsed(None, error=message)
+
     try:
         for lineno, line in enumerate(_as_lines(stdout), 1):
             if not line.strip():
@@ -166,24 +284,19 @@ def parse_competition(stdout: str | Iterable[str], model_file: str | None, retur
             if head == "s " or line == "s":
                 word = line[2:].strip()
                 if word not in _S_ANSWERS:
-                    return Parsed(None, error=f"{where} {lineno}: unknown solution line {_short(line)!r}")
+                    return first_error(f"{where} {lineno}: unknown solution line {_short(line)!r}")
                 answers.append(_S_ANSWERS[word])
                 continue
             if head == "v " or line == "v":
                 has_v = True
-                if terminated:
-                    return Parsed(None, error=f"{where} {lineno}: value line after the model's final 0")
-                lits = _literals(line[2:].split(), f"{where} {lineno}", max_var)
-                if 0 in lits:
-                    if lits.index(0) != len(lits) - 1:
-                        return Parsed(None, error=f"{where} {lineno}: literals after the model's final 0")
-                    lits.pop()
-                    terminated = True
-                model.extend(lits)
-                if max_var is not None and len(model) > max_var:  # no model of the CNF is longer
-                    return Parsed(None, error=f"{where} {lineno}: more literals than the CNF's {max_var} variables")
+                vlines.append((lineno, line[2:]))
+                vchars += len(line)
+                if vchars > vcap:  # more text than any model of the CNF: read it now, to say where
+                    _value_lines(vlines, where, max_var)
+                    vcap = 2 * vcap + 3 * len(vlines)  # only odd spacing: go on, and look again at twice the text
                 continue
-            return Parsed(None, error=f"{where} {lineno}: not a c, s or v line: {_short(line)!r}")
+            return first_error(f"{where} {lineno}: not a c, s or v line: {_short(line)!r}")
+        model, terminated = _value_lines(vlines, where, max_var)
     except ValueError as exc:
         return Parsed(None, error=str(exc))
     if len(answers) > 1:
@@ -228,12 +341,13 @@ def parse_minisat(stdout: str | Iterable[str], model_file: str | None, returncod
         return Parsed(None, error=str(exc))
     if len(said) > 1:
         return Parsed(None, error=f"stdout says {' and '.join(sorted(said))}")
-    tokens = (model_file or "").split()
-    if not tokens:
+    text = (model_file or "").lstrip()
+    first = re.match(r"\S+", text)
+    if first is None:
         if returncode < 0:
             return Parsed(None)
         return Parsed(None, error=f"empty or missing result file (exit code {returncode})")
-    head, rest = tokens[0], tokens[1:]
+    head, rest = first.group(), text[first.end():]
     if head not in _MINISAT_FILE:
         return Parsed(None, error=f"result file starts with {_short(head)!r}, not SAT/UNSAT/INDET")
     answer = _MINISAT_FILE[head]
@@ -243,10 +357,18 @@ def parse_minisat(stdout: str | Iterable[str], model_file: str | None, returncod
     if error:
         return Parsed(answer, error=error)
     if answer != SAT:
-        if rest:
+        if rest.strip():
             return Parsed(answer, error=f"literals in the result file with answer {answer}")
         return Parsed(answer)
-    try:
+    fast = literal_array(rest, max_var)  # the common case: one numpy pass, no object per literal
+    if fast is not None and (not fast.size or (
+            fast[-1] == 0 and np.count_nonzero(fast == 0) == 1 and (max_var is None or fast.size <= max_var + 1))):
+        if not fast.size:
+            return Parsed(SAT, None)
+        model = fast[:-1]
+        error = _contradiction(model)
+        return Parsed(SAT, None if error else model, error)
+    try:  # something is wrong: read it line by line to say where
         lits: list[int] = []
         seen_head = False
         for lineno, line in enumerate((model_file or "").splitlines(), 1):
@@ -263,8 +385,9 @@ def parse_minisat(stdout: str | Iterable[str], model_file: str | None, returncod
     if lits[-1] != 0 or lits.count(0) != 1:
         return Parsed(SAT, error="result file model is not one list of literals ending in 0")
     lits.pop()
-    error = _contradiction(lits)
-    return Parsed(SAT, None if error else lits, error)
+    model = np.array(lits, dtype=np.int64)
+    error = _contradiction(model)
+    return Parsed(SAT, None if error else model, error)
 
 
 #: output conventions by name; a registry entry's ``convention`` must be a key here

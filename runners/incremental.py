@@ -300,7 +300,7 @@ def _checked(run: SolverResult, cnf: Path, model_file: str | None, num_vars: int
         return run
     truth = np.load(model_file)
     ids = np.arange(1, num_vars + 1, dtype=np.int64)
-    run.assignment = np.where(truth[1: num_vars + 1] == 1, ids, -ids).tolist()
+    run.assignment = np.where(truth[1: num_vars + 1] == 1, ids, -ids)
     try:
         detail = check_model_detail(cnf, run.assignment)
     except ValueError as exc:

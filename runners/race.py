@@ -108,19 +108,21 @@ class RaceRecord:
             out["overridden"] = [dict(o) for o in self.overridden]
         if self.partner:
             out["partner"] = dict(self.partner)
+        if self.winner_solver is not None:
             out["winner_solver"] = self.winner_solver
         return out
 
 
-#: what ``refill`` starts: the attempt (usually a copy of the running one), its solver, its run folder
-Refill = Callable[["Attempt"], "tuple[Attempt, SolverEntry, Path] | None"]
+#: what ``refill`` starts, given the attempt still running and its solver: the attempt (usually a
+#: copy of the running one), its solver, its run folder
+Refill = Callable[["Attempt", SolverEntry], "tuple[Attempt, SolverEntry, Path] | None"]
 
 
 def race(steps: Sequence[Attempt], compile_next: Callable[[], Attempt] | None, entry: SolverEntry,
          limits: Limits, workdirs: Sequence[Path], check: Callable[[Attempt], None],
          cancel: Cancel | None = None,
          seek_sat: Callable[[Attempt], bool] = lambda step: False,
-         refill: Refill | None = None) -> tuple[list[Attempt], RaceRecord]:
+         refill: Refill | None = None, second: SolverEntry | None = None) -> tuple[list[Attempt], RaceRecord]:
     """Solve the attempts at once; return the finished ones to judge (in order) and the record.
 
     ``steps``: compiled attempts (the first is started before ``compile_next`` compiles the
@@ -129,7 +131,9 @@ def race(steps: Sequence[Attempt], compile_next: Callable[[], Attempt] | None, e
     list and every other run is killed; otherwise every attempt is returned in k order.
     ``cancel``: the caller's token; cancelling it kills every run of the race (they are then
     only on the record's ``killed`` list). ``refill``: called once, with the attempt still
-    running, when the other ends with an incomplete UNSAT; what it returns is started at once.
+    running and its solver, when the other ends with an incomplete UNSAT; what it returns is
+    started at once. ``second``: the solver of the attempt ``compile_next`` makes (default
+    ``entry``).
     """
     t0 = time.monotonic()
     done: queue.Queue[tuple[int, BaseException | None]] = queue.Queue()
@@ -172,7 +176,7 @@ def race(steps: Sequence[Attempt], compile_next: Callable[[], Attempt] | None, e
             for step, workdir in zip(steps, workdirs):
                 start(step, workdir)
             if compile_next is not None:
-                start(compile_next(), workdirs[len(all_steps)])
+                start(compile_next(), workdirs[len(all_steps)], second or entry)
             while len(finished) < len(all_steps):
                 index, exc = done.get()
                 finished[index] = exc
@@ -192,7 +196,8 @@ def race(steps: Sequence[Attempt], compile_next: Callable[[], Attempt] | None, e
                     for i in implied:
                         tokens[i].cancel()
                     rest = [i for i in running if i not in implied]
-                    extra = refill(all_steps[rest[0]]) if refill is not None and not partner and len(rest) == 1 else None
+                    extra = (refill(all_steps[rest[0]], solvers[rest[0]])
+                             if refill is not None and not partner and len(rest) == 1 else None)
                     if extra is not None:
                         partner.update(solver=extra[1].name, k=extra[0].k,
                                        started_s=round(time.monotonic() - t0, 4))

@@ -304,12 +304,14 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
                             unknown_reason = "no lane finished an attempt"
                             break
                     elif raced:
-                        say(f"racing k={batch[0]} against k={batch[1]} with {entry.name}")
+                        second = _sat_partner(registry, entry)  # the larger bound is the SAT-seeking one
+                        say(f"racing k={batch[0]} with {entry.name} against k={batch[1]} with {(second or entry).name}")
                         first = compile_k(batch[0])
                         steps, record = race([first], lambda: compile_k(batch[1]), entry, limits,
                                              [workdir / (_stem(pomdp, cls, req.encoding, k) + ".run") for k in batch],
                                              lambda st: st.check(pomdp, shrink_strategy=req.shrink), cancel=cancel,
-                                             seek_sat=seek_sat, refill=_partner_refill(registry, entry, workdir, say))
+                                             seek_sat=seek_sat, refill=_join_refill(entry, second, workdir, say),
+                                             second=second)
                         result.race.append(record.as_dict())
                         if cancel is not None and cancel.cancelled:
                             result.attempts += [_halted_record(cls, req.encoding, kill["k"], "solve", True,
@@ -356,8 +358,7 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
                         entry_dict["solver"] = run.solver
                     if raced:
                         entry_dict["race"] = "won" if step is steps[-1] and k == record.winner else "finished"
-                        if record.partner:
-                            entry_dict["solver"] = run.solver
+                        entry_dict["solver"] = run.solver  # a race may run two solvers
                     result.attempts.append(entry_dict)
                     stop = True
                     if check is not None and not check.ok:
@@ -444,21 +445,36 @@ def _incremental_lane(pomdp: Pomdp, cls: StrategyClass, req: SolveRequest, ks: l
     return work
 
 
-def _partner_refill(registry: Registry, entry: SolverEntry, workdir: Path,
-                    say: Callable[[str], None]) -> Callable[[Attempt], tuple[Attempt, SolverEntry, Path] | None]:
-    """The race's ``refill``: ``entry``'s ``sat_partner`` on a copy of the bound still running
-    (nothing when the entry names none, or its binary is not installed)."""
+def _sat_partner(registry: Registry, entry: SolverEntry) -> SolverEntry | None:
+    """``entry``'s ``sat_partner`` if it names an installed binary solver, else None.
+
+    It takes the race's larger, SAT-seeking bound from the start: on the paper's Hallway bounds
+    CaDiCaL is the faster of the two on six of nine and 22 times faster on one (HW6 k = 56:
+    kissat 78.6 s, CaDiCaL 3.5 s), and kissat, where faster, by at most 1.2 times
+    (results/speed/larger-bound-solvers.md).
+    """
+    if entry.sat_partner is None or entry.sat_partner not in registry:
+        return None
+    partner = registry.get(entry.sat_partner)
+    if partner.incremental or partner.resolve() is None:
+        return None
+    return partner
+
+
+def _join_refill(entry: SolverEntry, second: SolverEntry | None, workdir: Path,
+                 say: Callable[[str], None]) -> Callable[[Attempt, SolverEntry], tuple[Attempt, SolverEntry, Path] | None]:
+    """The race's ``refill``: once the smaller bound is refuted, the other of the two solvers
+    (``entry`` and its ``sat_partner`` ``second``) joins the solver still on the larger bound,
+    on a copy of that attempt (nothing without a partner)."""
     from pomsat.runners.attempt import Attempt  # noqa: PLC0415 - numpy loads with the encoders
 
-    def refill(running: Attempt) -> tuple[Attempt, SolverEntry, Path] | None:
-        if entry.sat_partner is None or entry.sat_partner not in registry:
+    def refill(running: Attempt, solver: SolverEntry) -> tuple[Attempt, SolverEntry, Path] | None:
+        if second is None:
             return None
-        partner = registry.get(entry.sat_partner)
-        if partner.incremental or partner.resolve() is None:
-            return None
-        say(f"a core is free: {partner.name} joins {entry.name} on k={running.k}")
+        joining = entry if solver.name == second.name else second
+        say(f"a core is free: {joining.name} joins {solver.name} on k={running.k}")
         copy = Attempt(running.cls, running.encoding, running.k, running.compiled)
-        return copy, partner, workdir / f"{running.compiled.cnf_path.stem}.{_safe(partner.name)}.run"
+        return copy, joining, workdir / f"{running.compiled.cnf_path.stem}.{_safe(joining.name)}.run"
     return refill
 
 

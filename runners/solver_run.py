@@ -13,7 +13,8 @@ from __future__ import annotations
 import os
 import shutil
 import signal as signals
-from dataclasses import asdict, dataclass, field, replace
+import copy
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -45,7 +46,8 @@ class SolverResult:
     model_checked: bool = False
     limits: dict[str, float | None] = field(default_factory=dict)
     containment: str = ""
-    assignment: list[int] | None = field(default=None, repr=False)
+    #: the model's literals (a numpy int64 array), SAT only
+    assignment: Any = field(default=None, repr=False)
 
     @property
     def answer(self) -> str | None:
@@ -57,8 +59,7 @@ class SolverResult:
         return solver_verdict(self.answer, expected, self.model_checked)
 
     def as_dict(self) -> dict[str, Any]:
-        data = asdict(self)
-        del data["assignment"]
+        data = {f.name: copy.deepcopy(getattr(self, f.name)) for f in fields(self) if f.name != "assignment"}
         data["answer"] = self.answer
         return data
 

@@ -49,7 +49,7 @@ SUITE_KEYS = ("name", "description", "solvers", "limits", "repetitions", "instan
 INSTANCE_KEYS = ("model", "name", "target", "avoid", "expected", "params")
 LIMIT_KEYS = ("time_s", "mem_mb")
 SAT_KEYS = ("solver", "encoding", "controller", "strategy", "memory", "max_memory", "k",
-            "deterministic", "preprocess", "symmetry", "certify", "prepass")
+            "deterministic", "preprocess", "symmetry", "certify", "prepass", "jobs")
 CONFIG_KEYS = ("name", "explicit", "only", *SAT_KEYS)
 DEFAULT_LIMITS = {"time_s": 60.0, "mem_mb": None}
 
@@ -375,7 +375,22 @@ def _normalise_configuration(where: _Where, kp: list[str | int], entry: Mapping[
         conf["certify"] = True  # only when asked: configurations without it keep their old shape
     if _as_bool(where, [*kp, "prepass"], entry.get("prepass", False)):
         conf["prepass"] = True  # the same: only when asked
+    if "jobs" in entry:  # solver runs at once (pomsat solve --jobs): 2 races the k schedule's bounds
+        jobs = entry["jobs"]
+        if isinstance(jobs, bool) or not isinstance(jobs, int) or not 1 <= jobs <= 2:
+            raise where.error([*kp, "jobs"], f"expected 1 or 2 solver runs at once, got {jobs!r}")
+        if jobs > 1:
+            conf["jobs"] = jobs
     return conf
+
+
+def task_cores(config: Mapping[str, Any]) -> int:
+    """The cores one task of this configuration keeps busy: its ``jobs`` (solver runs at once).
+
+    >>> task_cores({"name": "a"}), task_cores({"name": "b", "jobs": 2})
+    (1, 2)
+    """
+    return int(config.get("jobs") or 1)
 
 
 def _check_solvers(where: _Where, configurations: Sequence[Mapping[str, Any]], solvers_file: str | None) -> None:

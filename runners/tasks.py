@@ -38,7 +38,7 @@ from pomsat.runners.executor import Limits
 from pomsat.runners.explicit_child import explicit_task
 from pomsat.runners.search import SolveRequest, solve
 from pomsat.runners.solver_run import limit_message
-from pomsat.runners.suite import Task, config_classes
+from pomsat.runners.suite import Task, config_classes, task_cores
 
 __all__ = ["run_task", "verdict", "record_path", "write_record", "load_records", "read_record",
            "RecordExists", "DECIDED"]
@@ -126,7 +126,7 @@ def _run_sat(task: Task, pomdp: Pomdp, record: dict[str, Any], workdir: Path | N
         time_limit=task.limits.time_s, mem_limit_mb=task.limits.mem_mb, preprocess=bool(c["preprocess"]),
         symmetry=bool(c["symmetry"]), workdir=workdir, shrink=True, solvers_file=c.get("solvers_file"),
         command_line=["pomsat", "task", task.suite, task.id], certify=bool(c.get("certify")),
-        prepass=bool(c.get("prepass")),
+        prepass=bool(c.get("prepass")), jobs=task_cores(c),
     )
     result = solve(pomdp, req).as_dict()
     if req.certify:

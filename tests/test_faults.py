@@ -145,7 +145,7 @@ def test_real_solver_decides_small_formulas(tmp_path: Path, name: str, sat_cnf: 
     entry = load_registry().get(needs(name))
     sat = run_solver(entry, sat_cnf, Limits.of(20), tmp_path / "sat")
     assert sat.status == SAT and sat.model_checked, sat.message
-    assert sat.verdict("SAT") == "right" and sat.assignment
+    assert sat.verdict("SAT") == "right" and sat.assignment is not None and sat.assignment.size
     unsat = run_solver(entry, unsat_cnf, Limits.of(20), tmp_path / "unsat")
     assert unsat.status == UNSAT and unsat.verdict("UNSAT") == "right"
     assert unsat.returncode == 20 and unsat.cpu_s < 5 and unsat.version == entry.version()

@@ -140,7 +140,7 @@ def test_a_model_that_falsifies_a_clause_is_an_error(tmp_path: Path) -> None:
     run = SolverResult(SAT, "x", None, [], 0.0, 0.0, 0.0, 0, None)
     np.save(model, np.array([0, 0, 1], dtype=np.int8))
     ok = _checked(run, cnf, str(model), 2)
-    assert ok.status == SAT and ok.model_checked and ok.assignment == [-1, 2]
+    assert ok.status == SAT and ok.model_checked and ok.assignment.tolist() == [-1, 2]
 
 
 def test_instance_files_still_go_to_the_binary(tmp_path: Path) -> None:
@@ -149,7 +149,7 @@ def test_instance_files_still_go_to_the_binary(tmp_path: Path) -> None:
     cnf = tmp_path / "f.cnf"
     cnf.write_text("p cnf 2 2\n1 2 0\n-1 0\n")
     run = run_solver(entry, cnf, Limits(time_s=60), tmp_path)
-    assert run.status == SAT and run.model_checked and run.assignment == [-1, 2]
+    assert run.status == SAT and run.model_checked and run.assignment.tolist() == [-1, 2]
 
 
 def test_registry_refuses_a_bad_incremental_key(tmp_path: Path) -> None:

@@ -71,23 +71,44 @@ def test_the_losing_run_is_killed_with_its_children(tmp_path: Path) -> None:
     assert survivors(marker) == []
 
 
-def test_a_free_core_starts_the_sat_partner_on_the_bound_still_running(tmp_path: Path) -> None:
-    """HW1 at mu = 2: k = 11 is refuted, the run on k = 22 hangs. Once k = 11 is done the entry's
-    sat_partner (the real CaDiCaL) starts on k = 22 and answers; the hanging run is killed with its
-    children, and the record says who joined, when, and who won."""
+def test_the_sat_partner_takes_the_larger_bound_from_the_start(tmp_path: Path) -> None:
+    """HW1 at mu = 2: the entry hangs on k = 11; its sat_partner runs k = 22 from the start (not
+    after k = 11) and answers; the hanging run is killed with its children."""
     marker = new_marker()
-    split = fake_entry("race_split.py", marker, "--hang=-k22", "--children", "2", "--real", "/usr/bin/cadical")
-    registry = write_registry(tmp_path / "solvers.yaml", {"split": {**split, "sat_partner": "cadical"}})
-    pomdp = load_model("hallway:HW1")
-    result = solve(pomdp, SolveRequest(classes=(PAPER2,), solver="split", jobs=2, solvers_file=str(registry),
-                                       time_limit=60, workdir=tmp_path / "work"))
+    split = fake_entry("race_split.py", marker, "--hang=-k11", "--children", "2", "--real", "/usr/bin/cadical")
+    partner = fake_entry("race_split.py", marker, "--real", "/usr/bin/cadical")
+    registry = write_registry(tmp_path / "solvers.yaml", {"split": {**split, "sat_partner": "partner"},
+                                                         "partner": partner})
+    result = solve(load_model("hallway:HW1"), SolveRequest(classes=(PAPER2,), solver="split", jobs=2,
+                                                           solvers_file=str(registry), time_limit=60,
+                                                           workdir=tmp_path / "work"))
     assert result.answer == "winning" and result.verified and result.k == 22
     record = result.as_dict()["race"][0]
-    assert record["bounds"] == [11, 22] and record["winner"] == 22 and record["winner_solver"] == "cadical"
-    assert record["partner"]["solver"] == "cadical" and record["partner"]["k"] == 22
-    assert [(k["k"], k["solver"]) for k in record["killed"]] == [(22, "split")]
+    assert record["bounds"] == [11, 22] and record["winner"] == 22
+    assert [(k["k"], k["solver"]) for k in record["killed"]] == [(11, "split")]
+    assert [(a["k"], a["status"], a["race"], a["solver"]) for a in result.attempts] == [(22, "SAT", "won", "partner")]
+    assert survivors(marker) == []
+
+
+def test_a_free_core_starts_the_entry_on_the_bound_its_partner_still_runs(tmp_path: Path) -> None:
+    """HW1 at mu = 2: k = 11 is refuted by the entry while its sat_partner hangs on k = 22. Once
+    k = 11 is done the entry joins k = 22 and answers; the hanging partner is killed with its
+    children, and the record says who joined, when, and who won."""
+    marker = new_marker()
+    split = fake_entry("race_split.py", marker, "--real", "/usr/bin/cadical")
+    partner = fake_entry("race_split.py", marker, "--hang=-k22", "--children", "2", "--real", "/usr/bin/cadical")
+    registry = write_registry(tmp_path / "solvers.yaml", {"split": {**split, "sat_partner": "partner"},
+                                                         "partner": partner})
+    result = solve(load_model("hallway:HW1"), SolveRequest(classes=(PAPER2,), solver="split", jobs=2,
+                                                           solvers_file=str(registry), time_limit=60,
+                                                           workdir=tmp_path / "work"))
+    assert result.answer == "winning" and result.verified and result.k == 22
+    record = result.as_dict()["race"][0]
+    assert record["bounds"] == [11, 22] and record["winner"] == 22 and record["winner_solver"] == "split"
+    assert record["partner"]["solver"] == "split" and record["partner"]["k"] == 22
+    assert [(k["k"], k["solver"]) for k in record["killed"]] == [(22, "partner")]
     assert [(a["k"], a["status"], a["race"]) for a in result.attempts] == [(11, "UNSAT", "finished"), (22, "SAT", "won")]
-    assert result.attempts[-1]["solver"] == result.solver["name"] != "split"
+    assert result.attempts[-1]["solver"] == "split"
     assert survivors(marker) == []
 
 
@@ -141,4 +162,6 @@ def test_cli_records_the_race_and_no_race_turns_it_off(tmp_path: Path) -> None:
     raced = json.loads(subprocess.run(base + ["--jobs", "2"], capture_output=True, text=True, check=True).stdout)
     plain = json.loads(subprocess.run(base + ["--no-race"], capture_output=True, text=True, check=True).stdout)
     assert raced["race"][0]["bounds"] == [11, 22] and "race" not in plain
-    assert raced["answer"] == plain["answer"] == "winning" and raced["strategy"] == plain["strategy"]
+    assert raced["answer"] == plain["answer"] == "winning" and raced["verified"] and plain["verified"]
+    if raced["race"][0]["winner_solver"] == "kissat":  # not its sat_partner: the same model, the same strategy
+        assert raced["strategy"] == plain["strategy"]

@@ -39,7 +39,8 @@ def test_m3_winning_strategy_plays_a_at_s0(solver: str) -> None:
     if solver != "kissat" and shutil.which(solver) is None:
         pytest.skip(f"{solver} not installed")
     for encoding in ("layered", "rank", "paper"):
-        r = solve_json(str(EX / "paper-m3.yaml"), "--solver", solver, "--encoding", encoding)
+        # --no-race: this solver alone (racing, kissat's sat_partner may answer first)
+        r = solve_json(str(EX / "paper-m3.yaml"), "--solver", solver, "--encoding", encoding, "--no-race")
         assert r["answer"] == "winning" and r["verified"] is True and r["complete"] is True
         assert r["strategy"]["actions"]["m0"]["o0"] == ["a"], r["strategy"]
         assert r["solver"]["name"] == solver

@@ -22,7 +22,7 @@ from pomsat.compiler.errors import UsageError
 from pomsat.runners import runstate, slurm, slurm_io
 from pomsat.runners.records import write_atomic
 from pomsat.runners.rundir import RunDir
-from pomsat.runners.suite import Task, expand, load_suite
+from pomsat.runners.suite import Task, expand, load_suite, task_cores
 
 #: the states a resubmission runs again
 RESUBMIT = ("failed", "missing")
@@ -148,6 +148,15 @@ def _resubmit(args: argparse.Namespace) -> int:
     return 0
 
 
+def _element_limits(task: Task) -> dict[str, Any]:
+    """A task's limits as its array element needs them: a racing task (``jobs: 2``) has two
+    solver runs at once, each under the per-run memory limit."""
+    limits = task.limits.as_dict()
+    if limits.get("mem_mb") is not None:
+        limits["mem_mb"] = float(limits["mem_mb"]) * task_cores(task.config)
+    return limits
+
+
 def _submit(run_dir: RunDir, tasks: Sequence[Task], indices: Sequence[int],
             options: dict[str, Any], dry_run: bool) -> list[tuple[Path, str | None]]:
     """Render (and unless ``dry_run`` submit) the arrays for these manifest indices.
@@ -164,12 +173,12 @@ def _submit(run_dir: RunDir, tasks: Sequence[Task], indices: Sequence[int],
     submitted: list[tuple[Path, str | None]] = []
     for number, part in enumerate(parts, start=first):
         groups = part.elements or tuple((i,) for i in part.manifest_indices)
-        time_s, mem_mb = slurm.packed_limits([tasks[i].limits.as_dict() for i in group]
-                                             for group in groups)
+        time_s, mem_mb = slurm.packed_limits([_element_limits(tasks[i]) for i in group] for group in groups)
         ctx = slurm.SbatchContext(
             run_dir=str(run_dir.path), python=str(options["python"]), job_name=job_name,
             part=number, array=part, max_parallel=options.get("max_parallel"), time_s=time_s,
             mem_mb=mem_mb, partition=options.get("partition"), account=options.get("account"),
+            cpus=max(task_cores(tasks[i].config) for group in groups for i in group),
             extra=tuple(options.get("sbatch_args") or ()))
         script = run_dir.script(number)
         write_atomic(script, slurm.render_sbatch(ctx), force=True)
