@@ -506,4 +506,4 @@ def time_limit(records: Sequence[Mapping[str, Any]]) -> float | None:
 
 
 #: the report's layouts (``paper`` adds the paper's tables beside the measurements)
-LAYOUTS = ("plain", "paper")
+LAYOUTS = ("plain", "paper", "speed")

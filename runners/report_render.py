@@ -28,16 +28,18 @@ class ReportFiles:
     scatter: Path | None = None
     paper: Path | None = None
     paper_scatter: Path | None = None
+    speed: Path | None = None
     notes: list[str] = field(default_factory=list)
 
     def paths(self) -> list[Path]:
-        return [p for p in (self.markdown, self.latex, self.csv, self.paper, self.cactus, self.scatter,
+        return [p for p in (self.markdown, self.latex, self.csv, self.paper, self.speed, self.cactus, self.scatter,
                             self.paper_scatter) if p is not None]
 
 
 def render_report(results_dir: str | Path, out_dir: str | Path | None = None, baseline: str | None = None,
                   best: str | None = None, order: Sequence[str] | None = None, layout: str = "plain",
-                  also: Sequence[str | Path] = (), paper_tables: str | Path | None = None) -> ReportFiles:
+                  also: Sequence[str | Path] = (), paper_tables: str | Path | None = None,
+                  fast: str | None = None) -> ReportFiles:
     """Render every output of the report from the records under ``results_dir``.
 
     ``baseline``/``best``: the scatter plot's pair (default: the first two configurations in the
@@ -45,6 +47,8 @@ def render_report(results_dir: str | Path, out_dir: str | Path | None = None, ba
     :func:`suite_order`). ``layout="paper"`` also writes ``paper.md``: the paper's tables
     (``paper_tables``, default ``benchmarks/data/paper-tables.csv``) beside the measurements, with
     the runs of the results folders ``also`` (e.g. ``results/paper-nopre``) as extra columns.
+    ``layout="speed"`` also writes ``speed.md`` (:mod:`pomsat.runners.report_speed`): the role
+    ``fast`` against every other role.
     """
     if layout not in LAYOUTS:
         raise UsageError(f"unknown report layout {layout!r} (expected one of: {', '.join(LAYOUTS)})")
@@ -79,6 +83,10 @@ def render_report(results_dir: str | Path, out_dir: str | Path | None = None, ba
         paper_pair = Comparison("paper configuration", "pomsat's best")
         files.paper = report_paper.render(records, table, out / "paper.md", [load_records(a) for a in also],
                                           paper_tables, paper_pair)
+    if layout == "speed":
+        from pomsat.runners import report_speed
+
+        files.speed = report_speed.render(records, out / "speed.md", fast, table.configs)
     try:
         from pomsat.runners import plots
     except ImportError as exc:  # matplotlib is an optional extra

@@ -82,16 +82,17 @@ def run_task(task: Task, workdir: Path | None = None) -> dict[str, Any]:
     """
     record = _base_record(task)
     t0 = time.perf_counter()
+    cpu0 = time.process_time()  # this process's own CPU in the task (pomsat_cpu_s)
     try:
         with memory_ceiling(task.limits.mem_mb):  # loading runs in pomsat: the task's limit holds too
             pomdp = load_model(task.instance, targets=task.targets, avoid=task.avoid)
     except (PomsatError, OSError) as exc:
-        return _finish(record, t0, status=ERROR, reason=f"cannot load the model: {exc}")
+        return _finish(record, t0, cpu0, status=ERROR, reason=f"cannot load the model: {exc}")
     except MemoryError:
-        return _finish(record, t0, status=MEMOUT,
+        return _finish(record, t0, cpu0, status=MEMOUT,
                        reason=f"loading the model took more than the memory limit of {task.limits.mem_mb} MB")
     except Exception as exc:  # a reader bug must not stop the suite; the record says what happened
-        return _finish(record, t0, status=ERROR, reason=f"internal error loading the model: {exc!r}",
+        return _finish(record, t0, cpu0, status=ERROR, reason=f"internal error loading the model: {exc!r}",
                        traceback=traceback.format_exc())
     record["times"]["load_s"] = time.perf_counter() - t0
     record["instance"].update(model=pomdp.name, states=pomdp.num_states, fingerprint=pomdp.fingerprint())
@@ -101,19 +102,21 @@ def run_task(task: Task, workdir: Path | None = None) -> dict[str, Any]:
         else:
             _run_sat(task, pomdp, record, workdir)
     except (PomsatError, OSError) as exc:
-        return _finish(record, t0, status=ERROR, reason=str(exc))
+        return _finish(record, t0, cpu0, status=ERROR, reason=str(exc))
     except Exception as exc:
-        return _finish(record, t0, status=ERROR, reason=f"internal error: {exc!r}",
+        return _finish(record, t0, cpu0, status=ERROR, reason=f"internal error: {exc!r}",
                        traceback=traceback.format_exc())
-    return _finish(record, t0)
+    return _finish(record, t0, cpu0)
 
 
-def _finish(record: dict[str, Any], t0: float, **updates: Any) -> dict[str, Any]:
+def _finish(record: dict[str, Any], t0: float, cpu0: float | None = None, **updates: Any) -> dict[str, Any]:
     record.update(updates)
     if record["status"] == ERROR and record["answer"] in DECIDED:
         record["answer"] = ANSWER_UNKNOWN
     record["verdict"] = verdict(record["answer"], record["expected"])
     record["times"]["total_s"] = time.perf_counter() - t0
+    if cpu0 is not None:
+        record["pomsat_cpu_s"] = round(time.process_time() - cpu0, 6)
     record["times"] = {k: round(v, 6) for k, v in record["times"].items()}
     record["finished"] = _now()
     return record
@@ -131,8 +134,9 @@ def _run_sat(task: Task, pomdp: Pomdp, record: dict[str, Any], workdir: Path | N
     result = solve(pomdp, req).as_dict()
     if req.certify:
         record.update(certified=result["certified"], certificate=result["certificate"])
-    if "prepass" in result:
-        record["prepass"] = result["prepass"]
+    for key in ("prepass", "race"):  # what the memoryless pass and the k race did, when they ran
+        if key in result:
+            record[key] = result[key]
     attempts = result.get("attempts") or []
     record.update(
         {key: result.get(key) for key in ("class", "k", "encoding", "solver", "status", "answer", "complete",

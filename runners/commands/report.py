@@ -27,7 +27,13 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="order the configurations as in this suite file (records written by this "
                    "version carry their position; older ones are ordered by name without it)")
     p.add_argument("--layout", choices=LAYOUTS, default="plain",
-                   help="paper: also write paper.md, the paper's three tables beside the measurements")
+                   help="paper: also write paper.md, the paper's three tables beside the measurements; "
+                   "speed: also write speed.md, one role's median times and ratios against every other "
+                   "role (a configuration's role: its name up to the first '-'), per family, with the "
+                   "solver's share of each task")
+    p.add_argument("--fast", default=None, metavar="ROLE",
+                   help="with --layout speed: the role compared with the others (default: the role of "
+                   "the suite's first configuration)")
     p.add_argument("--also", action="append", default=[], metavar="RESULTS_DIR",
                    help="with --layout paper: another suite's results whose paper configurations get "
                    "their own columns (e.g. results/paper-nopre); repeatable")
@@ -44,9 +50,11 @@ def run(args: argparse.Namespace) -> int:
         baseline, best = args.pair
     if (args.also or args.paper_tables) and args.layout != "paper":
         raise UsageError("--also and --paper-tables need --layout paper")
+    if args.fast is not None and args.layout != "speed":
+        raise UsageError("--fast needs --layout speed")
     order = suite_order(args.suite) if args.suite else None
     files = render_report(args.results, args.out, baseline=baseline, best=best, order=order,
-                          layout=args.layout, also=args.also, paper_tables=args.paper_tables)
+                          layout=args.layout, also=args.also, paper_tables=args.paper_tables, fast=args.fast)
     for path in files.paths():
         print(path)
     for note in files.notes:
