@@ -15,13 +15,14 @@ unchanged), and waits:
   killed, since UNSAT at k implies UNSAT at every smaller k (a strategy whose paths are at most
   k' < k long also has paths at most k long).
 
-When a run ends with an incomplete UNSAT while the other still runs (Hallway: k0 refuted,
-2·k0 still searching), a core is free: ``refill`` may then start a second solver on the bound
-that still runs (the registry's ``sat_partner``, e.g. CaDiCaL beside kissat), and whichever of
-the two answers first wins. Solvers differ by an order of magnitude on single instances (HW6
-μ = 2, k = 56: kissat 28.9 s, CaDiCaL 2.8 s; HW8 k = 90: kissat 14.9 s, CaDiCaL 54.3 s), so the
-race's time becomes the faster one's. At most two runs go at any time, and the second solver
-gets only what is left of the race's time limit.
+The two bounds may be given to two solvers (``second`` solves the larger: the caller gives it
+the registry's ``sat_partner``, CaDiCaL beside kissat). When a run ends with an incomplete UNSAT
+while the other still runs (Hallway: k0 refuted, 2·k0 still searching), a core is free:
+``refill`` may then start the other solver on the bound that still runs, and whichever of the
+two answers first wins. Solvers differ by an order of magnitude on single instances (HW6 μ = 2,
+k = 56: kissat 78.6 s, CaDiCaL 3.5 s; HW9 k = 82: kissat 39.8 s, CaDiCaL 24.8 s), so the race's
+time becomes the faster one's. At most two runs go at any time, and a solver started later gets
+only what is left of the race's time limit.
 
 A decoded strategy that fails the verifier stops the race too (the caller reports it as an
 internal error). Nothing is answered here; :func:`race` only returns finished attempts and a

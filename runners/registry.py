@@ -20,9 +20,9 @@ overrides single keys of an entry with the same name. File format::
         version_regex: "version (\\S+)"    # optional; group 1 (or the match), else first line
         soft_signal: SIGTERM               # sent first at a time limit; SIGINT for minisat
         compressed: [gz, xz]               # compressed inputs it reads itself (others: unpacked)
-        sat_partner: cadical               # optional: another entry's name; when a k race's smaller
-                                           #   bound is refuted, it also starts on the larger one
-                                           #   (runners/race.py), the first answer wins
+        sat_partner: cadical               # optional: another entry's name; it runs a k race's larger
+                                           #   bound, and this entry joins it there once the smaller
+                                           #   bound is refuted (runners/race.py); first answer wins
         incremental: cadical195            # optional: a python-sat solver name; pomsat solve then
                                            #   solves a k schedule in one child, incrementally
                                            #   (runners/incremental.py); files still go to binary

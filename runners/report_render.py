@@ -86,7 +86,8 @@ def render_report(results_dir: str | Path, out_dir: str | Path | None = None, ba
     if layout == "speed":
         from pomsat.runners import report_speed
 
-        files.speed = report_speed.render(records, out / "speed.md", fast, table.configs)
+        more = [r for folder in also for r in load_records(folder)]
+        files.speed = report_speed.render([*records, *more], out / "speed.md", fast, table.configs)
     try:
         from pomsat.runners import plots
     except ImportError as exc:  # matplotlib is an optional extra

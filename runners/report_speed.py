@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-from pomsat.compiler.result import DECIDED
+from pomsat.compiler.result import DECIDED, WINNING
 from pomsat.runners.report import TIME_LABEL, RESOLUTION_S, md_escape, natural_key, record_time, speedup
 
 #: a task the solver share is judged on takes at least this long (the target counts tasks over 1 s)
@@ -100,6 +100,7 @@ class Row:
     times: list[float]
     answers: list[str]
     shares: list[float]
+    solver_s: list[float] = field(default_factory=list)
 
     @property
     def median_s(self) -> float:
@@ -121,6 +122,9 @@ class Ratios:
 
     ratios: list[float] = field(default_factory=list)
     slow_ratios: list[float] = field(default_factory=list)  # where the baseline took >= 10 s
+    #: the baseline's solver CPU alone ÷ the fast role's whole task: the baseline with no
+    #: overhead of its own, the strongest reading of it
+    solver_only: list[float] = field(default_factory=list)
     undecided: list[str] = field(default_factory=list)
 
 
@@ -137,7 +141,8 @@ def speed_tables(records: Sequence[Mapping[str, Any]], fast: str) -> tuple[list[
     for (instance, cls, config), recs in groups.items():
         shares = [s for s in map(solver_share, recs) if s is not None]
         rows.append(Row(family_of(instance), instance, cls, role_of(config), config,
-                        [record_time(r) for r in recs], [str(r.get("answer")) for r in recs], shares))
+                        [record_time(r) for r in recs], [str(r.get("answer")) for r in recs], shares,
+                        [solver_cpu(r) for r in recs]))
     rows.sort(key=lambda row: (natural_key(row.instance), row.cls, row.role != fast, row.config))
     by_question: dict[tuple[str, str], dict[str, Row]] = {}
     for row in rows:
@@ -154,6 +159,7 @@ def speed_tables(records: Sequence[Mapping[str, Any]], fast: str) -> tuple[list[
             if mine.decided is not None and other.decided == mine.decided:
                 ratio = speedup(other.median_s, mine.median_s)
                 entry.ratios.append(ratio)
+                entry.solver_only.append(speedup(statistics.median(other.solver_s), mine.median_s))
                 if other.median_s >= 10.0:
                     entry.slow_ratios.append(ratio)
             else:
@@ -178,15 +184,18 @@ def render(records: Sequence[Mapping[str, Any]], path: Path, fast: str | None = 
              f"{TIME_LABEL}, median of {'/'.join(map(str, reps))} repetitions; ratio = baseline median ÷ "
              f"`{md_escape(fast)}` median (floored at {RESOLUTION_S:g} s) over the questions both decide with "
              "the same answer in every repetition; a family's ratio is the median of its questions' ratios. "
+             "The baseline's solver CPU alone leaves out what pomsat spends around the baseline's solver "
+             "(compiling its encoding, reading and checking its model): the baseline at its strongest. "
              "Solver share: the solver runs' CPU over that and pomsat's own CPU in the task.", "",
              "## Ratios per family", "",
              "| family | baseline | questions both decide | median ratio | min–max | median where the baseline "
-             "takes ≥ 10 s | not decided by the baseline |", "|---|---|---:|---:|---|---|---|"]
+             "takes ≥ 10 s | median against the baseline's solver CPU alone | not decided by the baseline |",
+             "|---|---|---:|---:|---|---|---:|---|"]
     for (family, role), entry in sorted(ratios.items()):
         span = f"{min(entry.ratios):.1f}×–{max(entry.ratios):.1f}×" if entry.ratios else ""
         slow = f"{_fmt(entry.slow_ratios)} ({len(entry.slow_ratios)})" if entry.slow_ratios else "–"
         lines.append(f"| {md_escape(family)} | {md_escape(role)} | {len(entry.ratios)} | {_fmt(entry.ratios)} | "
-                     f"{span} | {slow} | {md_escape('; '.join(entry.undecided))} |")
+                     f"{span} | {slow} | {_fmt(entry.solver_only).strip('*')} | {md_escape('; '.join(entry.undecided))} |")
     long_tasks = [row for row in rows if row.role == fast and row.median_s >= SHARE_MIN_S and row.share is not None]
     met = [row for row in long_tasks if row.share is not None and row.share >= SHARE_TARGET]
     lines += ["", "## Solver share", "",
@@ -210,5 +219,5 @@ def render(records: Sequence[Mapping[str, Any]], path: Path, fast: str | None = 
 def _example(instance: str, config: str, seconds: float, solver_s: float) -> dict[str, Any]:
     """A minimal record, for the examples above."""
     return {"instance": {"name": instance}, "config": {"name": config, "strategy": "fsc", "memory": 2},
-            "class": {"kind": "fsc", "memory": 2, "controller": "paper"}, "answer": "winning",
+            "class": {"kind": "fsc", "memory": 2, "controller": "paper"}, "answer": WINNING,
             "times": {"total_s": seconds}, "cpu_s": solver_s, "pomsat_cpu_s": seconds - solver_s}

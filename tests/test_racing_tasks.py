@@ -113,7 +113,7 @@ def test_speed_layout_writes_speed_md_and_fast_needs_it(tmp_path: Path) -> None:
         write_record(folder / RECORDS_DIR / f"{rec['task']}.json", rec)
     files = render_report(folder, tmp_path / "out", layout="speed")
     text = files.speed.read_text()
-    assert "| hallway | nopre | 1 | **15.0×** |" in text
+    assert "| hallway | nopre | 1 | **15.0×** |" in text and "| 0.5× |" in text  # 1 s of solver CPU / 2 s
     assert "with a solver share of at least 80%: 1 (hallway-HW1)" in text
     done = subprocess.run([sys.executable, "-m", "pomsat", "report", str(folder), "--fast", "class"],
                           capture_output=True, text=True, timeout=120)

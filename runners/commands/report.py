@@ -36,7 +36,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "the suite's first configuration)")
     p.add_argument("--also", action="append", default=[], metavar="RESULTS_DIR",
                    help="with --layout paper: another suite's results whose paper configurations get "
-                   "their own columns (e.g. results/paper-nopre); repeatable")
+                   "their own columns (e.g. results/paper-nopre); with --layout speed: more records to "
+                   "compare (e.g. a suite of the same questions with other repetitions); repeatable")
     p.add_argument("--paper-tables", default=None, metavar="CSV",
                    help="with --layout paper: the paper's figures (default benchmarks/data/paper-tables.csv)")
     p.set_defaults(func=run)
@@ -48,8 +49,10 @@ def run(args: argparse.Namespace) -> int:
         if baseline is not None or best is not None:
             raise UsageError("give --pair A B or --baseline/--best, not both")
         baseline, best = args.pair
-    if (args.also or args.paper_tables) and args.layout != "paper":
-        raise UsageError("--also and --paper-tables need --layout paper")
+    if args.also and args.layout not in ("paper", "speed"):
+        raise UsageError("--also needs --layout paper or --layout speed")
+    if args.paper_tables and args.layout != "paper":
+        raise UsageError("--paper-tables needs --layout paper")
     if args.fast is not None and args.layout != "speed":
         raise UsageError("--fast needs --layout speed")
     order = suite_order(args.suite) if args.suite else None

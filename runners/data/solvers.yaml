@@ -10,8 +10,9 @@ solvers:
     time_limit_args: ["--time={time_limit}"]
     seed_args: ["--seed={seed}"]
     sat_args: ["--sat"]  # the race's larger bound: HW5 k = 50 1.7 s against 5.3 s (results/speed/incremental.md)
-    # once the race's smaller bound is refuted, CaDiCaL also runs on the larger one: HW6 mu=2 k=56
-    # kissat 28.9 s, CaDiCaL 2.8 s; HW4 k=44 2.0 s / 0.9 s; HW5 k=50 1.2 s / 1.8 s (results/speed)
+    # CaDiCaL runs the race's larger bound (kissat joins it once the smaller bound is refuted): on
+    # the paper's Hallway bounds it is faster on six of nine (HW6 mu=2 k=56: kissat 78.6 s, CaDiCaL
+    # 3.5 s), kissat by at most 1.2x on the rest (results/speed/larger-bound-solvers.md)
     sat_partner: cadical
     proof: drat-text
     proof_args: ["--no-binary", "{proof}"]
