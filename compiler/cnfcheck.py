@@ -28,9 +28,11 @@ import re
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
-from typing import BinaryIO, Iterable, Iterator
+from typing import BinaryIO, Callable, Iterable, Iterator
 
 import numpy as np
+
+from pomsat.compiler.errors import Stopped
 
 #: bytes read per chunk (cut back to the last line end)
 CHUNK = 1 << 22
@@ -197,8 +199,13 @@ def _array_chunks(f: BinaryIO, path: str | Path) -> Iterator[np.ndarray]:
             yield arr
 
 
-def check_model_detail(path: str | Path, assignment: Iterable[int]) -> ModelCheck:
-    """Check ``assignment`` (literals; a variable not in it makes both its literals false)."""
+def check_model_detail(path: str | Path, assignment: Iterable[int],
+                       stop: Callable[[], bool] | None = None) -> ModelCheck:
+    """Check ``assignment`` (literals; a variable not in it makes both its literals false).
+
+    ``stop``: asked between chunks of clauses; when it says so, :class:`Stopped` is raised (the
+    caller's deadline passed: the paper encoding's HW9 CNF has tens of millions of clauses).
+    """
     with open_cnf(path) as f:
         nvars, nclauses, _ = _lenient_header(f, path)
         given = assignment if isinstance(assignment, np.ndarray) else list(assignment)
@@ -225,6 +232,8 @@ def check_model_detail(path: str | Path, assignment: Iterable[int]) -> ModelChec
         carry = np.zeros(0, dtype=np.int64)
         index = 0  # clauses before the current chunk
         for ints in _array_chunks(f, path):
+            if stop is not None and stop():
+                raise Stopped(f"checking the model against {path}")
             if carry.size:
                 ints = np.concatenate([carry, ints])
             if ints.size and (ints.max() > nvars or ints.min() < -nvars):

@@ -10,21 +10,26 @@ expected answer (:meth:`SolverResult.verdict`), as BenchExec does.
 
 from __future__ import annotations
 
+import copy
 import os
 import shutil
 import signal as signals
-import copy
+import time
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
 from pomsat.compiler.cnfcheck import check_model_detail, open_cnf, read_header
-from pomsat.compiler.errors import UsageError
-from pomsat.compiler.result import (CRASH, ERROR, SAT, SOLVER_ANSWERS, UNKNOWN, UNSAT, solver_verdict,
+from pomsat.compiler.errors import Stopped, UsageError
+from pomsat.compiler.result import (CRASH, ERROR, SAT, SOLVER_ANSWERS, TIMEOUT, UNKNOWN, UNSAT, solver_verdict,
                                     status_for_limit)
 from pomsat.runners.conventions import Parsed, file_lines, parse
 from pomsat.runners.executor import Cancel, Limits, ProcessOutcome, execute
 from pomsat.runners.registry import SolverEntry
+
+
+#: the clock of the run's wall limit after the solver ended (reading and checking its model)
+_clock = time.monotonic
 
 
 @dataclass
@@ -186,9 +191,13 @@ def run_solver(entry: SolverEntry, cnf_path: str | os.PathLike[str], limits: Lim
                       time_limit=solver_time_limit, seed=seed, seek_sat=seek_sat)
     version = entry.version()
     # the output limit's message names the asked limit; the model's room comes on top of it
+    started = _clock()
     outcome = execute(argv, with_model_room(limits, _header_vars(cnf)), work, soft_signal=entry.soft_signal,
                       name="solver", cancel=cancel)
     parsed = _parse_output(entry, cnf, outcome, model_file, check)
+    # checking the model counts against the run's wall limit too (a run already stopped at a limit
+    # is reported as such, its answer as late)
+    deadline = None if limits.wall_s is None or outcome.limit is not None else started + limits.wall_s
 
     result = SolverResult(status=ERROR, solver=entry.name, version=version, argv=argv,
                           wall_s=outcome.wall_s, cpu_s=outcome.cpu_s, peak_rss_mb=outcome.peak_rss_mb,
@@ -198,9 +207,17 @@ def run_solver(entry: SolverEntry, cnf_path: str | os.PathLike[str], limits: Lim
     model_ok = False
     if parsed.answer == SAT and parsed.error is None and parsed.assignment is not None and check:
         try:
-            detail = check_model_detail(cnf, parsed.assignment)
+            detail = check_model_detail(cnf, parsed.assignment,
+                                        stop=None if deadline is None else (lambda: _clock() > deadline))
         except ValueError as exc:
             check_text = f"could not check the model: {exc}"
+        except Stopped:
+            result.status = TIMEOUT
+            result.limit = "time"
+            result.message = (f"the solver answered SAT in {outcome.wall_s:.1f} s, but checking its model against "
+                              f"the CNF passed the wall-clock limit of {limits.wall_s:g} s (not counted)")
+            result.late_answer = SAT
+            return result
         else:
             model_ok = detail.ok
             check_text = "" if detail.ok else detail.describe()

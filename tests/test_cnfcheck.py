@@ -220,3 +220,14 @@ def test_large_file_is_fast(tmp_path: Path) -> None:
     assert strict_check(path) == (nvars, n)
     assert check_model(path, range(1, nvars + 1)) is None
     assert check_model(path, [-v for v in range(1, nvars + 1)]) is not None
+
+
+def test_the_model_check_stops_when_asked(tmp_path: Path) -> None:
+    """The check asks ``stop`` between chunks of clauses (the caller's deadline) and gives up."""
+    from pomsat.compiler.errors import Stopped
+
+    cnf = tmp_path / "f.cnf"
+    cnf.write_text("p cnf 2 2\n1 2 0\n-1 2 0\n")
+    assert check_model_detail(cnf, [1, 2], stop=lambda: False).ok
+    with pytest.raises(Stopped, match="checking the model"):
+        check_model_detail(cnf, [1, 2], stop=lambda: True)

@@ -134,6 +134,33 @@ class TestFaults:
         assert result.status == SAT and result.model_checked and result.verdict() == "right"
 
 
+def test_a_model_check_past_the_wall_limit_is_a_timeout(tmp_path: Path, sat_cnf: Path,
+                                                         monkeypatch: pytest.MonkeyPatch) -> None:
+    """The solver answers SAT in time, but reading and checking its model count against the wall
+    limit too: when the check passes it, the run is TIMEOUT with the SAT as a late answer. (The
+    real case, the paper encoding's HW7 CNF under a 100 s limit, takes minutes: the check's clock
+    is moved on instead, right after the solver ran.)"""
+    binary = load_registry().get("cadical").resolve() or load_registry().get("kissat").resolve()
+    if binary is None:
+        pytest.skip("no cadical or kissat")
+    user = write_registry(tmp_path / "u.yaml", {"ok": {"binary": binary, "args": ["-q", "{cnf}"],
+                                                       "convention": "competition"}})
+    import pomsat.runners.solver_run as solver_run
+
+    real = time.monotonic
+    calls = {"n": 0}
+
+    def clock() -> float:  # the run's start, then a minute later
+        calls["n"] += 1
+        return real() + (0.0 if calls["n"] == 1 else 60.0)
+
+    monkeypatch.setattr(solver_run, "_clock", clock)
+    result = run_solver(load_registry(user).get("ok"), sat_cnf, Limits.of(10), tmp_path / "w")
+    monkeypatch.undo()
+    assert result.status == TIMEOUT and result.late_answer == SAT and not result.model_checked
+    assert "checking its model" in result.message and result.answer is None
+
+
 def needs(name: str) -> str:
     if load_registry().get(name).resolve() is None:
         pytest.skip(f"{name} is not installed")
