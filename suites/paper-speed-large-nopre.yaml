@@ -1,7 +1,9 @@
 # The baseline of suites/paper-speed-large.yaml, once: the paper configuration under minisat -no-pre.
+# minisat needs more than 10 GB on the paper encoding of HW8 (k = 45) and HW9 (k = 50): 20 GB here,
+# so run it with --jobs 1 on a 24 GB machine.
 name: paper-speed-large-nopre
 description: the larger paper questions, the paper configuration under minisat -no-pre (1 repetition)
-limits: {time_s: 600, mem_mb: 10000}
+limits: {time_s: 600, mem_mb: 20000}
 repetitions: 1
 instances:
   - {model: 'hallway:HW7', params: {k: 40}}
