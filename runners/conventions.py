@@ -208,6 +208,25 @@ def _contradiction(assignment: np.ndarray) -> str | None:
 _S_ANSWERS = {"SATISFIABLE": SAT, "UNSATISFIABLE": UNSAT, "UNKNOWN": UNKNOWN, "INDETERMINATE": UNKNOWN}
 
 
+def _split_final_zero(lits: np.ndarray, max_var: int | None) -> tuple[np.ndarray, bool] | None:
+    """The model before the final 0 and whether there was one, or None when a 0 stands anywhere
+    but last or the model has more literals than the CNF's ``max_var`` variables.
+
+    >>> [(m.tolist(), t) for m, t in (_split_final_zero(np.array(x), 3) for x in ([1, -2, 0], [1]))]
+    [([1, -2], True), ([1], False)]
+    >>> _split_final_zero(np.array([1, 0, 2]), None), _split_final_zero(np.array([1, 2, 3, 4, 0]), 3)
+    (None, None)
+    """
+    zeros = np.count_nonzero(lits == 0)
+    terminated = zeros == 1 and lits[-1] == 0
+    if zeros > int(terminated):
+        return None
+    model = lits[:-1] if terminated else lits
+    if max_var is not None and model.size > max_var:
+        return None
+    return model, bool(terminated)
+
+
 def _value_lines(vlines: list[tuple[int, str]], where: str, max_var: int | None) -> tuple[np.ndarray, bool]:
     """The model of the ``v`` lines (their numbers and texts after ``v``) and whether its final 0
     was seen; ValueError naming the line of the first problem.
@@ -220,13 +239,9 @@ def _value_lines(vlines: list[tuple[int, str]], where: str, max_var: int | None)
     ([1, -2, 3], True)
     """
     fast = literal_array("\n".join(text for _, text in vlines), max_var)
-    if fast is not None:
-        zeros = np.flatnonzero(fast == 0)
-        limit_ok = max_var is None or fast.size - zeros.size <= max_var
-        if zeros.size == 0 and limit_ok:
-            return fast, False
-        if zeros.size == 1 and zeros[0] == fast.size - 1 and limit_ok:
-            return fast[:-1], True
+    split = None if fast is None else _split_final_zero(fast, max_var)
+    if split is not None:
+        return split
     model: list[int] = []
     terminated = False
     for lineno, text in vlines:
@@ -361,13 +376,12 @@ def parse_minisat(stdout: str | Iterable[str], model_file: str | None, returncod
             return Parsed(answer, error=f"literals in the result file with answer {answer}")
         return Parsed(answer)
     fast = literal_array(rest, max_var)  # the common case: one numpy pass, no object per literal
-    if fast is not None and (not fast.size or (
-            fast[-1] == 0 and np.count_nonzero(fast == 0) == 1 and (max_var is None or fast.size <= max_var + 1))):
-        if not fast.size:
-            return Parsed(SAT, None)
-        model = fast[:-1]
-        error = _contradiction(model)
-        return Parsed(SAT, None if error else model, error)
+    if fast is not None and not fast.size:
+        return Parsed(SAT, None)
+    split = None if fast is None else _split_final_zero(fast, max_var)
+    if split is not None and split[1]:
+        error = _contradiction(split[0])
+        return Parsed(SAT, None if error else split[0], error)
     try:  # something is wrong: read it line by line to say where
         lits: list[int] = []
         seen_head = False

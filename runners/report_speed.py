@@ -168,8 +168,11 @@ def speed_tables(records: Sequence[Mapping[str, Any]], fast: str) -> tuple[list[
     return rows, ratios
 
 
-def _fmt(values: Sequence[float]) -> str:
-    return f"**{statistics.median(values):.1f}×**" if values else "–"
+def _fmt(values: Sequence[float], bold: bool = True) -> str:
+    if not values:
+        return "–"
+    text = f"{statistics.median(values):.1f}×"
+    return f"**{text}**" if bold else text
 
 
 def render(records: Sequence[Mapping[str, Any]], path: Path, fast: str | None = None,
@@ -195,7 +198,7 @@ def render(records: Sequence[Mapping[str, Any]], path: Path, fast: str | None = 
         span = f"{min(entry.ratios):.1f}×–{max(entry.ratios):.1f}×" if entry.ratios else ""
         slow = f"{_fmt(entry.slow_ratios)} ({len(entry.slow_ratios)})" if entry.slow_ratios else "–"
         lines.append(f"| {md_escape(family)} | {md_escape(role)} | {len(entry.ratios)} | {_fmt(entry.ratios)} | "
-                     f"{span} | {slow} | {_fmt(entry.solver_only).strip('*')} | {md_escape('; '.join(entry.undecided))} |")
+                     f"{span} | {slow} | {_fmt(entry.solver_only, bold=False)} | {md_escape('; '.join(entry.undecided))} |")
     long_tasks = [row for row in rows if row.role == fast and row.median_s >= SHARE_MIN_S and row.share is not None]
     met = [row for row in long_tasks if row.share is not None and row.share >= SHARE_TARGET]
     lines += ["", "## Solver share", "",

@@ -203,6 +203,8 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
         raise UsageError(f"partner solver {partner.name!r} is not incremental (no 'incremental' key in {partner.source})")
     if req.certify:
         require_proofs(entry, registry)
+    # the solver of the k race's larger (SAT-seeking) bound, looked up once, only when racing
+    second = _sat_partner(registry, entry) if req.jobs >= 2 else None
     say = progress or (lambda _msg: None)
     clock = _Clock(req.time_limit)
 
@@ -304,7 +306,6 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
                             unknown_reason = "no lane finished an attempt"
                             break
                     elif raced:
-                        second = _sat_partner(registry, entry)  # the larger bound is the SAT-seeking one
                         say(f"racing k={batch[0]} with {entry.name} against k={batch[1]} with {(second or entry).name}")
                         first = compile_k(batch[0])
                         steps, record = race([first], lambda: compile_k(batch[1]), entry, limits,

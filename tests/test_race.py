@@ -13,7 +13,7 @@ import pytest
 from pomsat.compiler.load import load_model
 from pomsat.compiler.strategy import StrategyClass
 from pomsat.compiler.verify import verify
-from pomsat.runners.search import SolveRequest, solve
+from pomsat.runners.search import SolveRequest, SolveResult, solve
 from tests.fakes import fake_entry, new_marker, survivors, write_registry
 
 REPO = Path(__file__).resolve().parents[1]
@@ -71,17 +71,24 @@ def test_the_losing_run_is_killed_with_its_children(tmp_path: Path) -> None:
     assert survivors(marker) == []
 
 
+def _race_with_partner(tmp_path: Path, marker: str, entry_args: tuple[str, ...],
+                       partner_args: tuple[str, ...]) -> SolveResult:
+    """HW1 at mu = 2 raced by the fake entry "split" whose sat_partner is the fake "partner",
+    each running the real CaDiCaL unless its arguments say otherwise."""
+    split = fake_entry("race_split.py", marker, *entry_args, "--real", "/usr/bin/cadical")
+    partner = fake_entry("race_split.py", marker, *partner_args, "--real", "/usr/bin/cadical")
+    registry = write_registry(tmp_path / "solvers.yaml", {"split": {**split, "sat_partner": "partner"},
+                                                         "partner": partner})
+    return solve(load_model("hallway:HW1"), SolveRequest(classes=(PAPER2,), solver="split", jobs=2,
+                                                         solvers_file=str(registry), time_limit=60,
+                                                         workdir=tmp_path / "work"))
+
+
 def test_the_sat_partner_takes_the_larger_bound_from_the_start(tmp_path: Path) -> None:
     """HW1 at mu = 2: the entry hangs on k = 11; its sat_partner runs k = 22 from the start (not
     after k = 11) and answers; the hanging run is killed with its children."""
     marker = new_marker()
-    split = fake_entry("race_split.py", marker, "--hang=-k11", "--children", "2", "--real", "/usr/bin/cadical")
-    partner = fake_entry("race_split.py", marker, "--real", "/usr/bin/cadical")
-    registry = write_registry(tmp_path / "solvers.yaml", {"split": {**split, "sat_partner": "partner"},
-                                                         "partner": partner})
-    result = solve(load_model("hallway:HW1"), SolveRequest(classes=(PAPER2,), solver="split", jobs=2,
-                                                           solvers_file=str(registry), time_limit=60,
-                                                           workdir=tmp_path / "work"))
+    result = _race_with_partner(tmp_path, marker, ("--hang=-k11", "--children", "2"), ())
     assert result.answer == "winning" and result.verified and result.k == 22
     record = result.as_dict()["race"][0]
     assert record["bounds"] == [11, 22] and record["winner"] == 22
@@ -95,13 +102,7 @@ def test_a_free_core_starts_the_entry_on_the_bound_its_partner_still_runs(tmp_pa
     k = 11 is done the entry joins k = 22 and answers; the hanging partner is killed with its
     children, and the record says who joined, when, and who won."""
     marker = new_marker()
-    split = fake_entry("race_split.py", marker, "--real", "/usr/bin/cadical")
-    partner = fake_entry("race_split.py", marker, "--hang=-k22", "--children", "2", "--real", "/usr/bin/cadical")
-    registry = write_registry(tmp_path / "solvers.yaml", {"split": {**split, "sat_partner": "partner"},
-                                                         "partner": partner})
-    result = solve(load_model("hallway:HW1"), SolveRequest(classes=(PAPER2,), solver="split", jobs=2,
-                                                           solvers_file=str(registry), time_limit=60,
-                                                           workdir=tmp_path / "work"))
+    result = _race_with_partner(tmp_path, marker, (), ("--hang=-k22", "--children", "2"))
     assert result.answer == "winning" and result.verified and result.k == 22
     record = result.as_dict()["race"][0]
     assert record["bounds"] == [11, 22] and record["winner"] == 22 and record["winner_solver"] == "split"
