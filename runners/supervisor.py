@@ -26,7 +26,9 @@ one JSON line on stdin, the figures one JSON line on stdout):
 * samples the whole run (the solver at first, then every process whose parent chain reaches the
   supervisor): summed RSS, each process's high-water RSS, CPU time of live processes plus that of
   the reaped ones (``RUSAGE_CHILDREN`` of the supervisor, which every orphan ends up in), and
-  the size of the output files;
+  the size of the output files. New processes are found at every sample by :class:`Tree`, which
+  lists ``/proc`` and reads only the processes it has not placed yet; the time to the next
+  sample shrinks as the run's memory or output approaches its limit at the rate it is growing;
 * enforces the wall-clock, CPU-time, memory and output limits (the soft signal to the solver's
   group first for time, SIGKILL to everything at once for memory and output);
 * when the solver exits, SIGKILLs what is left of the run and reaps it all, so nothing outlives
@@ -56,10 +58,16 @@ MB = 1024 * 1024
 
 #: seconds between samples: dense at first (short runs still get a figure), then every 50 ms
 SAMPLE_STEPS = (0.001, 0.001, 0.002, 0.001, 0.005, 0.01, 0.02, 0.05)
-#: a full scan of /proc (the only way to find the run's new processes where the kernel has no
-#: ``/proc/PID/task/TID/children``) must not cost more CPU time than this share of the time
-#: between scans (on a host with thousands of processes a scan costs milliseconds); between
-#: scans only the run's known processes are sampled
+#: the shortest time between samples when a limit comes near
+MIN_STEP = 0.002
+#: a run growing towards its memory or output limit is sampled again after this share of the
+#: time it would need, at its current rate, to reach the limit (so one late sample overshoots
+#: the limit by at most about this share of the headroom left)
+APPROACH_SHARE = 0.25
+#: a full scan of /proc (every process's stat read again, which also catches a reused pid) must
+#: not cost more CPU time than this share of the time between full scans (on a host with
+#: thousands of processes a scan costs milliseconds); the samples between them place only the
+#: processes that are new since the last listing
 SCAN_SHARE = 0.01
 _CLOCK_TICKS = os.sysconf("SC_CLK_TCK")
 _PAGE = resource.getpagesize()
@@ -128,6 +136,59 @@ def descendants(root: int) -> dict[int, tuple[int, float, int, str]]:
                 found[pid] = table[pid]
                 stack.append(pid)
     return found
+
+
+class Tree:
+    """The processes of one run, kept up to date at every sample for the cost of one listing.
+
+    Where the kernel has no ``/proc/PID/task/TID/children``, the only way to see a process the
+    run has just forked is to list ``/proc``. Reading every process's ``stat`` at each sample
+    costs milliseconds on a busy host, so :meth:`update` reads only the members and the pids it
+    has not placed yet. A pid placed outside the run stays outside while it lives: a process's
+    parent changes only when that parent dies, and then to init or to the subreaper (which is
+    inside). A pid that leaves the listing is forgotten, so a reused one is read afresh; a pid
+    reused between two listings is caught by the next ``full`` update, which places everything
+    again.
+
+    >>> tree = Tree(os.getpid())
+    >>> tree.update(full=True) == {} or all(info[0] > 0 for info in tree.update().values())
+    True
+    """
+
+    def __init__(self, root: int) -> None:
+        self.root = root
+        self.members: dict[int, tuple[int, float, int, str]] = {}
+        self.outside: set[int] = set()
+
+    def update(self, full: bool = False) -> dict[int, tuple[int, float, int, str]]:
+        """Every live process whose parent chain reaches the root (not the root), with its stat."""
+        if full:
+            self.members = descendants(self.root)
+            listed = {int(name) for name in os.listdir("/proc") if name.isdigit()}
+            self.outside = listed - self.members.keys() - {self.root}
+            return self.members
+        listed = {int(name) for name in os.listdir("/proc") if name.isdigit()}
+        self.outside &= listed
+        members: dict[int, tuple[int, float, int, str]] = {}
+        for pid in self.members.keys() & listed:
+            info = _stat(pid)
+            if info is not None:
+                members[pid] = info
+        unplaced: dict[int, tuple[int, float, int, str]] = {}
+        for pid in listed - self.outside - members.keys() - {self.root}:
+            info = _stat(pid)
+            if info is not None:
+                unplaced[pid] = info
+        placed = True
+        while unplaced and placed:  # a new grandchild may be listed before its new parent
+            placed = False
+            for pid, info in list(unplaced.items()):
+                if info[0] == self.root or info[0] in members:
+                    members[pid] = unplaced.pop(pid)
+                    placed = True
+        self.outside.update(unplaced)
+        self.members = members
+        return members
 
 
 def _own_rss() -> int:
@@ -200,7 +261,10 @@ class Run:
         self.stop: str | None = None
         self.scan_every = SAMPLE_STEPS[-1]
         self.last_scan = 0.0
-        self.members: list[int] = []  # the run's processes found by the last full scan
+        self.tree = Tree(self.me)
+        self.members: list[int] = []  # the run's live processes at the last sample
+        self.last: tuple[float, int, int] | None = None  # (time, summed RSS, output) sampled
+        self.last_rates = (0.0, 0.0)  # their growth in bytes per second since the sample before
         self.out_fds: list[int] = []
         self.output_size = 0
 
@@ -210,32 +274,29 @@ class Run:
         return usage.ru_utime + usage.ru_stime - self.cpu_base
 
     def sample(self, now: float, full: bool) -> None:
+        """Measure the run; ``full`` lists its processes (else the solver alone, at the start)."""
         if full:
+            scan = now - self.last_scan >= self.scan_every
             t0 = time.process_time()  # CPU time: a scan preempted on a busy host costs nothing more
-            members = descendants(self.me)
-            cost = time.process_time() - t0
-            self.scan_every = max(SAMPLE_STEPS[-1], cost / SCAN_SHARE)
-            self.last_scan = now
-            rss = sum(info[2] for info in members.values())
-            for pid, info in members.items():
-                if info[3] != "Z":
-                    self.peak_hwm = max(self.peak_hwm, _high_water(pid))
-            live = sum(info[1] for info in members.values())
-            self.cpu = max(self.cpu, live + self._reaped_cpu())
-            self.members = [pid for pid, info in members.items() if info[3] != "Z"]
-        else:  # between scans: the processes known, cheaply (at first the solver alone)
-            known = self.members or ([self.pid] if self.solver_status is None else [])
+            members = self.tree.update(full=scan)
+            if scan:
+                self.scan_every = max(SAMPLE_STEPS[-1], (time.process_time() - t0) / SCAN_SHARE)
+                self.last_scan = now
             rss = 0
             live = 0.0
-            for pid in known:
-                info = _stat(pid)
-                if info is None or info[3] == "Z":
-                    continue
-                rss += info[2]
+            for pid, info in members.items():
                 live += info[1]
-                self.peak_hwm = max(self.peak_hwm, _high_water(pid))
-            if self.members:
-                self.cpu = max(self.cpu, live + self._reaped_cpu())
+                if info[3] != "Z":
+                    rss += info[2]
+                    self.peak_hwm = max(self.peak_hwm, _high_water(pid))
+            self.cpu = max(self.cpu, live + self._reaped_cpu())
+            self.members = [pid for pid, info in members.items() if info[3] != "Z"]
+        else:  # the first milliseconds: the solver alone, cheaply
+            rss = 0
+            info = _stat(self.pid) if self.solver_status is None else None
+            if info is not None and info[3] != "Z":
+                rss = info[2]
+                self.peak_hwm = max(self.peak_hwm, _high_water(self.pid))
         self.peak_rss = max(self.peak_rss, rss)
         self.output_size = 0
         for fd in self.out_fds:
@@ -243,6 +304,32 @@ class Run:
                 self.output_size += os.fstat(fd).st_size
             except OSError:
                 pass
+        self.last_rates = self._rates(now, rss)
+
+    def _rates(self, now: float, rss: int) -> tuple[float, float]:
+        """Bytes per second at which the summed RSS and the output grew since the last sample."""
+        previous, self.last = self.last, (now, rss, self.output_size)
+        if previous is None or now <= previous[0]:
+            return 0.0, 0.0
+        span = now - previous[0]
+        return (rss - previous[1]) / span, (self.output_size - previous[2]) / span
+
+    def next_step(self, step: float) -> float:
+        """``step``, shortened while memory or output grows towards its limit.
+
+        >>> run = Run({"mem_mb": 100}, subreaper=False)
+        >>> run.next_step(0.05)
+        0.05
+        >>> run.peak_rss, run.last_rates = 90 * MB, (1000 * MB, 0.0)  # 10 MB left at 1 GB/s
+        >>> run.next_step(0.05)
+        0.0025
+        """
+        shortest = step
+        for limit, used, rate in ((self.mem_bytes, max(self.peak_rss, self.peak_hwm), self.last_rates[0]),
+                                  (self.output_bytes, self.output_size, self.last_rates[1])):
+            if limit is not None and rate > 0:
+                shortest = min(shortest, APPROACH_SHARE * max(0, limit - used) / rate)
+        return max(MIN_STEP, shortest) if shortest < step else step
 
     def reap(self) -> None:
         """Collect every exited child (the solver and adopted orphans) without blocking."""
@@ -338,9 +425,8 @@ class Run:
         while self.solver_status is None and self.stop is None:
             now = time.monotonic()
             if now >= next_sample:
-                full = now - start >= 0.005
-                self.sample(now, full=full and now - self.last_scan >= self.scan_every)
-                next_sample = now + next(steps, SAMPLE_STEPS[-1])
+                self.sample(now, full=now - start >= 0.005)
+                next_sample = now + self.next_step(next(steps, SAMPLE_STEPS[-1]))
             self.check(now, start)
             if self.solver_status is not None:
                 break
