@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+import operator
 from array import array
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -215,6 +216,10 @@ class PomdpBuilder:
         self._fast_pid = array("i")
         self._table = ProbabilityTable()
         self._row_memo: dict[tuple[tuple[type, ...], tuple[object, ...]], object] = {}
+        # the same memo by the probability objects' identities (a generator passes the same
+        # Fraction objects row after row, and hashing a Fraction costs a modular power): each
+        # entry keeps its objects, so their ids cannot be reused while it is there
+        self._row_memo_by_id: dict[tuple[int, ...], tuple[tuple[object, ...], object]] = {}
         self._trans_line: dict[tuple[int, int], int] = {}
         self._state_line: dict[int, int] = {}  # only the states whose line is known
         self._initial: dict[int, Prob] = {}
@@ -323,15 +328,25 @@ class PomdpBuilder:
         try:
             # declared names are distinct strings, so their ids are distinct
             succ = list(map(ids.__getitem__, dist))
-            raw = tuple(dist.values())
-            key = (tuple(map(type, raw)), raw)  # 1 and 1.0 are different probabilities here
-            info = self._row_memo.get(key)
         except (KeyError, TypeError):
-            return False  # a name not declared, or a value that is not a number or a string
-        if info is None:
-            info = self._parse_row(raw)
-            if len(self._row_memo) < _PARSED_MAX:
-                self._row_memo[key] = info
+            return False  # a name not declared
+        raw = tuple(dist.values())
+        by_id = tuple(map(id, raw))
+        seen = self._row_memo_by_id.get(by_id)
+        if seen is not None and all(map(operator.is_, seen[0], raw)):
+            info = seen[1]
+        else:
+            try:
+                key = (tuple(map(type, raw)), raw)  # 1 and 1.0 are different probabilities here
+                info = self._row_memo.get(key)
+            except TypeError:
+                return False  # a value that is not a number or a string
+            if info is None:
+                info = self._parse_row(raw)
+                if len(self._row_memo) < _PARSED_MAX:
+                    self._row_memo[key] = info
+            if len(self._row_memo_by_id) < _PARSED_MAX:
+                self._row_memo_by_id[by_id] = (raw, info)
         if info is False:
             return False
         pids, keep = info  # type: ignore[misc]

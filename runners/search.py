@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import json
 import tempfile
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -30,6 +31,7 @@ from pomsat.compiler.preprocess import Preprocessed, preprocess
 from pomsat.compiler.result import ANSWER_UNKNOWN, ERROR, NO_STRATEGY, PREPROCESS, TIMEOUT, TRIVIAL, UNSAT, WINNING
 from pomsat.compiler.strategy import Strategy, StrategyClass
 from pomsat.compiler.verify import verify
+from pomsat.runners import forked
 from pomsat.runners.executor import Cancel, Cancelled, Limits
 from pomsat.runners.prepass import applies, memoryless_first
 from pomsat.runners.proof_check import REJECTED, certificate, check_limits, require_proofs
@@ -191,7 +193,6 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
     # the encoders (numpy) are imported when a search runs, not when pomsat starts: the default
     # path's first answer (the belief-support algorithm) needs none of them
     from pomsat.compiler.compile import preprocess_for  # noqa: PLC0415
-    from pomsat.runners.attempt import attempt  # noqa: PLC0415
     from pomsat.runners.incremental import solve_schedule  # noqa: PLC0415
     from pomsat.runners.portfolio import portfolio, sequential_lane  # noqa: PLC0415
     from pomsat.runners.race import batches, race  # noqa: PLC0415
@@ -272,11 +273,9 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
                 current: dict[str, Any] = {}
 
                 def compile_k(k: int | None) -> Attempt:
-                    stem = _stem(pomdp, cls, req.encoding, k)
                     say(f"compiling {cls.label()} {req.encoding} k={k}")
                     current.update(k=k, started=time.perf_counter())
-                    return attempt(pomdp, cls, req.encoding, k, workdir / (stem + ".cnf"), pre=pre,
-                                   symmetry=req.symmetry, command_line=req.command_line, stop=halted)
+                    return _compile_one(pomdp, cls, req, pre, k, workdir, halted)
 
                 limits = Limits(time_s=left, mem_mb=req.mem_limit_mb)
                 proofs: dict[int | None, Path] = {}
@@ -307,8 +306,15 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
                             break
                     elif raced:
                         say(f"racing k={batch[0]} with {entry.name} against k={batch[1]} with {(second or entry).name}")
-                        first = compile_k(batch[0])
-                        steps, record = race([first], lambda: compile_k(batch[1]), entry, limits,
+                        larger = _compile_aside(pomdp, cls, req, pre, batch[1], workdir, halted)
+                        try:
+                            first = compile_k(batch[0])
+                        except BaseException:
+                            if larger is not None:
+                                larger.kill()
+                                larger.wait()
+                            raise
+                        steps, record = race([first], lambda: _compiled_aside(larger, compile_k, batch[1]), entry, limits,
                                              [workdir / (_stem(pomdp, cls, req.encoding, k) + ".run") for k in batch],
                                              lambda st: st.check(pomdp, shrink_strategy=req.shrink), cancel=cancel,
                                              seek_sat=seek_sat, refill=_join_refill(entry, second, workdir, say),
@@ -444,6 +450,42 @@ def _incremental_lane(pomdp: Pomdp, cls: StrategyClass, req: SolveRequest, ks: l
         return run.attempts
 
     return work
+
+
+def _compile_one(pomdp: Pomdp, cls: StrategyClass, req: SolveRequest, pre: Preprocessed, k: int | None,
+                 workdir: Path, stop: Callable[[], bool]) -> Attempt:
+    """The compile step of one bound of the search (the same call in the parent or a forked child)."""
+    from pomsat.runners.attempt import attempt  # noqa: PLC0415 - numpy, only once something is compiled
+
+    return attempt(pomdp, cls, req.encoding, k, workdir / (_stem(pomdp, cls, req.encoding, k) + ".cnf"), pre=pre,
+                   symmetry=req.symmetry, command_line=req.command_line, stop=stop)
+
+
+def _compile_aside(pomdp: Pomdp, cls: StrategyClass, req: SolveRequest, pre: Preprocessed, k: int | None,
+                   workdir: Path, stop: Callable[[], bool]) -> forked.Forked | None:
+    """Start compiling the race's larger bound in a forked child, on the other core.
+
+    Compiled one after the other, the larger bound's solver (the SAT-seeking one, which answers
+    on Hallway) starts only after both compiles (HW9 μ = 2: k = 41 then k = 82); compiled
+    beside the smaller bound, it starts after its own. The child writes the same CNF file and
+    sends the :class:`~pomsat.runners.attempt.Attempt` back pickled. It is forked only while
+    this process runs one thread (a fork copies the calling thread alone, and a lock another
+    thread holds would stay held in the child); otherwise None, and the bound is compiled in
+    turn as before. The child sees the deadline through ``stop``; a cancel reaches it as a kill.
+    """
+    if threading.active_count() != 1:
+        return None
+    return forked.start(_compile_one, (pomdp, cls, req, pre, k, workdir, stop))
+
+
+def _compiled_aside(child: forked.Forked | None, compile_k: Callable[[int | None], Attempt],
+                    k: int | None) -> Attempt:
+    """The child's compiled attempt; compiled here instead when there is no child or it failed
+    (a stop past the deadline or any error is then raised here, by the same compile)."""
+    reply = child.wait() if child is not None else None
+    if reply is not None and reply[0] == forked.OK:
+        return reply[1]
+    return compile_k(k)
 
 
 def _sat_partner(registry: Registry, entry: SolverEntry) -> SolverEntry | None:

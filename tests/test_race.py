@@ -166,3 +166,67 @@ def test_cli_records_the_race_and_no_race_turns_it_off(tmp_path: Path) -> None:
     assert raced["answer"] == plain["answer"] == "winning" and raced["verified"] and plain["verified"]
     if raced["race"][0]["winner_solver"] == "kissat":  # not its sat_partner: the same model, the same strategy
         assert raced["strategy"] == plain["strategy"]
+
+
+def test_the_larger_bound_is_compiled_beside_the_smaller_into_the_same_cnf(monkeypatch: pytest.MonkeyPatch) -> None:
+    from pomsat.runners import forked
+    started = []
+    real_start = forked.start
+    monkeypatch.setattr(forked, "start", lambda f, args: started.append(args[4]) or real_start(f, args))
+    _, one, two = _both("hallway:HW1", "kissat", PAPER2)
+    assert started == [22]  # only the race forks: k = 22 beside k = 11
+    assert one.k == two.k == 22 and two.cnf["gbd_hash"] == one.cnf["gbd_hash"]
+
+
+def test_with_another_thread_running_the_bounds_are_compiled_in_turn(monkeypatch: pytest.MonkeyPatch) -> None:
+    import threading
+
+    from pomsat.runners import forked
+    started = []
+    monkeypatch.setattr(forked, "start", lambda f, args: started.append(args[4]))
+    release = threading.Event()
+    other = threading.Thread(target=release.wait)
+    other.start()
+    try:
+        _, one, two = _both("hallway:HW1", "kissat", PAPER2)
+    finally:
+        release.set()
+        other.join()
+    assert started == [] and two.answer == one.answer == "winning"
+    assert two.cnf["gbd_hash"] == one.cnf["gbd_hash"]
+
+
+def test_a_child_that_fails_leaves_the_compile_to_the_parent(monkeypatch: pytest.MonkeyPatch) -> None:
+    from pomsat.runners import forked
+    real_start = forked.start
+
+    def broken(f: object, args: tuple) -> object:
+        return real_start(lambda: 1 / 0, ())
+    monkeypatch.setattr(forked, "start", broken)
+    _, one, two = _both("hallway:HW1", "kissat", PAPER2)
+    assert two.answer == "winning" and two.verified and two.cnf["gbd_hash"] == one.cnf["gbd_hash"]
+
+
+def test_a_stop_in_the_first_compile_kills_the_child_compiling_the_second(monkeypatch: pytest.MonkeyPatch) -> None:
+    import os
+
+    import psutil
+
+    from pomsat.compiler.errors import Stopped
+    from pomsat.runners import forked, search
+    children = []
+    real_start, real_compile, parent = forked.start, search._compile_one, os.getpid()
+    monkeypatch.setattr(forked, "start", lambda f, args: children.append(real_start(f, args)) or children[-1])
+
+    def stopped_here(*args: object) -> object:  # the deadline passes in the parent's compile only
+        if os.getpid() == parent:
+            raise Stopped("compile stopped")
+        return real_compile(*args)
+    monkeypatch.setattr(search, "_compile_one", stopped_here)
+    result = solve(load_model("hallway:HW7"), SolveRequest(classes=(PAPER2,), solver="kissat", jobs=2))
+    assert result.answer == "unknown" and result.status == "TIMEOUT"
+    assert result.attempts[-1]["stopped"] == "compile"
+    assert len(children) == 1 and children[0].killed
+    # the run supervisor, kept for the next run, is this process's child; no compiling child is
+    assert [p for p in psutil.Process().children(recursive=True)
+            if not any(a.endswith("supervisor.py") for a in p.cmdline())] == []

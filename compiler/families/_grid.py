@@ -61,25 +61,33 @@ def build(
     """The POMDP of a layout: start uniformly in ``start`` facing south; ``targets``/``avoid``
     specs replace the goal cell's four states / ``destroyed``."""
     cells = sorted(free)
+    names = {c: tuple(state_name(c, h) for h in HEADINGS) for c in cells}
     fb = FamilyBuilder(name)
-    fb.declare([state_name(c, h) for c in cells for h in HEADINGS] + ["destroyed"], ACTIONS)
+    fb.declare([n for c in cells for n in names[c]] + ["destroyed"], ACTIONS)
     fail = 1 - SUCCESS
     for cell in cells:
-        for h in HEADINGS:
-            s = state_name(cell, h)
-            fb.observe(s, "goal" if cell == goal else observation_of(free, traps, cell, h))
+        here = names[cell]
+        neighbours = [ahead(cell, h) for h in HEADINGS]
+        # what observation_of writes, from the four neighbours once per cell: the side at
+        # quarter turn ``by`` from heading i (clockwise) is open or a wall
+        opened = [nxt in free or nxt in traps for nxt in neighbours]
+        for i, h in enumerate(HEADINGS):
+            s = here[i]
             if cell == goal:
+                fb.observe(s, "goal")
                 fb.absorbing(s, ACTIONS)
                 continue
-            nxt = ahead(cell, h)
+            fb.observe(s, "walls-" + "".join("." if opened[(i + by) % 4] else letter
+                                             for letter, by in (("F", 0), ("L", -1), ("R", 1), ("B", 2))))
+            nxt = neighbours[i]
             if nxt in traps:
                 fb.move(s, "forward", {"destroyed": SUCCESS, s: fail})
             elif nxt in free:
-                fb.move(s, "forward", {state_name(nxt, h): SUCCESS, s: fail})
+                fb.move(s, "forward", {names[nxt][i]: SUCCESS, s: fail})
             else:
                 fb.move(s, "forward", {s: 1})
-            fb.move(s, "turn-left", {state_name(cell, turn(h, -1)): SUCCESS, s: fail})
-            fb.move(s, "turn-right", {state_name(cell, turn(h, 1)): SUCCESS, s: fail})
+            fb.move(s, "turn-left", {here[(i - 1) % 4]: SUCCESS, s: fail})
+            fb.move(s, "turn-right", {here[(i + 1) % 4]: SUCCESS, s: fail})
     fb.observe("destroyed", "destroyed")  # after the cells: observations in state order
     fb.absorbing("destroyed", ACTIONS)
     share = Fraction(1, len(start))
