@@ -50,7 +50,7 @@ def solvers() -> dict[str, list[str]]:
     kissat = shutil.which("kissat") or str(Path(sys.prefix) / "lib" / f"python{sys.version_info[0]}.{sys.version_info[1]}"
                                          / "site-packages" / "sage_wheels" / "bin" / "kissat")
     return {"kissat": [kissat, "-q"], "kissat --sat": [kissat, "-q", "--sat"], "cadical 1.5.3": ["cadical", "-q"],
-            "pysat cadical195": ["pomsat-pysat", "--solver", "cadical195"]}
+            "cadical --sat": ["cadical", "-q", "--sat"], "pysat cadical195": ["pomsat-pysat", "--solver", "cadical195"]}
 
 
 def run(argv: list[str]) -> dict:

@@ -38,6 +38,7 @@ from __future__ import annotations
 import atexit
 import json
 import os
+import select
 import signal
 import subprocess
 import sys
@@ -240,6 +241,10 @@ def _sigterm_raises() -> Iterator[None]:
 #: held back while the supervisor is being started, so that Ctrl-C cannot arrive after fork but
 #: before Popen returns (the run would then start with nobody waiting for it)
 _START_SIGNALS = {signal.SIGINT, *STOP_SIGNALS}
+#: how long the wait for a supervisor's figures blocks at a time: a signal the kernel hands to
+#: another thread (the main thread had it blocked while a supervisor started) does not interrupt
+#: the main thread's read, and Python runs its handler only once that thread runs bytecode again
+_WAKE_MS = 100
 
 
 def _spec(args: list[str], limits: Limits, soft_signal: int, stdout_path: Path, stderr_path: Path,
@@ -277,6 +282,10 @@ class _Supervisor:
         assert self.proc.stdin is not None and self.proc.stdout is not None
         self.proc.stdin.write(json.dumps(spec).encode() + b"\n")
         self.proc.stdin.flush()  # stdin stays open: its end closing tells that pomsat died
+        ready = select.poll()
+        ready.register(self.proc.stdout, select.POLLIN | select.POLLHUP)
+        while not ready.poll(_WAKE_MS):
+            pass  # back in Python between polls: a pending Ctrl-C or SIGTERM handler runs here
         line = self.proc.stdout.readline()
         try:
             figures = json.loads(line) if line else {}

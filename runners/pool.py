@@ -10,13 +10,20 @@ process sentinels together: a sentinel that fires before a result arrives is a d
 
 Workers are forked (they start at once and inherit the imported modules) and ask for
 ``PR_SET_PDEATHSIG`` (SIGTERM), so they also stop when the parent dies, whatever killed it.
+
+Each worker gets a temporary folder of its own, made by the parent, as its ``TMPDIR`` (and
+:mod:`tempfile`'s folder). A job's ``TemporaryDirectory`` is removed as the job unwinds, but not
+when the worker is killed, nor when a stop signal lands inside the removal itself; the parent
+removes the worker's folder, whatever is left in it, once the worker has exited.
 """
 
 from __future__ import annotations
 
 import multiprocessing
 import os
+import shutil
 import signal
+import tempfile
 import time
 from dataclasses import dataclass
 from multiprocessing.connection import Connection, wait
@@ -56,10 +63,11 @@ class JobFailed:
 
 
 def _worker_main(conn: Connection, work: Callable[[Any], Any], init: Callable[[], None] | None,
-                 on_stop: Callable[[], None] | None, parent: int) -> None:
+                 on_stop: Callable[[], None] | None, parent: int, tmp: str) -> None:
     prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
     if os.getppid() != parent:  # the parent died before the death signal was asked for
         os._exit(1)
+    os.environ["TMPDIR"] = tempfile.tempdir = tmp  # the parent removes it after this worker
     if init is not None:
         init()
     try:
@@ -92,7 +100,8 @@ class _Worker:
     def __init__(self, ctx: Any, work: Callable[[Any], Any], init: Callable[[], None] | None,
                  on_stop: Callable[[], None] | None) -> None:
         self.conn, child = ctx.Pipe()
-        self.process = ctx.Process(target=_worker_main, args=(child, work, init, on_stop, os.getpid()),
+        self.tmp = tempfile.mkdtemp(prefix="pomsat-worker-")
+        self.process = ctx.Process(target=_worker_main, args=(child, work, init, on_stop, os.getpid(), self.tmp),
                                    daemon=True)
         self.process.start()
         child.close()
@@ -100,6 +109,10 @@ class _Worker:
         self.busy = False
         self.deadline: float | None = None  # time.monotonic() past which the job is killed
         self.limit_s: float | None = None
+
+    def remove_tmp(self) -> None:
+        """Remove the worker's temporary folder (call after the worker has exited)."""
+        shutil.rmtree(self.tmp, ignore_errors=True)  # a temporary folder: nothing in it matters now
 
 
 class Pool(Generic[J]):
@@ -182,6 +195,7 @@ class Pool(Generic[J]):
 
     def _replace(self, worker: _Worker) -> None:
         worker.conn.close()
+        worker.remove_tmp()
         fresh = _Worker(self.ctx, self.work, self.init, self.on_stop)
         self.workers[self.workers.index(worker)] = fresh
         self.pids.add(fresh.process.pid)
@@ -197,6 +211,7 @@ class Pool(Generic[J]):
                 worker.process.kill()
                 worker.process.join()
             worker.conn.close()
+            worker.remove_tmp()
 
     def close(self, timeout: float = 30.0) -> None:
         """Tell idle workers to exit and wait for them (a worker that has not exited after

@@ -177,6 +177,27 @@ def test_ctrl_c_kills_the_tree_and_reraises(tmp_path: Path, cnf: Path) -> None:
     _interrupt_during_run(tmp_path, cnf, signal.SIGINT, KeyboardInterrupt)
 
 
+def test_ctrl_c_that_another_thread_receives_still_stops_the_run(tmp_path: Path, cnf: Path) -> None:
+    # the main thread blocks SIGINT (as while it starts a supervisor), so the kernel hands the
+    # signal to a thread that does not (started before the block: a thread inherits the mask);
+    # the main thread must still notice it while it waits for the run
+    marker = new_marker()
+    go = threading.Event()
+    sender = threading.Thread(target=lambda: go.wait() and time.sleep(0.4) or os.kill(os.getpid(), signal.SIGINT))
+    sender.start()
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    start = time.monotonic()
+    try:
+        go.set()
+        with pytest.raises(KeyboardInterrupt):
+            execute(fake("hang.py", cnf, marker, "--children", "2"), Limits(wall_s=30), tmp_path)
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        sender.join()
+    assert time.monotonic() - start < 2
+    assert survivors(marker) == []
+
+
 def test_sigterm_to_pomsat_kills_the_tree_and_raises(tmp_path: Path, cnf: Path) -> None:
     if signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL:
         pytest.skip("a SIGTERM handler is already installed in this process")

@@ -32,3 +32,24 @@ def test_closing_terminates_a_worker_that_will_not_exit() -> None:
     pool.workers[0].conn.send(3600.0)  # busy: it never reads the stop message
     pool.close(timeout=0.5)
     assert not pool.workers[0].process.is_alive()
+
+
+def _leave_a_folder_and_die(how: str) -> str:
+    import signal
+    import tempfile
+    folder = tempfile.mkdtemp(prefix="job-")
+    (open(os.path.join(folder, "half-written"), "w")).close()
+    if how == "killed":
+        os.kill(os.getpid(), signal.SIGKILL)
+    return folder
+
+
+def test_a_workers_temporary_files_are_removed_whatever_ended_it(tmp_path, monkeypatch) -> None:
+    import tempfile
+    monkeypatch.setenv("TMPDIR", str(tmp_path))
+    monkeypatch.setattr(tempfile, "tempdir", None)
+    with Pool(2, _leave_a_folder_and_die) as pool:
+        results = dict(pool.results(["killed", "returned"]))
+    assert isinstance(results["killed"], WorkerDied)
+    assert results["returned"].startswith(str(tmp_path))  # the job's folder was in the worker's own
+    assert list(tmp_path.iterdir()) == []
