@@ -5,7 +5,8 @@ winning memoryless strategy is also a winning strategy of an FSC class that can 
 (:mod:`pomsat.compiler.embed`), so before the μ-memory attempts of ``pomsat solve --strategy fsc
 --memory MU`` (μ ≥ 2, one memory size) :func:`memoryless_first` runs the same search
 (:func:`pomsat.runners.search.solve`, recursively) for the memoryless class under a small budget
-(:func:`prepass_budget`), embeds the shrunk, verified strategy it finds and verifies the
+(:func:`prepass_budget`: a share of the time limit, or without one a budget in proportion to
+the model's size), embeds the shrunk, verified strategy it finds and verifies the
 embedding again. Only a verified embedding answers (``winning``); a memoryless ``no-strategy``,
 ``unknown``, a time-out or a strategy that does not fit leaves the search to go on unchanged, so
 the pass never answers ``no-strategy`` and never changes an answer the search gives, except that
@@ -43,6 +44,12 @@ KIND = "memoryless-embedding"
 PREPASS_SHARE = 0.1
 PREPASS_FLOOR_S = 1.0
 PREPASS_NO_LIMIT_S = 2.0
+#: without a time limit the pass may also take this many seconds per transition of the model:
+#: a fixed 2 s was too little for a big model on a slower machine (Escape12's memoryless search
+#: took 7.2 s, 15 µs per transition, on 2026-12-18, so the μ = 5 search ran instead: 146 s),
+#: and a size-bound budget keeps the time a losing pass wastes in proportion to the model, as
+#: compiling the μ-memory instance is
+PREPASS_PER_TRANSITION_S = 40e-6
 
 EMBEDDED = "embedded"
 DID_NOT_FIT = "did not fit"
@@ -64,13 +71,19 @@ def applies(req: Request) -> bool:
     return req.prepass and len(req.classes) == 1 and req.classes[0].kind == "fsc" and req.classes[0].memory >= 2
 
 
-def prepass_budget(time_limit: float | None, remaining: float | None) -> float:
-    """Seconds the pass may take: a share of the time limit, never more than what is left.
+def prepass_budget(time_limit: float | None, remaining: float | None, transitions: int = 0) -> float:
+    """Seconds the pass may take: a share of the time limit, never more than what is left;
+    without a limit 2 s or 40 µs per transition of the model, whichever is more.
 
     >>> prepass_budget(120.0, 120.0), prepass_budget(5.0, 5.0), prepass_budget(60.0, 0.5), prepass_budget(None, None)
     (12.0, 1.0, 0.5, 2.0)
+    >>> round(prepass_budget(None, None, transitions=464_820), 1)  # Escape12
+    18.6
     """
-    budget = PREPASS_NO_LIMIT_S if time_limit is None else max(PREPASS_FLOOR_S, PREPASS_SHARE * time_limit)
+    if time_limit is None:
+        budget = max(PREPASS_NO_LIMIT_S, PREPASS_PER_TRANSITION_S * transitions)
+    else:
+        budget = max(PREPASS_FLOOR_S, PREPASS_SHARE * time_limit)
     return budget if remaining is None else max(0.0, min(budget, remaining))
 
 
@@ -109,7 +122,7 @@ def memoryless_first(pomdp: Pomdp, req: Request, result: Result,
                       reason=f"{cls.memory} memory states, {used_actions(pomdp)} actions: a memoryless strategy "
                              "may need one memory state per action")
         return False
-    budget = prepass_budget(req.time_limit, remaining)
+    budget = prepass_budget(req.time_limit, remaining, pomdp.trans.num_transitions)
     record["budget_s"] = round(budget, 4)
     sub = dataclasses.replace(req, classes=(memoryless_class(cls),), time_limit=budget, prepass=False, certify=False)
     progress(f"prepass: {sub.classes[0].label()} for at most {budget:.1f}s")

@@ -188,6 +188,19 @@ def test_escape_paper_controller_answers_with_an_embedded_memoryless_strategy(mu
     assert done.returncode == 0 and "verified" in done.stdout, done.stdout + done.stderr
 
 
+def test_without_a_time_limit_a_big_model_gets_a_budget_in_proportion_to_its_size(tmp_path: Path) -> None:
+    from pomsat.compiler.load import load_model
+    from pomsat.runners.prepass import PREPASS_NO_LIMIT_S, PREPASS_PER_TRANSITION_S, prepass_budget
+    small = solve_cli("escape:Escape3", "--strategy", "fsc", "--memory", "5", "--controller", "paper", cwd=tmp_path)
+    assert small["prepass"]["budget_s"] == PREPASS_NO_LIMIT_S  # a small model: the floor
+    limited = solve_cli("escape:Escape3", "--strategy", "fsc", "--memory", "5", "--controller", "paper",
+                        "--time-limit", "50", cwd=tmp_path)
+    assert limited["prepass"]["budget_s"] == 5.0  # a limit: its share, whatever the size
+    transitions = load_model("escape:Escape12").trans.num_transitions
+    budget = prepass_budget(None, None, transitions)  # Escape12 (its search would take too long here)
+    assert budget == pytest.approx(PREPASS_PER_TRANSITION_S * transitions) and budget > 3 * PREPASS_NO_LIMIT_S
+
+
 def test_no_prepass_still_wins_by_sat(tmp_path: Path) -> None:
     rec = solve_cli("escape:Escape3", "--strategy", "fsc", "--memory", "4", "--controller", "paper", "--no-prepass",
                     cwd=tmp_path)

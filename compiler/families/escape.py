@@ -127,16 +127,18 @@ def generate(params: EscapeParams, targets: tuple[str, ...] = (), avoid: tuple[s
 
     moves = {cell: agent_moves(cell) for cell in cells}
     dists: dict[tuple[Cell, Cell], dict[str, Fraction]] = {}
+    # one probability object per number of agent moves: rows that share their objects are
+    # parsed once by the builder (it memoises rows by the objects' identities)
+    shares = {k: (1 - MISSION_END) / k for k in {len(m) for m in moves.values()}}
 
     def after_move(r2: Cell, ag: Cell) -> dict[str, Fraction]:
         """Successor distribution once the robot stands on r2 ≠ ag (shared by up to 5 moves)."""
         dist = dists.get((r2, ag))
         if dist is None:
             dist = {"goal": MISSION_END}
-            share = (1 - MISSION_END) / len(moves[ag])
-            for a2 in moves[ag]:
-                succ = "caught" if a2 == r2 else names[(r2, a2)]
-                dist[succ] = dist.get(succ, Fraction(0)) + share
+            share = shares[len(moves[ag])]
+            for a2 in moves[ag]:  # distinct cells: each successor once
+                dist["caught" if a2 == r2 else names[(r2, a2)]] = share
             dists[(r2, ag)] = dist
         return dist
 
