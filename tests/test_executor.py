@@ -11,6 +11,7 @@ import sys
 import threading
 import time
 from pathlib import Path
+from typing import Iterator
 
 import psutil
 import pytest
@@ -159,6 +160,17 @@ def test_figures_agree_with_usr_bin_time(tmp_path: Path, cnf: Path, mb: int) -> 
     assert abs(out.peak_rss_mb - peak) <= 0.1 * peak, (out.peak_rss_mb, peak)
 
 
+@pytest.fixture
+def ctrl_c_raises() -> Iterator[None]:
+    """Python's Ctrl-C handler for the test, even if pytest was started with SIGINT ignored (a
+    job started with & from a script: Python then installs no handler, and SIGINT does nothing)."""
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
 def _interrupt_during_run(tmp_path: Path, cnf: Path, sig: int, expected: type[BaseException]) -> None:
     marker = new_marker()
     timer = threading.Timer(0.4, os.kill, (os.getpid(), sig))
@@ -173,11 +185,12 @@ def _interrupt_during_run(tmp_path: Path, cnf: Path, sig: int, expected: type[Ba
     assert survivors(marker) == []
 
 
-def test_ctrl_c_kills_the_tree_and_reraises(tmp_path: Path, cnf: Path) -> None:
+def test_ctrl_c_kills_the_tree_and_reraises(tmp_path: Path, cnf: Path, ctrl_c_raises: None) -> None:
     _interrupt_during_run(tmp_path, cnf, signal.SIGINT, KeyboardInterrupt)
 
 
-def test_ctrl_c_that_another_thread_receives_still_stops_the_run(tmp_path: Path, cnf: Path) -> None:
+def test_ctrl_c_that_another_thread_receives_still_stops_the_run(tmp_path: Path, cnf: Path,
+                                                               ctrl_c_raises: None) -> None:
     # the main thread blocks SIGINT (as while it starts a supervisor), so the kernel hands the
     # signal to a thread that does not (started before the block: a thread inherits the mask);
     # the main thread must still notice it while it waits for the run
