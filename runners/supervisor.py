@@ -113,21 +113,25 @@ def _high_water(pid: int) -> int:
     return 0
 
 
-def descendants(root: int) -> dict[int, tuple[int, float, int, str]]:
-    """Every process whose parent chain reaches ``root`` (not ``root`` itself), with its stat.
+def _listed() -> set[int]:
+    """The pids ``/proc`` lists now (one directory read)."""
+    return {int(name) for name in os.listdir("/proc") if name.isdigit()}
+
+
+def descendants(root: int, listed: set[int] | None = None) -> dict[int, tuple[int, float, int, str]]:
+    """Every process whose parent chain reaches ``root`` (not ``root`` itself), with its stat;
+    ``listed``: the pids of a listing of ``/proc`` already made (default: list it now).
 
     >>> descendants(os.getpid()) == {} or isinstance(descendants(os.getpid()), dict)
     True
     """
     table: dict[int, tuple[int, float, int, str]] = {}
     children: dict[int, list[int]] = {}
-    for name in os.listdir("/proc"):
-        if not name.isdigit():
-            continue
-        info = _stat(int(name))
+    for pid in _listed() if listed is None else listed:
+        info = _stat(pid)
         if info is not None:
-            table[int(name)] = info
-            children.setdefault(info[0], []).append(int(name))
+            table[pid] = info
+            children.setdefault(info[0], []).append(pid)
     found: dict[int, tuple[int, float, int, str]] = {}
     stack = [root]
     while stack:
@@ -162,12 +166,11 @@ class Tree:
 
     def update(self, full: bool = False) -> dict[int, tuple[int, float, int, str]]:
         """Every live process whose parent chain reaches the root (not the root), with its stat."""
+        listed = _listed()
         if full:
-            self.members = descendants(self.root)
-            listed = {int(name) for name in os.listdir("/proc") if name.isdigit()}
+            self.members = descendants(self.root, listed)
             self.outside = listed - self.members.keys() - {self.root}
             return self.members
-        listed = {int(name) for name in os.listdir("/proc") if name.isdigit()}
         self.outside &= listed
         members: dict[int, tuple[int, float, int, str]] = {}
         for pid in self.members.keys() & listed:
@@ -262,7 +265,6 @@ class Run:
         self.scan_every = SAMPLE_STEPS[-1]
         self.last_scan = 0.0
         self.tree = Tree(self.me)
-        self.members: list[int] = []  # the run's live processes at the last sample
         self.last: tuple[float, int, int] | None = None  # (time, summed RSS, output) sampled
         self.last_rates = (0.0, 0.0)  # their growth in bytes per second since the sample before
         self.out_fds: list[int] = []
@@ -290,7 +292,6 @@ class Run:
                     rss += info[2]
                     self.peak_hwm = max(self.peak_hwm, _high_water(pid))
             self.cpu = max(self.cpu, live + self._reaped_cpu())
-            self.members = [pid for pid, info in members.items() if info[3] != "Z"]
         else:  # the first milliseconds: the solver alone, cheaply
             rss = 0
             info = _stat(self.pid) if self.solver_status is None else None

@@ -38,14 +38,30 @@ def ahead(cell: Cell, heading: str) -> Cell:
     return (cell[0] + dr, cell[1] + dc)
 
 
+def _neighbours(cell: Cell) -> list[Cell]:
+    """The cell ahead for each heading of ``HEADINGS``."""
+    return [ahead(cell, h) for h in HEADINGS]
+
+
+def _opened(free: AbstractSet[Cell], traps: AbstractSet[Cell], neighbours: Sequence[Cell]) -> list[bool]:
+    """Per heading: is the cell ahead open (free or a trap: traps look like floor)?"""
+    return [nxt in free or nxt in traps for nxt in neighbours]
+
+
+def _walls(opened: Sequence[bool], heading: int) -> str:
+    """The observation of ``heading`` (an index into ``HEADINGS``) given :func:`_opened`."""
+    return "walls-" + "".join("." if opened[(heading + by) % 4] else letter
+                              for letter, by in (("F", 0), ("L", -1), ("R", 1), ("B", 2)))
+
+
 def observation_of(free: AbstractSet[Cell], traps: AbstractSet[Cell], cell: Cell, heading: str) -> str:
     """``walls-`` and, for F(ront), L(eft), R(ight), B(ack), the letter if that side is a wall,
-    ``.`` if it is open (free or a trap: traps look like floor)."""
-    marks = []
-    for letter, by in (("F", 0), ("L", -1), ("R", 1), ("B", 2)):
-        nxt = ahead(cell, turn(heading, by))
-        marks.append("." if nxt in free or nxt in traps else letter)
-    return "walls-" + "".join(marks)
+    ``.`` if it is open (free or a trap: traps look like floor).
+
+    >>> observation_of({(0, 0), (0, 1)}, set(), (0, 0), "E"), observation_of({(0, 0), (0, 1)}, set(), (0, 0), "N")
+    ('walls-.LRB', 'walls-FL.B')
+    """
+    return _walls(_opened(free, traps, _neighbours(cell)), HEADINGS.index(heading))
 
 
 def build(
@@ -67,18 +83,14 @@ def build(
     fail = 1 - SUCCESS
     for cell in cells:
         here = names[cell]
-        neighbours = [ahead(cell, h) for h in HEADINGS]
-        # what observation_of writes, from the four neighbours once per cell: the side at
-        # quarter turn ``by`` from heading i (clockwise) is open or a wall
-        opened = [nxt in free or nxt in traps for nxt in neighbours]
-        for i, h in enumerate(HEADINGS):
-            s = here[i]
+        neighbours = _neighbours(cell)
+        opened = _opened(free, traps, neighbours)  # once per cell, for observation_of's four headings
+        for i, s in enumerate(here):
             if cell == goal:
                 fb.observe(s, "goal")
                 fb.absorbing(s, ACTIONS)
                 continue
-            fb.observe(s, "walls-" + "".join("." if opened[(i + by) % 4] else letter
-                                             for letter, by in (("F", 0), ("L", -1), ("R", 1), ("B", 2))))
+            fb.observe(s, _walls(opened, i))
             nxt = neighbours[i]
             if nxt in traps:
                 fb.move(s, "forward", {"destroyed": SUCCESS, s: fail})
