@@ -2,7 +2,7 @@
 
 *Before* is the old default, ``--strategy memoryless`` (layered encoding, deepening k): its
 ``no-strategy`` speaks of memoryless strategies only. *After* is the default now (the schedule of
-``runners/auto.py``): ``no-strategy`` means no strategy of any kind, ``winning`` comes with the
+``runners/solve/auto.py``): ``no-strategy`` means no strategy of any kind, ``winning`` comes with the
 smallest strategy found and whether that size is proven minimal. Each run is its own process;
 medians of the wall time over the runs. The machine is shared and loaded: read the answers and
 the ratios, not the milliseconds.

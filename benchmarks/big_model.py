@@ -78,7 +78,7 @@ def write_model(path: Path, states: int = 60_000, actions: int = 3, seed: int = 
 _LOAD = (
     "import sys, time, json; from pomsat.compiler.load import load_model; "
     "t = time.perf_counter(); c = time.process_time(); m = load_model(sys.argv[1]); c = time.process_time() - c; "
-    "import pomsat.compiler.readers.native as nat; "
+    "import pomsat.compiler.formats.native as nat; "
     "print(json.dumps({'load_s': time.perf_counter() - t, 'load_call_cpu_s': c, 'states': m.num_states, "
     "'code': nat.__file__, "
     "'transitions': sum(len(r) for row in m.trans for r in row.values()), "

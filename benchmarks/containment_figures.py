@@ -32,7 +32,7 @@ from pathlib import Path
 
 import psutil
 
-from pomsat.runners.executor import Limits, execute
+from pomsat.runners.process.executor import Limits, execute
 
 FAKES = Path(__file__).resolve().parent.parent / "tests" / "fake_solvers"
 PY = sys.executable

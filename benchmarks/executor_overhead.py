@@ -18,9 +18,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from pomsat.runners.executor import Limits, execute
-from pomsat.runners.registry import load_registry
-from pomsat.runners.solver_run import run_solver
+from pomsat.runners.process.executor import Limits, execute
+from pomsat.runners.solvers.registry import load_registry
+from pomsat.runners.solvers.run import run_solver
 
 
 def median_ms(values: list[float]) -> float:

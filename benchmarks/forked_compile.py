@@ -2,7 +2,7 @@
 
 Each run is a fresh process that loads SPEC and runs the search of ``pomsat solve SPEC --strategy
 fsc --memory MU --controller paper`` (two cores, the k race) through
-:func:`pomsat.runners.search.solve`; "off" replaces ``runners.search._compile_aside`` by a function
+:func:`pomsat.runners.solve.search.solve`; "off" replaces ``runners.search._compile_aside`` by a function
 that forks nothing, so both bounds compile in turn as before. The two variants alternate (on, off,
 then off, on, ...) so that both see the same machine. Printed per variant: the median wall time of
 the search (load included) and the pomsat process's own CPU time (the child's is not in it).
@@ -22,11 +22,11 @@ REPO = Path(__file__).resolve().parents[1]
 
 CHILD = r'''
 import json, resource, sys, time
-from pomsat.runners import search
+from pomsat.runners.solve import search
 if sys.argv[2] == "off":
     search._compile_aside = lambda *args, **kwargs: None
 from pomsat.compiler.load import load_model
-from pomsat.compiler.strategy import StrategyClass
+from pomsat.compiler.strategy.classes import StrategyClass
 t = time.perf_counter()
 pomdp = load_model(sys.argv[1])
 cls = StrategyClass("fsc", int(sys.argv[3]), controller="paper")

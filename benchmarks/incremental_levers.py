@@ -5,7 +5,7 @@ the adding of the clauses and around ``solve``).
 
 * ``fresh k``: a new solver gets the CNF of bound k alone;
 * ``incremental``: one solver gets k0 and solves it, then only 2·k0's new clauses (the k0
-  final clauses switched off) — the feed of ``runners/incremental.py``;
+  final clauses switched off) — the feed of ``runners/solve/incremental.py``;
 * ``encoder ids``: the same, the variables as the encoder numbers them (no dense renumbering).
 
     python benchmarks/incremental_levers.py --spec hallway:HW5 --ks 25,50 --reps 3 --out results/speed/incremental-levers
@@ -26,8 +26,8 @@ import numpy as np
 from pomsat.compiler.encodings import make_encoding
 from pomsat.compiler.load import load_model
 from pomsat.compiler.preprocess import preprocess
-from pomsat.compiler.strategy import StrategyClass
-from pomsat.runners.incremental import Renumbering, SolverFeed
+from pomsat.compiler.strategy.classes import StrategyClass
+from pomsat.runners.solve.incremental import Renumbering, SolverFeed
 
 
 class EncoderIds(Renumbering):

@@ -22,10 +22,10 @@ import statistics
 import tempfile
 from pathlib import Path
 
-from pomsat.runners.executor import Limits
-from pomsat.runners.proof_check import check_proof_file
-from pomsat.runners.registry import load_registry
-from pomsat.runners.solver_run import run_solver
+from pomsat.runners.process.executor import Limits
+from pomsat.runners.solvers.proof_check import check_proof_file
+from pomsat.runners.solvers.registry import load_registry
+from pomsat.runners.solvers.run import run_solver
 
 
 def measure(folder: Path, reps: int, time_limit: float) -> list[dict]:

@@ -23,7 +23,7 @@ import checkouts  # benchmarks/checkouts.py, beside this script
 
 _CHILD = r'''
 import json, sys, time
-from pomsat.runners.conventions import parse
+from pomsat.runners.solvers.conventions import parse
 from pomsat.compiler.cnfcheck import check_model_detail, read_header
 cnf, out, code = sys.argv[1], open(sys.argv[2]).read(), int(sys.argv[3])
 nvars = read_header(cnf)[0]

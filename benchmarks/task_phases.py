@@ -4,7 +4,7 @@ It exists because the solver's own time was well under half of a short task: the
 pomsat's Python (starting, importing, loading, compiling, reading the solver's model, decoding,
 verifying, shrinking) and the run supervisors. Each run is a fresh process that runs
 ``pomsat solve SPEC --strategy fsc --memory M --controller paper --json`` through
-:func:`pomsat.runners.cli.main`, with the phases' functions wrapped to add up the CPU time of
+:func:`pomsat.runners.cli.main.main`, with the phases' functions wrapped to add up the CPU time of
 the thread that runs them (``time.thread_time``; the k race runs attempts in threads). A phase
 called inside another counts for itself (the outer one is charged the rest), except that
 everything inside shrinking (its verifier calls) counts as shrinking. Per run:
@@ -41,15 +41,15 @@ DEFAULT = "hallway:HW2:2,rocksample:RS7:2,escape:Escape6:5"
 
 #: (module, function, phase) wrapped in the measured process; missing ones are skipped
 PHASES = (  # leaves first: a module importing ``from X import f`` must see f already wrapped
-    ("pomsat.runners.conventions", "parse", "read the solver's output"),
+    ("pomsat.runners.solvers.conventions", "parse", "read the solver's output"),
     ("pomsat.compiler.cnfcheck", "check_model_detail", "check the model against the CNF"),
     ("pomsat.compiler.decode", "decode", "decode"),
-    ("pomsat.compiler.verify", "verify", "verify"),
-    ("pomsat.compiler.shrink", "shrink", "shrink"),
+    ("pomsat.compiler.strategy.verify", "verify", "verify"),
+    ("pomsat.compiler.strategy.shrink", "shrink", "shrink"),
     ("pomsat.compiler.preprocess", "preprocess", "preprocess"),
     ("pomsat.compiler.load", "load_model", "load"),
     ("pomsat.compiler.compile", "compile_to_file", "compile"),
-    ("pomsat.runners.solver_run", "run_solver", "solver run (pomsat side)"),
+    ("pomsat.runners.solvers.run", "run_solver", "solver run (pomsat side)"),
 )
 ABSORBING = ("shrink",)
 
@@ -87,7 +87,7 @@ for mod, fn, name in phases:
         continue
     if hasattr(m, fn):
         setattr(m, fn, wrap(getattr(m, fn), name))
-from pomsat.runners import cli
+from pomsat.runners.cli import main as cli
 start = time.process_time()
 code = 0
 try:

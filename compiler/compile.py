@@ -28,7 +28,7 @@ from pomsat.compiler.errors import Stopped
 from pomsat.compiler.encodings import NO_PREPROCESS, EncodingInfo, make_encoding
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.preprocess import Preprocessed, preprocess
-from pomsat.compiler.strategy import StrategyClass
+from pomsat.compiler.strategy.classes import StrategyClass
 from pomsat.compiler.text import token
 from pomsat.compiler.symbols import SymbolMap, build_map, map_path_for, write_map
 

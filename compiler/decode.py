@@ -11,7 +11,7 @@ from typing import Iterable
 import numpy as np
 
 from pomsat.compiler.model import Pomdp
-from pomsat.compiler.strategy import Strategy
+from pomsat.compiler.strategy.classes import Strategy
 from pomsat.compiler.symbols import SymbolMap
 
 

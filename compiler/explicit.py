@@ -51,8 +51,8 @@ from typing import Callable
 
 from pomsat.compiler.errors import Stopped
 from pomsat.compiler.model import Pomdp
-from pomsat.compiler.shrink import merge_equivalent_memory
-from pomsat.compiler.strategy import Strategy, StrategyClass
+from pomsat.compiler.strategy.shrink import merge_equivalent_memory
+from pomsat.compiler.strategy.classes import Strategy, StrategyClass
 
 #: rounds of widening before every support explores all its actions at once
 _WIDEN_ROUNDS = 6

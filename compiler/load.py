@@ -18,7 +18,7 @@ Reader = Callable[[str, Sequence[str], Sequence[str]], Pomdp]
 
 
 def _readers() -> dict[str, Reader]:
-    from pomsat.compiler.readers import cassandra, drn, native, prism
+    from pomsat.compiler.formats import cassandra, drn, native, prism
 
     return {
         ".yaml": native.read,
@@ -77,7 +77,7 @@ def _load_model(source: str, targets: Sequence[str], avoid: Sequence[str], const
                 source,
             )
         if ext in (".prism", ".nm"):
-            from pomsat.compiler.readers import prism
+            from pomsat.compiler.formats import prism
 
             return prism.read(source, targets, avoid, constants=constants, prop=prop)
         return reader(source, targets, avoid)

@@ -34,7 +34,7 @@ PREPROCESS: Final = "PREPROCESS"
 TRIVIAL: Final = "TRIVIAL"
 EXPLICIT: Final = "EXPLICIT"
 
-#: what one solver run can end in (:mod:`pomsat.runners.solver_run`)
+#: what one solver run can end in (:mod:`pomsat.runners.solvers.run`)
 SOLVER_STATUSES: Final = (SAT, UNSAT, UNKNOWN, TIMEOUT, MEMOUT, CRASH, ERROR)
 #: every status a record may carry
 STATUSES: Final = (*SOLVER_STATUSES, PREPROCESS, TRIVIAL, EXPLICIT)

@@ -15,7 +15,7 @@ from pomsat.compiler import __version__
 from pomsat.compiler.encodings.base import EncodingInfo
 from pomsat.compiler.errors import ModelError, UsageError
 from pomsat.compiler.model import Pomdp
-from pomsat.compiler.strategy import StrategyClass
+from pomsat.compiler.strategy.classes import StrategyClass
 from pomsat.compiler.varpool import Family
 
 FORMAT = "pomsat-symbols/1"

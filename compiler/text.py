@@ -69,3 +69,17 @@ def token(text: object) -> str:
     if _PLAIN.fullmatch(s):
         return s
     return json.dumps(s, ensure_ascii=True)
+
+
+_TEX_SPECIAL = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "$": r"\$", "#": r"\#", "_": r"\_",
+                "{": r"\{", "}": r"\}", "~": r"\textasciitilde{}", "^": r"\textasciicircum{}"}
+
+
+def tex_escape(text: object) -> str:
+    """LaTeX-safe text on one line (a newline in a name must not end a ``%`` comment)."""
+    return "".join(_TEX_SPECIAL.get(ch, ch) for ch in one_line(text))
+
+
+def md_escape(text: object) -> str:
+    """Markdown-table-safe text on one line: no cell separator, no raw HTML."""
+    return one_line(text).replace("|", "\\|").replace("<", "&lt;")

@@ -1,4 +1,4 @@
-# The paper's three benchmark families at the paper's sizes (benchmarks/data/paper-tables.csv), each run twice:
+# The paper's three benchmark families at the paper's sizes (runners/data/paper-tables.csv), each run twice:
 # the paper's configuration (minisat, --encoding paper, --controller paper, the paper's k and mu)
 # and pomsat's best (kissat; rank where a complete "no" is wanted, layered with k auto where a
 # strategy is sought), plus the explicit belief-support algorithm (the paper's "Explicit" column)

@@ -34,8 +34,8 @@ from itertools import combinations
 from typing import Any, Callable, Iterator
 
 from pomsat.compiler.model import Pomdp, PomdpBuilder
-from pomsat.compiler.strategy import Strategy, StrategyClass
-from pomsat.compiler.verify import verify
+from pomsat.compiler.strategy.classes import Strategy, StrategyClass
+from pomsat.compiler.strategy.verify import verify
 
 Pick = Callable[[int, int], int]  # pick(lo, hi): an integer in [lo, hi], both included
 

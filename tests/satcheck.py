@@ -16,8 +16,8 @@ from pomsat.compiler.compile import compile_to_file, preprocess_for
 from pomsat.compiler.decode import decode
 from pomsat.compiler.encodings import NEEDS_K
 from pomsat.compiler.model import Pomdp
-from pomsat.compiler.strategy import Strategy, StrategyClass
-from pomsat.compiler.verify import verify
+from pomsat.compiler.strategy.classes import Strategy, StrategyClass
+from pomsat.compiler.strategy.verify import verify
 
 
 def sat_answer(pomdp: Pomdp, cls: StrategyClass, encoding: str, tmp: Path, *, k: int | None = None,

@@ -46,7 +46,7 @@ def test_deterministic_memory_wins_with_kissat(tmp_path: Path, controller: str, 
 def test_memory_auto_deterministic_answers(tmp_path: Path) -> None:
     """Memory 1 loses on this model, so the search must go on to μ = 2 and answer there."""
     from oracle import memory_needed
-    from pomsat.compiler.writers import write_native
+    from pomsat.compiler.formats.writers import write_native
 
     model = tmp_path / "memory-needed.yaml"
     write_native(memory_needed(), model)

@@ -15,7 +15,7 @@ import pytest
 
 import pomsat
 from pomsat.compiler.result import NO_STRATEGY, WINNING
-from pomsat.runners.search import SolveResult
+from pomsat.runners.solve.search import SolveResult
 
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGES = {"pomsat": ROOT / "pomsat", "pomsat.compiler": ROOT / "compiler", "pomsat.runners": ROOT / "runners"}
@@ -98,7 +98,7 @@ def _module_graph() -> dict[str, set[str]]:
 def test_the_import_graph_has_no_cycle() -> None:
     """Module-level and function-level imports alike: a cycle is a design knot, not an accident."""
     graph = _module_graph()
-    assert "pomsat.compiler.model" in graph and "pomsat.runners.cli" in graph
+    assert "pomsat.compiler.model" in graph and "pomsat.runners.cli.main" in graph
     state: dict[str, int] = {}
     stack: list[str] = []
 

@@ -11,8 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from pomsat.runners.rundir import RunDir
-from pomsat.runners.runstate import classify, log_error
+from pomsat.runners.experiments.rundir import RunDir
+from pomsat.runners.experiments.runstate import classify, log_error
 
 REPO = Path(__file__).resolve().parent.parent
 

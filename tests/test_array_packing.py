@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from pomsat.runners.rundir import RunDir
+from pomsat.runners.experiments.rundir import RunDir
 from test_array_local import no_slurm_env, pomsat
 
 REPO = Path(__file__).resolve().parent.parent

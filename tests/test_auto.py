@@ -1,4 +1,4 @@
-"""`pomsat solve --strategy auto` (runners/auto.py), the default answer path, with real solvers:
+"""`pomsat solve --strategy auto` (runners/solve/auto.py), the default answer path, with real solvers:
 the paper's examples, a model with no strategy of any kind, a model that needs memory, the
 explicit witness as the fallback answer, and random small models against brute force."""
 
@@ -18,10 +18,10 @@ from pomsat.compiler.families import generate_spec
 from pomsat.compiler.load import load_model
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.result import EXPLICIT, NO_STRATEGY, WINNING
-from pomsat.compiler.strategy import Strategy
-from pomsat.compiler.verify import verify
-from pomsat.runners.auto import auto_class, solve_auto
-from pomsat.runners.search import SolveRequest, SolveResult
+from pomsat.compiler.strategy.classes import Strategy
+from pomsat.compiler.strategy.verify import verify
+from pomsat.runners.solve.auto import auto_class, solve_auto
+from pomsat.runners.solve.search import SolveRequest, SolveResult
 from oracle import exists_winning, memory_needed, random_pomdp
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -163,8 +163,8 @@ def test_memory_reductions_keep_strategies_winning() -> None:
     """drop_unused_memory and merge_equivalent_memory on brute-force winners with 2 and 3 memory
     states (both controllers, randomised and deterministic): never more memory, still verified,
     and on some models strictly less."""
-    from pomsat.compiler.shrink import drop_unused_memory, merge_equivalent_memory
-    from pomsat.compiler.strategy import StrategyClass
+    from pomsat.compiler.strategy.shrink import drop_unused_memory, merge_equivalent_memory
+    from pomsat.compiler.strategy.classes import StrategyClass
 
     rng = random.Random("pomsat-reduce")
     smaller = checked = 0

@@ -16,11 +16,11 @@ from pomsat.compiler.compile import compile_to_file
 from pomsat.compiler.errors import Stopped
 from pomsat.compiler.families import generate_spec
 from pomsat.compiler.result import ANSWER_UNKNOWN, EXPLICIT, TIMEOUT, WINNING
-from pomsat.compiler.strategy import StrategyClass
-from pomsat.compiler.verify import verify
-from pomsat.runners.auto import solve_auto
-from pomsat.runners.executor import Cancel
-from pomsat.runners.search import SolveRequest, SolveResult, solve
+from pomsat.compiler.strategy.classes import StrategyClass
+from pomsat.compiler.strategy.verify import verify
+from pomsat.runners.solve.auto import solve_auto
+from pomsat.runners.process.executor import Cancel
+from pomsat.runners.solve.search import SolveRequest, SolveResult, solve
 from oracle import memory_needed
 from tests.fakes import fake_entry, new_marker, survivors, wait_for, write_registry
 

@@ -23,12 +23,12 @@ import pytest
 import yaml
 
 from fakes import run_env, survivors, wait_for
-from pomsat.runners.bench import bench, choose_jobs, usable_cores
-from pomsat.runners.records import (JSONL_NAME, RecordExists, load_records, read_record, record_files,
+from pomsat.runners.experiments.bench import bench, choose_jobs, usable_cores
+from pomsat.runners.experiments.records import (JSONL_NAME, RecordExists, load_records, read_record, record_files,
                              remove_tmp_of, write_record)
-from pomsat.runners.registry import load_registry
-from pomsat.runners.report_render import render_report
-from pomsat.runners.suite import expand, load_suite
+from pomsat.runners.solvers.registry import load_registry
+from pomsat.runners.report.render import render_report
+from pomsat.runners.experiments.suite import expand, load_suite
 
 REPO = Path(__file__).resolve().parent.parent
 SLOW = Path(__file__).resolve().parent / "bench_slow_solver.py"
@@ -108,7 +108,7 @@ def test_write_record_never_overwrites_unless_forced(tmp_path: Path) -> None:
 WRITER = """
 import os, sys, time
 sys.path.insert(0, {repo!r})
-from pomsat.runners.records import write_record
+from pomsat.runners.experiments.records import write_record
 if {stall}:
     def stall(fd):  # the data is in the temporary file; the rename has not happened yet
         print("WRITTEN", flush=True)

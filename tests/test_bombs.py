@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from pomsat.compiler import yaml_limits
+from pomsat.compiler.formats import yaml_limits
 from pomsat.compiler.errors import ModelError
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -20,8 +20,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from fakes import fake_entry, new_marker, write_registry
-from pomsat.runners.calibrate import Point, Track, Window, next_size, select
-from pomsat.runners.suite import Instance
+from pomsat.runners.experiments.calibrate import Point, Track, Window, next_size, select
+from pomsat.runners.experiments.suite import Instance
 
 REPO = Path(__file__).resolve().parent.parent
 

@@ -15,7 +15,7 @@ import pytest
 from pomsat.compiler.explicit import explicit
 from pomsat.compiler.load import load_model
 from pomsat.compiler.model import Pomdp
-from pomsat.compiler.writers import write_cassandra
+from pomsat.compiler.formats.writers import write_cassandra
 
 from oracle import random_pomdp
 

@@ -14,7 +14,7 @@ import pandas as pd
 import pytest
 
 from pomsat.compiler.dimacs import gbd_hash_of_file
-from pomsat.runners.instances import SAT_CERTIFIED, UNSAT_CERTIFIED
+from pomsat.runners.experiments.instances import SAT_CERTIFIED, UNSAT_CERTIFIED
 
 pytest.importorskip("dratify")
 ROOT = Path(__file__).resolve().parent.parent

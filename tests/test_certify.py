@@ -13,9 +13,9 @@ import pytest
 
 from fakes import FAKES, write_registry
 from pomsat.compiler.result import ERROR, NO_STRATEGY, UNSAT, WINNING
-from pomsat.runners.executor import Limits
-from pomsat.runners.proof_check import REJECTED, VERIFIED, check_drat, check_proof_file
-from pomsat.runners.registry import load_registry
+from pomsat.runners.process.executor import Limits
+from pomsat.runners.solvers.proof_check import REJECTED, VERIFIED, check_drat, check_proof_file
+from pomsat.runners.solvers.registry import load_registry
 
 pytest.importorskip("dratify")
 UNSAT_MODEL = ["corridor:5", "--deterministic", "--memory", "1"]  # no deterministic memoryless strategy
@@ -152,8 +152,8 @@ def test_suite_key_certify(tmp_path: Path) -> None:
     suite = tmp_path / "s.yaml"
     suite.write_text("name: c\nlimits: {time_s: 60}\ninstances:\n  - {model: 'corridor:5'}\n"
                      "configurations:\n  - {name: det, memory: 1, deterministic: true, certify: true}\n")
-    from pomsat.runners.suite import expand, load_suite
-    from pomsat.runners.tasks import run_task
+    from pomsat.runners.experiments.suite import expand, load_suite
+    from pomsat.runners.experiments.tasks import run_task
 
     (task,) = list(expand(load_suite(suite)))
     record = run_task(task, tmp_path / "work")
@@ -175,7 +175,7 @@ def test_an_answer_without_a_sat_proof_is_not_certified() -> None:
 
 
 def test_a_proof_check_out_of_time_is_no_answer(tmp_path: Path) -> None:
-    from pomsat.runners.proof_check import check_limits
+    from pomsat.runners.solvers.proof_check import check_limits
 
     assert check_limits(-1.0, None) is None
     cnf = tmp_path / "f.cnf"

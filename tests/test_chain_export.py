@@ -13,9 +13,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from pomsat.compiler.chain import induced_chain, write_chain_drn
-from pomsat.compiler.strategy import Strategy, StrategyClass
-from pomsat.compiler.verify import verify
+from pomsat.compiler.strategy.chain import induced_chain, write_chain_drn
+from pomsat.compiler.strategy.classes import Strategy, StrategyClass
+from pomsat.compiler.strategy.verify import verify
 
 from oracle import exists_winning, memory_needed, random_pomdp
 

@@ -1,5 +1,5 @@
 """Every option of every command says what it does in ``--help``, and the class options mean the
-same in every command (one definition in runners/options.py)."""
+same in every command (one definition in runners/cli/options.py)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from pomsat.runners.cli import COMMANDS, build_parser
+from pomsat.runners.cli.main import COMMANDS, build_parser
 
 REPO = Path(__file__).resolve().parent.parent
 

@@ -19,7 +19,7 @@ import psutil
 import pytest
 import yaml
 
-from pomsat.runners.executor import Limits, execute
+from pomsat.runners.process.executor import Limits, execute
 
 from fakes import FAKES, new_marker, survivors, wait_for, write_cnf
 

@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 from pomsat.compiler.errors import UsageError
 from pomsat.compiler.result import SAT, UNKNOWN, UNSAT
-from pomsat.runners.conventions import PARSERS, Parsed, _literals, literal_array, parse
+from pomsat.runners.solvers.conventions import PARSERS, Parsed, _literals, literal_array, parse
 
 
 def comp(stdout: str, rc: int) -> Parsed:

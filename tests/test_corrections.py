@@ -12,9 +12,9 @@ from pomsat.compiler.dimacs import ClauseCounter, DimacsWriter
 from pomsat.compiler.encodings.paper import PaperEncoding
 from pomsat.compiler.explicit import explicit
 from pomsat.compiler.model import Pomdp
-from pomsat.compiler.readers.native import from_dict
+from pomsat.compiler.formats.native import from_dict
 from pomsat.compiler.preprocess import preprocess
-from pomsat.compiler.strategy import StrategyClass
+from pomsat.compiler.strategy.classes import StrategyClass
 from oracle import leaky_target
 
 CLASS = StrategyClass("memoryless")

@@ -18,7 +18,7 @@ from pomsat.compiler.cnfcheck import iter_clauses, read_header, strict_check
 from pomsat.compiler.compile import compile_to_file
 from pomsat.compiler.dimacs import ClauseCounter, DimacsWriter, gbd_hash_of_file
 from pomsat.compiler.load import load_model
-from pomsat.compiler.strategy import StrategyClass
+from pomsat.compiler.strategy.classes import StrategyClass
 
 from gbdtools import gbd_tools_hash
 
@@ -77,7 +77,7 @@ def test_compiled_files_are_strict_dimacs_with_gbd_hash(tmp_path: Path, suffix: 
 
 @pytest.mark.parametrize("solver", ["minisat", "cadical", "kissat"])
 def test_real_solvers_accept_the_files(tmp_path: Path, solver: str) -> None:
-    from pomsat.runners.registry import load_registry
+    from pomsat.runners.solvers.registry import load_registry
 
     path = load_registry().get(solver).resolve()
     if path is None:

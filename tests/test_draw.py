@@ -18,11 +18,11 @@ import pytest
 
 from pomsat.compiler.families import generate_spec, hallway
 from pomsat.compiler.load import load_model
-from pomsat.compiler.readers.native import from_dict
-from pomsat.compiler.strategy import Strategy, StrategyClass
-from pomsat.compiler.strategy_graph import controller_dot, controller_graph
-from pomsat.compiler.gridview import grid_picture
-from pomsat.compiler.verify import verify
+from pomsat.compiler.formats.native import from_dict
+from pomsat.compiler.strategy.classes import Strategy, StrategyClass
+from pomsat.compiler.strategy.graph import controller_dot, controller_graph
+from pomsat.compiler.strategy.gridview import grid_picture
+from pomsat.compiler.strategy.verify import verify
 
 REPO = Path(__file__).resolve().parent.parent
 M3 = REPO / "examples" / "paper-m3.yaml"
@@ -149,7 +149,7 @@ def test_without_graphviz_matplotlib_draws(tmp_path: Path) -> None:
 
 
 def test_matplotlib_controller_png_has_every_node_and_label(tmp_path: Path) -> None:
-    from pomsat.runners.draw import draw_controller
+    from pomsat.runners.report.draw import draw_controller
 
     p = tricky_model()
     out = tmp_path / "c.svg"
@@ -260,7 +260,7 @@ def test_grid_png_through_the_cli(tmp_path: Path) -> None:
     assert "hallway grid" in done.stderr and "(2 panels)" in done.stderr
     check_picture(out)
     seen = colours_in(out)
-    from pomsat.runners.draw import PALETTE
+    from pomsat.runners.report.draw import PALETTE
 
     def hexrgb(h: str) -> tuple[int, int, int]:
         return tuple(int(h[i:i + 2], 16) for i in (1, 3, 5))  # type: ignore[return-value]

@@ -15,7 +15,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from pomsat.compiler.model import Pomdp
-from pomsat.compiler.strategy import StrategyClass
+from pomsat.compiler.strategy.classes import StrategyClass
 from oracle import exists_winning, pomdps, random_pomdp
 from satcheck import winning_by_sat
 

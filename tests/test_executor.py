@@ -17,7 +17,7 @@ import psutil
 import pytest
 
 from pomsat.compiler.errors import UsageError
-from pomsat.runners.executor import Limits, Terminated, execute
+from pomsat.runners.process.executor import Limits, Terminated, execute
 
 from fakes import FAKES, new_marker, survivors, write_cnf
 

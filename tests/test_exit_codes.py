@@ -1,4 +1,4 @@
-"""Exit codes, the same in every command (README "Exit codes", runners/exit_codes.py), through the CLI:
+"""Exit codes, the same in every command (README "Exit codes", runners/cli/exit_codes.py), through the CLI:
 0 done (any answer), 1 a failed check, 2 bad input or usage, 10/20 SAT/UNSAT for ``run`` and for
 ``solve`` / ``explicit --exit-status``, 130 interrupted."""
 

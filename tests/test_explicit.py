@@ -21,8 +21,8 @@ from hypothesis import HealthCheck, given, settings
 
 from pomsat.compiler.explicit import explicit, explicit_witness
 from pomsat.compiler.model import Pomdp, PomdpBuilder
-from pomsat.compiler.strategy import StrategyClass
-from pomsat.compiler.verify import verify
+from pomsat.compiler.strategy.classes import StrategyClass
+from pomsat.compiler.strategy.verify import verify
 from explicit_reference import reference_winning
 from oracle import (
     leaky_target,

@@ -6,11 +6,11 @@ from __future__ import annotations
 from pathlib import Path
 
 from pomsat.compiler.result import EXPLICIT, TIMEOUT, WINNING
-from pomsat.runners.child import call_in_child
-from pomsat.runners.executor import Limits
-from pomsat.runners.explicit_child import explicit_task
-from pomsat.runners.suite import expand, load_suite
-from pomsat.runners.tasks import run_task
+from pomsat.runners.process.child import call_in_child
+from pomsat.runners.process.executor import Limits
+from pomsat.runners.solve.explicit import explicit_task
+from pomsat.runners.experiments.suite import expand, load_suite
+from pomsat.runners.experiments.tasks import run_task
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -19,18 +19,18 @@ from pomsat.compiler.explicit import explicit
 from pomsat.compiler.families import FAMILIES, comb, escape, generate_spec, hallway, params_for, rocksample
 from pomsat.compiler.load import load_model
 from pomsat.compiler.model import Pomdp
-from pomsat.compiler.readers import drn, native
-from pomsat.compiler.strategy import Strategy, StrategyClass
-from pomsat.compiler.verify import verify
-from pomsat.compiler.writers import to_native, write_drn, write_native
-from pomsat.runners.cli import main
+from pomsat.compiler.formats import drn, native
+from pomsat.compiler.strategy.classes import Strategy, StrategyClass
+from pomsat.compiler.strategy.verify import verify
+from pomsat.compiler.formats.writers import to_native, write_drn, write_native
+from pomsat.runners.cli.main import main
 
 ROOT = Path(__file__).resolve().parent.parent
-#: the paper's tables (benchmarks/data/README.md)
-TABLES = ROOT / "benchmarks" / "data" / "paper-tables.csv"
+#: the paper's tables (runners/data/README.md)
+TABLES = ROOT / "runners" / "data" / "paper-tables.csv"
 
 #: The paper's state counts for the Hallway instances (its Table 1); cross-checked with
-#: benchmarks/data/paper-tables.csv below.
+#: runners/data/paper-tables.csv below.
 PAPER_K = {"HW1": 14, "HW2": 16, "HW3": 18, "HW4": 22, "HW5": 30, "HW6": 35, "HW7": 40, "HW8": 45, "HW9": 50}
 PAPER_HALLWAY = {"HW1": 3573, "HW2": 4189, "HW3": 4981, "HW4": 9341, "HW5": 15245,
                  "HW6": 22721, "HW7": 31733, "HW8": 39273, "HW9": 47581}
@@ -505,7 +505,7 @@ def test_pomsat_generate_rejects_bad_input(tmp_path: Path, capsys: pytest.Captur
 
 # -- memory needs through the SAT path (small instances; needs kissat) --------------------------
 def solve_json(args: list[str], capsys: pytest.CaptureFixture[str]) -> dict:
-    from pomsat.runners.registry import load_registry
+    from pomsat.runners.solvers.registry import load_registry
 
     if load_registry().get("kissat").resolve() is None:
         pytest.skip("kissat is not installed")

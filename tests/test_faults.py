@@ -12,10 +12,10 @@ from pathlib import Path
 import pytest
 
 from pomsat.compiler.result import CRASH, ERROR, MEMOUT, SAT, TIMEOUT, UNKNOWN, UNSAT
-from pomsat.runners.cli import main
-from pomsat.runners.executor import Limits
-from pomsat.runners.registry import load_registry
-from pomsat.runners.solver_run import SolverResult, run_solver
+from pomsat.runners.cli.main import main
+from pomsat.runners.process.executor import Limits
+from pomsat.runners.solvers.registry import load_registry
+from pomsat.runners.solvers.run import SolverResult, run_solver
 
 from fakes import fake_entry, new_marker, pigeonhole, small_sat, survivors, write_cnf, write_registry
 
@@ -145,7 +145,7 @@ def test_a_model_check_past_the_wall_limit_is_a_timeout(tmp_path: Path, sat_cnf:
         pytest.skip("no cadical or kissat")
     user = write_registry(tmp_path / "u.yaml", {"ok": {"binary": binary, "args": ["-q", "{cnf}"],
                                                        "convention": "competition"}})
-    import pomsat.runners.solver_run as solver_run
+    import pomsat.runners.solvers.run as solver_run
 
     real = time.monotonic
     calls = {"n": 0}

@@ -17,9 +17,9 @@ import pytest
 from pomsat.compiler.explicit import explicit
 from pomsat.compiler.families import FAMILIES, generate_spec, obstacle, refuel
 from pomsat.compiler.model import Pomdp
-from pomsat.compiler.readers import drn
-from pomsat.compiler.verify import verify
-from pomsat.compiler.writers import write_drn
+from pomsat.compiler.formats import drn
+from pomsat.compiler.strategy.verify import verify
+from pomsat.compiler.formats.writers import write_drn
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -124,7 +124,7 @@ def test_drn_round_trip(family: str, tmp_path: Path) -> None:
 @pytest.mark.parametrize("family", GRIDWORLDS)
 def test_storm_agrees_on_the_smallest_instance(family: str, tmp_path: Path) -> None:
     pytest.importorskip("stormpy")
-    from pomsat.runners.storm_search import ERROR, NO, TIMEOUT, YES, storm_qualitative
+    from benchmarks.storm_search import ERROR, NO, TIMEOUT, YES, storm_qualitative
 
     p = model(family, SMALLEST[family])
     path = tmp_path / f"{family}.drn"

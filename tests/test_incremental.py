@@ -1,4 +1,4 @@
-"""Incremental solving of the k schedule (runners/incremental.py): python-sat solvers kept in a
+"""Incremental solving of the k schedule (runners/solve/incremental.py): python-sat solvers kept in a
 child across k, answers against the binary solvers and brute force, the limits of the child, the
 layer order of the encoding, the model check."""
 
@@ -20,12 +20,12 @@ from pomsat.compiler.encodings import make_encoding
 from pomsat.compiler.load import load_model
 from pomsat.compiler.preprocess import preprocess
 from pomsat.compiler.result import ERROR, MEMOUT, NO_STRATEGY, SAT, TIMEOUT, UNSAT, WINNING
-from pomsat.compiler.strategy import StrategyClass
-from pomsat.compiler.verify import verify
-from pomsat.runners.executor import Limits
-from pomsat.runners.registry import load_registry
-from pomsat.runners.search import SolveRequest, solve
-from pomsat.runners.solver_run import SolverResult, run_solver
+from pomsat.compiler.strategy.classes import StrategyClass
+from pomsat.compiler.strategy.verify import verify
+from pomsat.runners.process.executor import Limits
+from pomsat.runners.solvers.registry import load_registry
+from pomsat.runners.solve.search import SolveRequest, solve
+from pomsat.runners.solvers.run import SolverResult, run_solver
 from oracle import exists_winning, pomdps, random_pomdp
 from tests.fakes import bench_records
 
@@ -129,7 +129,7 @@ def test_time_limit_is_a_timeout_record(tmp_path: Path) -> None:
 def test_a_model_that_falsifies_a_clause_is_an_error(tmp_path: Path) -> None:
     """The parent checks the child's model against the CNF file (a wrong model cannot be caused
     with a real solver, so the saved model is written by hand)."""
-    from pomsat.runners.incremental import _checked
+    from pomsat.runners.solve.incremental import _checked
 
     cnf = tmp_path / "f.cnf"
     cnf.write_text("p cnf 2 2\n1 2 0\n-1 0\n")

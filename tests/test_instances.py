@@ -15,7 +15,7 @@ from pomsat.compiler.dimacs import gbd_hash_of_file
 
 from gbdtools import gbd_tools_hash
 
-from pomsat.runners.registry import load_registry
+from pomsat.runners.solvers.registry import load_registry
 
 ROOT = Path(__file__).resolve().parent.parent
 

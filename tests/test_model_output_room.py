@@ -6,9 +6,9 @@ from __future__ import annotations
 from pathlib import Path
 
 from pomsat.compiler.result import SAT
-from pomsat.runners.executor import Limits
-from pomsat.runners.registry import load_registry
-from pomsat.runners.solver_run import run_solver
+from pomsat.runners.process.executor import Limits
+from pomsat.runners.solvers.registry import load_registry
+from pomsat.runners.solvers.run import run_solver
 
 
 def test_a_model_larger_than_the_output_limit_is_still_read(tmp_path: Path) -> None:

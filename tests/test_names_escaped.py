@@ -21,8 +21,8 @@ from pomsat.compiler import text
 from pomsat.compiler.cnfcheck import strict_check
 from pomsat.compiler.errors import UsageError
 from pomsat.compiler.load import load_model
-from pomsat.compiler.writers import write_drn
-from pomsat.runners.report import md_escape, tex_escape
+from pomsat.compiler.formats.writers import write_drn
+from pomsat.compiler.text import md_escape, tex_escape
 
 ROOT = Path(__file__).resolve().parent.parent
 M3 = ROOT / "examples" / "paper-m3.yaml"
@@ -111,8 +111,8 @@ def test_error_messages_are_one_line(tmp_path: Path) -> None:
 
 
 def test_run_prints_solver_messages_as_one_comment_line() -> None:
-    from pomsat.runners.commands.run import print_competition
-    from pomsat.runners.solver_run import SolverResult
+    from pomsat.runners.cli.commands.run import print_competition
+    from pomsat.runners.solvers.run import SolverResult
     import contextlib
     import io
 

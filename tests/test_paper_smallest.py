@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from pomsat.runners.registry import load_registry
+from pomsat.runners.solvers.registry import load_registry
 from tests.fakes import bench_records
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -6,7 +6,7 @@ from __future__ import annotations
 import os
 import time
 
-from pomsat.runners.pool import Pool, WorkerDied
+from pomsat.runners.process.pool import Pool, WorkerDied
 
 
 def _sleepy(seconds: float) -> int:

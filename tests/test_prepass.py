@@ -1,7 +1,7 @@
-"""A memoryless strategy embedded into the asked FSC class (compiler/embed.py), and the pass before SAT.
+"""A memoryless strategy embedded into the asked FSC class (compiler/strategy/embed.py), and the pass before SAT.
 
 The embedding is checked against the independent verifier on hand-made and random models; the
-pass (runners/search.py) is checked end to end through ``pomsat solve`` on real models and solvers.
+pass (runners/solve/search.py) is checked end to end through ``pomsat solve`` on real models and solvers.
 """
 
 from __future__ import annotations
@@ -17,16 +17,16 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 
 import pomsat
-from pomsat.compiler.embed import embed_memoryless
+from pomsat.compiler.strategy.embed import embed_memoryless
 from pomsat.compiler.model import Pomdp
-from pomsat.compiler.readers.native import from_dict
+from pomsat.compiler.formats.native import from_dict
 from pomsat.compiler.result import NO_STRATEGY, WINNING
-from pomsat.compiler.strategy import Strategy, StrategyClass
-from pomsat.compiler.verify import verify
-from pomsat.runners import prepass as prepass_module
-from pomsat.runners.prepass import DID_NOT_FIT, EMBEDDED, KIND, NO_MEMORYLESS, REJECTED, SKIPPED
-from pomsat.runners.suite import expand, load_suite
-from pomsat.runners.tasks import run_task
+from pomsat.compiler.strategy.classes import Strategy, StrategyClass
+from pomsat.compiler.strategy.verify import verify
+from pomsat.runners.solve import prepass as prepass_module
+from pomsat.runners.solve.prepass import DID_NOT_FIT, EMBEDDED, KIND, NO_MEMORYLESS, REJECTED, SKIPPED
+from pomsat.runners.experiments.suite import expand, load_suite
+from pomsat.runners.experiments.tasks import run_task
 from oracle import exists_winning, memory_needed, pomdps, random_pomdp
 
 EMBED_CLASSES = [StrategyClass("fsc", mu, ctl, det) for ctl in ("obs", "paper") for mu in (1, 2, 3)
@@ -190,7 +190,7 @@ def test_escape_paper_controller_answers_with_an_embedded_memoryless_strategy(mu
 
 def test_without_a_time_limit_a_big_model_gets_a_budget_in_proportion_to_its_size(tmp_path: Path) -> None:
     from pomsat.compiler.load import load_model
-    from pomsat.runners.prepass import PREPASS_NO_LIMIT_S, PREPASS_PER_TRANSITION_S, prepass_budget
+    from pomsat.runners.solve.prepass import PREPASS_NO_LIMIT_S, PREPASS_PER_TRANSITION_S, prepass_budget
     small = solve_cli("escape:Escape3", "--strategy", "fsc", "--memory", "5", "--controller", "paper", cwd=tmp_path)
     assert small["prepass"]["budget_s"] == PREPASS_NO_LIMIT_S  # a small model: the floor
     limited = solve_cli("escape:Escape3", "--strategy", "fsc", "--memory", "5", "--controller", "paper",

@@ -11,9 +11,9 @@ from pathlib import Path
 import pytest
 
 from pomsat.compiler.load import load_model
-from pomsat.compiler.strategy import StrategyClass
-from pomsat.compiler.verify import verify
-from pomsat.runners.search import SolveRequest, SolveResult, solve
+from pomsat.compiler.strategy.classes import StrategyClass
+from pomsat.compiler.strategy.verify import verify
+from pomsat.runners.solve.search import SolveRequest, SolveResult, solve
 from tests.fakes import fake_entry, new_marker, survivors, write_registry
 
 REPO = Path(__file__).resolve().parents[1]
@@ -133,7 +133,7 @@ def test_a_refuted_bound_kills_the_run_on_a_smaller_one(tmp_path: Path) -> None:
 @pytest.mark.parametrize("value", ["split", "", 3])
 def test_a_sat_partner_must_name_another_solver(tmp_path: Path, value: object) -> None:
     from pomsat.compiler.errors import UsageError
-    from pomsat.runners.registry import load_registry
+    from pomsat.runners.solvers.registry import load_registry
     split = fake_entry("race_split.py", "m", "--real", "/usr/bin/cadical")
     path = write_registry(tmp_path / "solvers.yaml", {"split": {**split, "sat_partner": value}})
     with pytest.raises(UsageError, match="sat_partner.*must name another solver"):
@@ -169,7 +169,7 @@ def test_cli_records_the_race_and_no_race_turns_it_off(tmp_path: Path) -> None:
 
 
 def test_the_larger_bound_is_compiled_beside_the_smaller_into_the_same_cnf(monkeypatch: pytest.MonkeyPatch) -> None:
-    from pomsat.runners import forked
+    from pomsat.runners.process import forked
     started = []
     real_start = forked.start
     monkeypatch.setattr(forked, "start", lambda f, args: started.append(args[4]) or real_start(f, args))
@@ -181,7 +181,7 @@ def test_the_larger_bound_is_compiled_beside_the_smaller_into_the_same_cnf(monke
 def test_with_another_thread_running_the_bounds_are_compiled_in_turn(monkeypatch: pytest.MonkeyPatch) -> None:
     import threading
 
-    from pomsat.runners import forked
+    from pomsat.runners.process import forked
     started = []
     monkeypatch.setattr(forked, "start", lambda f, args: started.append(args[4]))
     release = threading.Event()
@@ -197,7 +197,7 @@ def test_with_another_thread_running_the_bounds_are_compiled_in_turn(monkeypatch
 
 
 def test_a_child_that_fails_leaves_the_compile_to_the_parent(monkeypatch: pytest.MonkeyPatch) -> None:
-    from pomsat.runners import forked
+    from pomsat.runners.process import forked
     real_start = forked.start
 
     def broken(f: object, args: tuple) -> object:
@@ -213,7 +213,8 @@ def test_a_stop_in_the_first_compile_kills_the_child_compiling_the_second(monkey
     import psutil
 
     from pomsat.compiler.errors import Stopped
-    from pomsat.runners import forked, search
+    from pomsat.runners.process import forked
+    from pomsat.runners.solve import search
     children = []
     real_start, real_compile, parent = forked.start, search._compile_one, os.getpid()
     monkeypatch.setattr(forked, "start", lambda f, args: children.append(real_start(f, args)) or children[-1])

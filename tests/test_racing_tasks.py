@@ -13,12 +13,12 @@ from pathlib import Path
 import pytest
 
 from pomsat.compiler.errors import UsageError
-from pomsat.runners.bench import bench, choose_jobs
-from pomsat.runners.executor import usable_cores
-from pomsat.runners.records import RECORDS_DIR, write_record
-from pomsat.runners.report_render import render_report
-from pomsat.runners.report_speed import solver_share, speed_tables
-from pomsat.runners.suite import expand, load_suite
+from pomsat.runners.experiments.bench import bench, choose_jobs
+from pomsat.runners.process.executor import usable_cores
+from pomsat.runners.experiments.records import RECORDS_DIR, write_record
+from pomsat.runners.report.render import render_report
+from pomsat.runners.report.speed import solver_share, speed_tables
+from pomsat.runners.experiments.suite import expand, load_suite
 
 REPO = Path(__file__).resolve().parent.parent
 

@@ -15,7 +15,7 @@ import yaml
 from pomsat.compiler.errors import ModelError, UsageError
 from pomsat.compiler.load import load_model
 from pomsat.compiler.model import Pomdp
-from pomsat.compiler.readers.native import from_dict
+from pomsat.compiler.formats.native import from_dict
 from pomsat.compiler.targets import StateSpec, parse_spec
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -108,7 +108,7 @@ def test_from_dict_without_lines() -> None:
 
 def _line_path(path: Path) -> Pomdp:
     """The model as the line-tracking path (YAML composer) reads it."""
-    from pomsat.compiler.readers.native import build_native, load_text
+    from pomsat.compiler.formats.native import build_native, load_text
 
     data, lines = load_text(path.read_text(), str(path))
     return build_native(data, str(path), lines)
@@ -141,7 +141,7 @@ transitions:
 def test_fast_path_reads_what_the_line_path_reads(tmp_path: Path) -> None:
     """A valid file is read without the YAML composer; the result is the same, types included."""
     from pomsat.compiler.families import generate_spec
-    from pomsat.compiler.writers import write_native
+    from pomsat.compiler.formats.writers import write_native
 
     paths = [tmp_path / "odd.yaml"]
     paths[0].write_text(FAST_PATH_YAML)

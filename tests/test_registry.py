@@ -13,9 +13,9 @@ import pytest
 import yaml
 
 from pomsat.compiler.errors import UsageError
-from pomsat.runners import registry as reg
-from pomsat.runners.cli import main
-from pomsat.runners.registry import default_file, load_registry
+from pomsat.runners.solvers import registry as reg
+from pomsat.runners.cli.main import main
+from pomsat.runners.solvers.registry import default_file, load_registry
 
 from fakes import write_registry
 

@@ -11,11 +11,11 @@ from pathlib import Path
 
 import pytest
 
-from pomsat.runners.bench import bench
-from pomsat.runners.records import load_records, write_record
-from pomsat.runners.registry import load_registry
-from pomsat.runners.report_render import render_report
-from pomsat.runners.suite import load_suite
+from pomsat.runners.experiments.bench import bench
+from pomsat.runners.experiments.records import load_records, write_record
+from pomsat.runners.solvers.registry import load_registry
+from pomsat.runners.report.render import render_report
+from pomsat.runners.experiments.suite import load_suite
 from pomsat.compiler.errors import UsageError
 
 pd = pytest.importorskip("pandas")
@@ -153,12 +153,12 @@ def test_medians_over_repetitions_and_timeouts_from_hand_made_records(tmp_path: 
 
 
 # -- configuration order, one time measure, speed-ups, contradictions, layouts ----------------------
-from pomsat.runners import plots  # noqa: E402  (matplotlib is checked above)
-from pomsat.runners.bench import pending_tasks  # noqa: E402
-from pomsat.runners.records import RECORDS_DIR, existing_record, record_path  # noqa: E402
-from pomsat.runners.report import (RESOLUTION_S, TIME_LABEL, build_table, compare,  # noqa: E402
+from pomsat.runners.report import plots  # noqa: E402  (matplotlib is checked above)
+from pomsat.runners.experiments.bench import pending_tasks  # noqa: E402
+from pomsat.runners.experiments.records import RECORDS_DIR, existing_record, record_path  # noqa: E402
+from pomsat.runners.report.summary import (RESOLUTION_S, TIME_LABEL, build_table, compare,  # noqa: E402
                                    contradictions)
-from pomsat.runners.suite import expand  # noqa: E402
+from pomsat.runners.experiments.suite import expand  # noqa: E402
 
 
 def cls_record(task: str, config: str, answer: str, total_s: float, *, kind: str = "fsc", memory: int = 1,
@@ -216,7 +216,7 @@ def test_suite_files_give_each_configuration_its_position(tmp_path: Path) -> Non
         """))
     tasks = expand(load_suite(suite_path))
     assert [(t.config["name"], t.config["order"]) for t in tasks] == [("zz", 0), ("aa", 1)]
-    from pomsat.runners.report import suite_order
+    from pomsat.runners.report.summary import suite_order
     assert suite_order(suite_path) == ["zz", "aa"]
 
 

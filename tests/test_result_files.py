@@ -14,7 +14,7 @@ import pytest
 import yaml
 
 from pomsat.compiler.errors import UsageError
-from pomsat.runners.records import JSONL_NAME, load_records, write_atomic, write_record
+from pomsat.runners.experiments.records import JSONL_NAME, load_records, write_atomic, write_record
 
 from fakes import FAKES, new_marker, run_env, survivors, wait_for
 

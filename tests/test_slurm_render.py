@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from pomsat.compiler.errors import UsageError
-from pomsat.runners.slurm import (DEFAULT_MAX_ARRAY_SIZE, ArrayPart, SbatchContext, compress_indices,
+from pomsat.runners.experiments.slurm.render import (DEFAULT_MAX_ARRAY_SIZE, ArrayPart, SbatchContext, compress_indices,
                            job_limits, parse_max_array_size, parse_sbatch_parsable, parse_squeue,
                            render_sbatch, sanitize_job_name, slurm_time, split_indices)
 
@@ -144,7 +144,7 @@ def test_job_name_is_sanitized() -> None:
 from hypothesis import given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
-from pomsat.runners.slurm import (RESERVED_OPTIONS, check_script_value, pack_indices,  # noqa: E402
+from pomsat.runners.experiments.slurm.render import (RESERVED_OPTIONS, check_script_value, pack_indices,  # noqa: E402
                                   packed_limits, parse_index_list, parse_sbatch_arg)
 
 GOLDEN_PACKED = Path(__file__).resolve().parent / "golden" / "job_packed.sbatch"

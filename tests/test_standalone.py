@@ -2,7 +2,7 @@
 
 Every reference to the semantics, the encodings, the record schema or the cluster goes to
 ``docs/``; the real model files the tests read are in ``tests/data/`` and the paper's figures in
-``benchmarks/data/``, so a fresh clone runs every test without a file from elsewhere. ``results/``
+``runners/data/``, so a fresh clone runs every test without a file from elsewhere. ``results/``
 is history (records name the folders they were run in) and is not scanned.
 """
 
@@ -42,7 +42,7 @@ def test_no_reference_outside_the_repository() -> None:
 
 def test_the_scan_sees_the_code_and_the_docs() -> None:
     names = {p.relative_to(ROOT).as_posix() for p in scanned_files()}
-    assert {"README.md", "runners/cli.py", "compiler/verify.py", "solvers.yaml", ".ci/run",
+    assert {"README.md", "runners/cli/main.py", "compiler/strategy/verify.py", "solvers.yaml", ".ci/run",
             "docs/README.md"} <= names
 
 
@@ -77,4 +77,4 @@ def test_real_model_files_are_in_the_repository() -> None:
     for name in ("maze.drn", "hallway.POMDP", "hallway2.POMDP", "mini-hall2.POMDP", "README.md"):
         assert (data / name).is_file(), name
         assert name == "README.md" or name in (data / "README.md").read_text()
-    assert (ROOT / "benchmarks" / "data" / "paper-tables.csv").is_file()
+    assert (ROOT / "runners" / "data" / "paper-tables.csv").is_file()

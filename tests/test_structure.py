@@ -13,8 +13,8 @@ import pytest
 from pomsat.compiler import result
 from pomsat.compiler.errors import UsageError
 from pomsat.compiler.load import load_model
-from pomsat.compiler.strategy import StrategyClass
-from pomsat.compiler.strategy_file import read_strategy, write_strategy
+from pomsat.compiler.strategy.classes import StrategyClass
+from pomsat.compiler.strategy.files import read_strategy, write_strategy
 
 ROOT = Path(__file__).resolve().parent.parent
 SOURCES = [p for d in ("compiler", "runners", "pomsat") for p in (ROOT / d).rglob("*.py")]

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from pomsat.compiler.errors import UsageError
-from pomsat.runners.suite import Task, expand, load_suite
+from pomsat.runners.experiments.suite import Task, expand, load_suite
 
 REPO = Path(__file__).resolve().parent.parent
 M1 = REPO / "examples" / "paper-m1.yaml"

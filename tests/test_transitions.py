@@ -16,8 +16,8 @@ import pytest
 from pomsat.compiler.errors import ModelError
 from pomsat.compiler.load import load_model
 from pomsat.compiler.model import PomdpBuilder
-from pomsat.compiler.readers import native
-from pomsat.compiler.readers.native import from_dict
+from pomsat.compiler.formats import native
+from pomsat.compiler.formats.native import from_dict
 from pomsat.compiler.transitions import Transitions
 
 
@@ -143,7 +143,7 @@ def test_loading_a_big_json_model_makes_no_python_object_per_transition(tmp_path
 
 
 def test_a_drn_model_is_read_into_arrays_and_repeated_successors_still_add_up(tmp_path: Path) -> None:
-    from pomsat.compiler.writers import write_drn
+    from pomsat.compiler.formats.writers import write_drn
 
     big = tmp_path / "big.drn"
     write_drn(from_dict(_model(20_000)), big)

@@ -1,6 +1,6 @@
 """Usage mistakes are usage errors in every command: exit 2, one line on stderr, no traceback.
 
-Option values are checked by the argparse types of ``runners/options.py`` while the command line
+Option values are checked by the argparse types of ``runners/cli/options.py`` while the command line
 is parsed, so a bad value never reaches a compiler or a solver.
 """
 

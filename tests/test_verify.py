@@ -1,4 +1,4 @@
-"""The independent verifier (compiler/verify.py) and the `pomsat verify` command.
+"""The independent verifier (compiler/strategy/verify.py) and the `pomsat verify` command.
 
 Hand-built strategies that must pass, and ones that must fail for each reason the verifier gives;
 a timing check on a large product; and the CLI round trip through ``Strategy.to_named`` files.
@@ -17,9 +17,9 @@ import pytest
 import yaml
 
 from pomsat.compiler.model import Pomdp, PomdpBuilder
-from pomsat.compiler.readers.native import from_dict
-from pomsat.compiler.strategy import Strategy, StrategyClass
-from pomsat.compiler.verify import Verdict, verify
+from pomsat.compiler.formats.native import from_dict
+from pomsat.compiler.strategy.classes import Strategy, StrategyClass
+from pomsat.compiler.strategy.verify import Verdict, verify
 from oracle import leaky_target, memory_needed, paper_m1, paper_m2, paper_m3, randomisation_needed
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -391,8 +391,8 @@ def test_verdict_is_frozen() -> None:
 def test_shrinking_is_bounded_by_its_budget() -> None:
     """Shrinking stops when its CPU budget is spent (a share of the solver's time), still winning."""
     from pomsat.compiler.model import PomdpBuilder
-    from pomsat.compiler.shrink import shrink, shrink_budget
-    from pomsat.compiler.strategy import Strategy, StrategyClass
+    from pomsat.compiler.strategy.shrink import shrink, shrink_budget
+    from pomsat.compiler.strategy.classes import Strategy, StrategyClass
 
     b = PomdpBuilder(name="two-ways")
     for a in ("left", "right"):

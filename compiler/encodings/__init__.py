@@ -13,7 +13,7 @@ from pomsat.compiler.encodings.rank import RankEncoding
 from pomsat.compiler.errors import UsageError
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.preprocess import Preprocessed
-from pomsat.compiler.strategy import StrategyClass
+from pomsat.compiler.strategy.classes import StrategyClass
 
 ENCODINGS: dict[str, type[Encoding]] = {
     "layered": LayeredEncoding,

@@ -22,7 +22,7 @@ import numpy as np
 from pomsat.compiler.dimacs import ClauseSink
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.preprocess import Preprocessed
-from pomsat.compiler.strategy import StrategyClass
+from pomsat.compiler.strategy.classes import StrategyClass
 from pomsat.compiler.varpool import Family, VarPool
 
 TARGET, KEPT, LOSING = 0, 1, 2

@@ -22,7 +22,7 @@ from pomsat.compiler.dimacs import ClauseSink
 from pomsat.compiler.encodings.base import Encoding, clauses_by_width, cols, csr_blocks
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.preprocess import Preprocessed
-from pomsat.compiler.strategy import StrategyClass
+from pomsat.compiler.strategy.classes import StrategyClass
 
 
 class PaperEncoding(Encoding):

@@ -18,7 +18,7 @@ from pomsat.compiler.encodings.base import KEPT, cols
 from pomsat.compiler.encodings.witness import WitnessEncoding
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.preprocess import Preprocessed
-from pomsat.compiler.strategy import StrategyClass
+from pomsat.compiler.strategy.classes import StrategyClass
 
 
 class RankEncoding(WitnessEncoding):

@@ -23,7 +23,7 @@ from pomsat.compiler.dimacs import ClauseSink
 from pomsat.compiler.encodings.base import LOSING, Encoding, cols, csr_blocks, state_aligned_chunks
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.preprocess import Preprocessed
-from pomsat.compiler.strategy import StrategyClass
+from pomsat.compiler.strategy.classes import StrategyClass
 
 
 @dataclass

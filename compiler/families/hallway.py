@@ -76,7 +76,7 @@ from dataclasses import dataclass
 
 from pomsat.compiler.families._grid import ACTIONS, HEADINGS, SUCCESS, Cell, ahead, build, observation_of, state_name, turn
 from pomsat.compiler.model import Pomdp
-from pomsat.compiler.strategy import Strategy, StrategyClass
+from pomsat.compiler.strategy.classes import Strategy, StrategyClass
 
 __all__ = ["ACTIONS", "HEADINGS", "SUCCESS", "HallwayParams", "Layout", "PRESETS", "layout", "generate",
            "follower", "follower_steps", "observation", "state_name"]

@@ -1,0 +1,174 @@
+"""``pomsat solve MODEL``: search for a winning strategy of the asked class, verified."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+
+from pomsat.compiler.strategy.chain import induced_chain, write_chain_drn
+from pomsat.compiler.errors import UsageError
+from pomsat.compiler.model import Pomdp
+from pomsat.compiler.result import NO_STRATEGY, WINNING
+from pomsat.compiler.strategy.files import dump_strategy, write_strategy
+from pomsat.runners.report.draw import add_draw_options, check_draw_args, draw_from_args
+from pomsat.compiler.strategy.classes import Strategy, StrategyClass
+from pomsat.runners.solve.auto import AUTO_MAX_MEMORY, solve_auto
+from pomsat.runners.cli.options import (add_class_options, add_model_options, auto_strategy, classes_from_args, k_from_args,
+                                    model_from_args, positive_int, positive_number, printable_name)
+from pomsat.runners.cli.exit_codes import DONE, add_exit_status_option, for_answer
+from pomsat.runners.solve.race import default_jobs
+from pomsat.runners.solve.search import SolveRequest, solve
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("solve", help="find a verified winning strategy, or prove none of that size exists",
+                       description="Compile to SAT, run a solver, decode and verify the strategy.")
+    add_model_options(p)
+    add_class_options(p, strategy_auto=True)
+    p.add_argument("--solver", default="kissat", type=printable_name, help="solver name from solvers.yaml (default kissat)")
+    p.add_argument("--solvers", default=None, metavar="FILE", help="extra solver registry file")
+    p.add_argument("--time-limit", type=positive_number, default=None, metavar="S", help="wall-clock budget of the compile steps and solver calls (--strategy auto: of the whole "
+                        "command, default 120)")
+    p.add_argument("--mem-limit", type=positive_number, default=None, metavar="MB", help="memory limit per solver run")
+    p.add_argument("--jobs", type=positive_int, default=None, metavar="N",
+                   help="solver runs at once with --k auto: 2 races the schedule's bounds in pairs (k0 against "
+                        "2*k0), the first definitive answer wins and the other run is killed (default: 2 on a "
+                        "machine with two or more cores, else 1)")
+    p.add_argument("--no-race", dest="jobs", action="store_const", const=1, help="the same as --jobs 1")
+    p.add_argument("--partner", default=None, type=printable_name, metavar="SOLVER",
+                   help="when racing, an incremental solver (e.g. pysat-glucose-inc) takes the whole k schedule "
+                        "while --solver takes it from its second bound; the first definitive answer wins")
+    p.add_argument("--minimize", action="store_true",
+                   help="--strategy auto: after the first verified answer, narrow the strategy's memory with the "
+                        "whole time limit (default: at most twice what the first answer took)")
+    p.add_argument("--minimize-time", type=positive_number, default=None, metavar="S",
+                   help="--strategy auto: narrow for at most S seconds after the first verified answer")
+    p.add_argument("--json", action="store_true", help="print the result object as JSON")
+    p.add_argument("--certify", action="store_true",
+                   help="an answer with its certificate: the solver's DRAT proof of each complete UNSAT, "
+                        "checked by an independent checker (dratify) under the same limits; a winning "
+                        "strategy verified and written with the model's fingerprint (--strategy-out)")
+    p.add_argument("--strategy-out", default=None, metavar="FILE", help="write the strategy (YAML or .json)")
+    p.add_argument("--export-chain", default=None, metavar="FILE.drn",
+                   help="write the Markov chain the strategy induces (Storm DRN, label goal) for Storm to check")
+    p.add_argument("--workdir", default=None, metavar="DIR", help="keep the CNF files and solver outputs here")
+    p.add_argument("--no-shrink", dest="shrink", action="store_false", help="report the strategy as decoded")
+    p.add_argument("--no-prepass", dest="prepass", action="store_false",
+                   help="--strategy fsc --memory N (N >= 2): no memoryless search first (by default a memoryless "
+                        "strategy found within a tenth of the time limit (2 s without one), embedded into the class "
+                        "and verified, answers winning before the N-memory instance is compiled)")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress lines on stderr")
+    add_exit_status_option(p)
+    add_draw_options(p)
+    p.set_defaults(func=run)
+
+
+def request_from_args(args: argparse.Namespace) -> SolveRequest:
+    classes = (StrategyClass(),) if auto_strategy(args) else classes_from_args(args)
+    if args.time_limit is not None and args.time_limit <= 0:
+        raise UsageError("--time-limit must be positive")
+    return SolveRequest(
+        classes=classes, k=k_from_args(args), encoding=args.encoding or "layered", solver=args.solver, time_limit=args.time_limit,
+        mem_limit_mb=args.mem_limit, preprocess=args.preprocess, symmetry=args.symmetry,
+        workdir=_workdir(args.workdir), shrink=args.shrink,
+        solvers_file=args.solvers, command_line=["pomsat", *sys.argv[1:]], certify=args.certify,
+        jobs=default_jobs() if args.jobs is None else args.jobs, partner=args.partner, prepass=args.prepass,
+    )
+
+
+def _workdir(text: str | None) -> Path | None:
+    """``--workdir``, created now: a folder that cannot be made is a usage error, not a traceback."""
+    if not text:
+        return None
+    try:
+        Path(text).mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"{text}: cannot create the work folder: {exc.strerror or exc}") from None
+    return Path(text)
+
+
+def run(args: argparse.Namespace) -> int:
+    started = time.monotonic()  # --time-limit with --strategy auto is the command's wall budget
+    check_chain_path(args.export_chain)
+    pomdp = model_from_args(args)
+    check_draw_args(args, pomdp)
+    req = request_from_args(args)
+    progress = None if (args.quiet or args.json) else (lambda msg: print(f"pomsat: {msg}", file=sys.stderr))
+    if auto_strategy(args):
+        max_memory = AUTO_MAX_MEMORY if args.max_memory is None else args.max_memory
+        outcome = solve_auto(pomdp, req, max_memory=max_memory, progress=progress, started=started,
+                             minimize=args.minimize_time if args.minimize_time is not None else args.minimize)
+    else:
+        if args.minimize or args.minimize_time is not None:
+            raise UsageError("--minimize and --minimize-time are for --strategy auto (--memory auto already "
+                             "reports the smallest memory size)")
+        outcome = solve(pomdp, req, progress=progress)
+    outcome.certify = req.certify  # the auto schedule builds its own result
+    result = outcome.as_dict()
+    if args.strategy_out and result.get("strategy"):
+        write_strategy(args.strategy_out, result["strategy"], pomdp)
+    for line in draw_from_args(args, pomdp, outcome.strategy):
+        print(f"pomsat: {line}", file=sys.stderr)
+    if args.export_chain:
+        export_chain(pomdp, outcome.strategy, args.export_chain)
+    if args.json:
+        print(outcome.to_json())
+    else:
+        print(render_text(result))
+    return for_answer(outcome.answer) if args.exit_status else DONE
+
+
+def check_chain_path(path: str | None) -> None:
+    """``--export-chain`` takes a ``.drn`` name (checked before any work is done)."""
+    if path is not None and not path.lower().endswith(".drn"):
+        raise UsageError(f"--export-chain {path}: the chain is written as Storm DRN, FILE.drn")
+
+
+def export_chain(pomdp: Pomdp, strategy: Strategy | None, path: str) -> None:
+    """``--export-chain``: the induced chain of a found strategy; none found, nothing written."""
+    if strategy is None:
+        print(f"pomsat: no strategy, so no chain written to {path}", file=sys.stderr)
+        return
+    write_chain_drn(induced_chain(pomdp, strategy), path, pomdp.name)
+
+
+def render_text(result: dict) -> str:
+    cls = result["class"]
+    label = "memoryless" if cls["kind"] == "memoryless" else f"fsc, {cls['memory']} memory states, {cls['controller']} controller"
+    if cls.get("deterministic"):
+        label += ", deterministic"
+    if result["answer"] == NO_STRATEGY and result.get("encoding") == "explicit":
+        label = "any (general strategies: the belief-support algorithm)"
+    lines = [f"answer: {result['answer']}" + (" (complete)" if result["complete"] and result["answer"] == NO_STRATEGY else ""),
+             f"class: {label}"]
+    if result["answer"] == WINNING:
+        lines.append("verified: yes (independent product-chain check)")
+        if result.get("memory_minimal") is not None and cls["kind"] == "fsc":
+            lines.append(f"smallest memory: {'proven' if result['memory_minimal'] else 'not proven'}")
+    if result.get("reason"):
+        lines.append(f"reason: {result['reason']}")
+    if "certificate" in result:
+        lines.append(render_certificate(result["certificate"]))
+    solver = result["solver"]
+    t = result["times"]
+    lines.append(f"encoding: {result['encoding']}, k: {result['k'] if result['k'] is not None else '-'}, "
+                 f"solver: {solver['name']} {solver.get('version') or ''}".rstrip())
+    lines.append(f"cnf: {result['cnf']['variables']} variables, {result['cnf']['clauses']} clauses")
+    lines.append(f"times: compile {t['compile_s']:.3f}s, solve {t['solve_s']:.3f}s, verify {t['verify_s']:.3f}s")
+    if result.get("strategy"):
+        lines.append("strategy:")
+        lines.append("  " + dump_strategy(result["strategy"]).rstrip().replace("\n", "\n  "))
+    return "\n".join(lines)
+
+
+def render_certificate(cert: dict) -> str:
+    """One line: whether the answer is certified, and by what (proof sizes and check times)."""
+    if cert["kind"] == "drat" or cert["proofs"]:
+        proofs = ", ".join(f"{p['proof_bytes']} bytes {p['status'].lower()} in {p['check_s']:.3f}s"
+                           for p in cert["proofs"]) or "none"
+        why = "" if cert["certified"] else f"; {cert['reason']}"
+        return f"certified: {'yes' if cert['certified'] else 'no'} ({cert['checker']}: {proofs}{why})"
+    return f"certified: {'yes' if cert['certified'] else 'no'} ({cert['reason']})"

@@ -1,0 +1,79 @@
+"""The ``pomsat`` command line: one subcommand per module in :mod:`runners.commands`.
+
+Each command module exposes ``register(subparsers)``, which adds its parser and sets ``func``.
+Errors a user can fix (:class:`compiler.errors.PomsatError`) and usage mistakes print one line and
+exit 2 (a result that cannot be written, :class:`~compiler.errors.StorageError`, exits 1); Ctrl-C
+exits 130 after the command's own clean-up; anything else is an internal error (exit 1). Every
+code is in :mod:`pomsat.runners.cli.exit_codes`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from typing import NoReturn, Sequence
+
+from pomsat.compiler import __version__
+from pomsat.compiler.errors import PomsatError, StorageError
+from pomsat.compiler.text import one_line
+from pomsat.runners.cli.exit_codes import DONE, INTERRUPTED, USAGE, WRITE_FAILED
+
+COMMANDS = (
+    "solve", "explicit", "compile", "run", "decode", "verify", "generate", "solvers",
+    "bench", "report", "array", "task", "collect", "instances", "check-proof", "generate-cnf",
+)
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage mistake is one line on stderr (exit 2), pointing at ``--help``."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(USAGE, f"{self.prog}: error: {one_line(message)} (see '{self.prog} --help')\n")
+
+
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The whole parser; ``only``: register just that command (what ``pomsat COMMAND …`` needs,
+    so a run imports one command's modules, not every command's)."""
+    parser = _Parser(
+        prog="pomsat",
+        description="Almost-sure reachability in POMDPs with small strategies, via SAT.",
+    )
+    parser.add_argument("--version", action="version", version=f"pomsat {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in COMMANDS if only not in COMMANDS else (only,):
+        try:
+            module = importlib.import_module(f"pomsat.runners.cli.commands.{name.replace('-', '_')}")
+        except ModuleNotFoundError as exc:
+            if exc.name != f"pomsat.runners.cli.commands.{name.replace('-', '_')}":
+                raise
+            continue  # a command not written yet
+        module.register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    words = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(words[0] if words else None)
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return USAGE
+    try:
+        code = args.func(args)
+    except StorageError as exc:  # a result could not be written (a full disk): not bad input
+        print(f"pomsat: error: {one_line(exc)}", file=sys.stderr)
+        return WRITE_FAILED
+    except PomsatError as exc:
+        print(f"pomsat: error: {one_line(exc)}", file=sys.stderr)
+        return USAGE
+    except KeyboardInterrupt:
+        print("pomsat: interrupted", file=sys.stderr)
+        return INTERRUPTED
+    except BrokenPipeError:
+        return DONE
+    return int(code or DONE)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

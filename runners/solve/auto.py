@@ -1,0 +1,506 @@
+"""``pomsat solve --strategy auto`` (the default without class options): a verified winning
+strategy as fast as the fastest route gives one, then a little narrowing of its size, bounded by
+what the answer cost; "no-strategy" only when no strategy of any kind exists.
+
+The schedule (docs/semantics.md, "The default answer path"), under one wall-clock budget
+(``--time-limit``, default :data:`AUTO_BUDGET_S`, counted from the command's start):
+
+1. the belief-support algorithm (:mod:`pomsat.compiler.explicit`) starts at once, in a thread:
+   "losing" is the answer ``no-strategy`` (no strategy of any kind, complete); "winning" gives a
+   verified witness controller — usually within milliseconds — and an upper bound on the memory
+   worth searching;
+2. if it has not answered after :data:`SAT_DELAY_S`, the SAT route runs beside it, two memory
+   sizes at a time (one per core): memoryless, then doubling μ = 2, 4, 8, … below the witness,
+   then the sizes in between; a SAT size is tried with the layered encoding and deepening k first
+   (SAT often comes at a small k), then with the complete ``rank`` encoding (its UNSAT is a proof,
+   and proves every smaller size insufficient too); once the time limit stops a size's compile,
+   no larger size is started (its slice, a share of what is left, could only be smaller);
+3. the first verified answer fixes ``first_answer_s``; from then on the narrowing (smaller sizes,
+   between the largest μ proven insufficient and the smallest found) may take at most
+   :data:`NARROW_FACTOR` times ``first_answer_s`` more, unless asked for more (``minimize``:
+   ``True`` for the whole budget, a number of seconds for that much);
+4. when that window, the budget, or the question is over (proven minimal, or nothing left to try),
+   every attempt still running is cancelled: a compile stops at its next clause block, a solver's
+   whole process tree is killed (the race's cancel token), the belief-support algorithm stops at
+   its next poll; each is recorded (``"cancelled": true`` in ``attempts``, listed in
+   ``schedule.cancelled``).
+
+A found strategy is reduced to the memory states its play reaches, memory states that behave
+alike are merged, and it is verified again, so the memory reported is what the strategy uses.
+``memory_minimal`` says whether every smaller size was proven insufficient; ``schedule`` says how
+the budget went (``first_answer_s``, ``first_answer_by``, ``narrow_budget_s``, ``stopped``,
+``cancelled``). Every attempt is listed in ``attempts`` (the explicit one with encoding
+``explicit``). The search calls :func:`pomsat.runners.solve.search.solve` once per memory size and
+encoding; nothing is printed here.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import queue
+import threading
+import time
+from typing import Any, Callable
+
+from pomsat.compiler import __version__
+from pomsat.compiler.explicit import ExplicitResult, ExplicitStopped, explicit
+from pomsat.compiler.model import Pomdp
+from pomsat.compiler.result import (ANSWER_UNKNOWN, ERROR, EXPLICIT, NO_STRATEGY, PREPROCESS, TIMEOUT, TRIVIAL, WINNING,
+                                    explicit_answer)
+from pomsat.compiler.strategy.shrink import drop_unused_memory, merge_equivalent_memory
+from pomsat.compiler.strategy.classes import Strategy, StrategyClass
+from pomsat.compiler.strategy.verify import verify
+from pomsat.runners.process import forked
+from pomsat.runners.process.executor import Cancel
+from pomsat.runners.solvers.registry import Registry, load_registry
+from pomsat.runners.solve.search import SolveRequest, SolveResult, solve
+
+#: the budget of the whole command when no --time-limit is given, seconds
+AUTO_BUDGET_S = 120.0
+#: the largest memory size the doubling tries (unless --max-memory says otherwise)
+AUTO_MAX_MEMORY = 32
+#: after the first verified answer, narrowing takes at most this many times what that answer took
+NARROW_FACTOR = 2.0
+#: the SAT route starts when the belief-support algorithm has not answered after this long, seconds
+SAT_DELAY_S = 1.0
+#: SAT sizes tried at once (one per core)
+_JOBS = 2
+#: shares of what is left of the current phase given to one size: memoryless, doubling, narrowing
+_SLICE = {"memoryless": 0.25, "double": 0.35, "narrow": 0.5}
+#: no attempt is started with less than this many seconds left
+_MIN_SLICE_S = 0.5
+#: how long the answer waits for cancelled attempts to finish stopping, seconds
+_JOIN_GRACE_S = 1.0
+
+
+def auto_class(memory: int) -> StrategyClass:
+    """The class searched at ``memory`` states: memoryless at 1, else the obs controller.
+
+    >>> auto_class(1).label(), auto_class(4).label()
+    ('memoryless', 'fsc-obs-mu4')
+    """
+    return StrategyClass("memoryless") if memory == 1 else StrategyClass("fsc", memory, "obs", False)
+
+
+def doubling(lo: int, cap: int) -> list[int]:
+    """The sizes of the doubling stage: powers of two from 2 up to ``cap``, none below ``lo``.
+
+    >>> doubling(2, 32), doubling(3, 10), doubling(2, 1)
+    ([2, 4, 8, 16, 32], [4, 8], [])
+    """
+    out, mu = [], 2
+    while mu <= cap:
+        if mu >= lo:
+            out.append(mu)
+        mu *= 2
+    return out
+
+
+def narrowing(lo: int, hi: int, failed: set[int]) -> list[int]:
+    """Up to two sizes to try next in [lo, hi - 1], skipping those that already ran out of time:
+    the one just below the smallest winner and the middle of the interval.
+
+    >>> narrowing(3, 8, set()), narrowing(3, 8, {7}), narrowing(3, 4, set()), narrowing(5, 5, set())
+    ([7, 5], [6, 4], [3], [])
+    """
+    open_ = [mu for mu in range(lo, hi) if mu not in failed]
+    if not open_:
+        return []
+    picks = [open_[-1]]
+    mid = open_[(len(open_) - 1) // 2]
+    if mid != picks[0]:
+        picks.append(mid)
+    return picks
+
+
+def narrow_window(first_answer_s: float, minimize: bool | float = False) -> float:
+    """Seconds the narrowing may take after the first verified answer came at ``first_answer_s``.
+
+    By default :data:`NARROW_FACTOR` times what the answer cost; ``minimize=True``: no bound but
+    the budget; a number: that many seconds.
+
+    >>> narrow_window(0.5), narrow_window(0.5, True), narrow_window(0.5, 30)
+    (1.0, inf, 30.0)
+    """
+    if minimize is True:
+        return math.inf
+    if minimize is False:
+        return NARROW_FACTOR * max(0.0, first_answer_s)
+    return float(minimize)
+
+
+@dataclasses.dataclass
+class _State:
+    """What the schedule knows so far."""
+
+    lo: int = 1  # every size below lo is proven to have no strategy
+    best: Strategy | None = None  # smallest verified winning strategy found by SAT
+    best_result: SolveResult | None = None
+    failed: set[int] = dataclasses.field(default_factory=set)  # sizes whose attempt gave no answer
+    attempts: list[dict[str, Any]] = dataclasses.field(default_factory=list)
+    times: dict[str, float] = dataclasses.field(
+        default_factory=lambda: {"compile_s": 0.0, "solve_s": 0.0, "verify_s": 0.0, "explicit_s": 0.0})
+    explicit: ExplicitResult | None = None
+    explicit_timed_out: bool = False
+    #: the smallest size whose compile the time limit stopped: larger ones, with no more time (slices
+    #: are shares of what is left), would only be stopped too
+    compile_wall: int | None = None
+
+    @property
+    def hi(self) -> int | None:
+        """The smallest verified memory so far (SAT's or the explicit witness's)."""
+        mems = [s.memory for s in (self.best, self.explicit.strategy if self.explicit else None) if s is not None]
+        return min(mems) if mems else None
+
+
+@dataclasses.dataclass
+class _Run:
+    """One SAT size running in its own thread, with the token that cancels it."""
+
+    mu: int
+    token: Cancel
+    thread: threading.Thread
+
+
+class _Schedule:
+    """The schedule of the module's text: threads post what they found, the caller's thread decides."""
+
+    def __init__(self, pomdp: Pomdp, req: SolveRequest, registry: Registry, say: Callable[[str], None],
+                 max_memory: int, started: float, budget: float, minimize: bool | float) -> None:
+        self.pomdp, self.req, self.registry, self.say = pomdp, req, registry, say
+        self.max_memory, self.minimize = max_memory, minimize
+        self.started, self.deadline = started, started + budget
+        self.sat_from = time.monotonic() + SAT_DELAY_S
+        self.st = _State()
+        self.events: queue.Queue[tuple[Any, ...]] = queue.Queue()
+        self.halt = threading.Event()  # stops the belief-support algorithm
+        self.running: dict[int, _Run] = {}
+        self.explicit_done = False
+        self.direct: SolveResult | None = None  # decided without a solver (PREPROCESS, TRIVIAL)
+        self.first_at: float | None = None
+        self.first_by: str | None = None
+        self.cancelled: list[dict[str, Any]] = []
+        self.error: BaseException | None = None
+
+    # -- the caller's thread ------------------------------------------------------------------
+    def run(self) -> SolveResult:
+        self.say(f"auto: belief-support algorithm, up to {max(0.0, self.deadline - time.monotonic()):.1f} s")
+        child = forked.start(_explicit_until, (self.pomdp, self.deadline))  # before any thread starts
+        if child is not None:
+            explicit_thread = threading.Thread(target=self._explicit_watch, args=(child, time.perf_counter()),
+                                               name="auto-explicit", daemon=True)
+        else:
+            explicit_thread = threading.Thread(target=self._explicit, name="auto-explicit", daemon=True)
+        explicit_thread.start()
+        stopped = "time limit"
+        try:
+            while True:
+                why = self._settled()
+                if why is not None:
+                    stopped = why
+                    break
+                now = time.monotonic()
+                until = self._phase_end()
+                if now >= until:
+                    stopped = "time limit" if until >= self.deadline else "narrowing budget"
+                    break
+                if now >= self.sat_from:
+                    self._launch(until)
+                    if not self.running and self.explicit_done:
+                        # sizes left that only lack time (a smaller one's compile was stopped) are the budget's
+                        stopped = ("nothing left to try" if self._next_size(ignore_wall=True) is None
+                                   else "time limit" if until >= self.deadline else "narrowing budget")
+                        break
+                wait = until - now if now >= self.sat_from else min(until, self.sat_from) - now
+                try:
+                    event = self.events.get(timeout=max(0.0, wait))
+                except queue.Empty:
+                    continue
+                self._take(event)
+                self._cancel_useless()
+        finally:
+            self.halt.set()
+            if child is not None:
+                child.kill()
+            for run in list(self.running.values()):
+                self._cancel(run, stopped)
+            explicit_thread.join()
+            grace_end = time.monotonic() + _JOIN_GRACE_S
+            for run in list(self.running.values()):  # a compile stops at its next block of clauses
+                run.thread.join(max(0.0, grace_end - time.monotonic()))
+            while not self.events.empty():  # what the cancelled attempts recorded
+                self._take(self.events.get())
+        if self.error is not None:
+            raise self.error
+        if self.direct is not None:
+            return self.direct
+        out = _finish(self.pomdp, self.st, self.registry.get(self.req.solver).name)
+        window = narrow_window(self.first_at - self.started, self.minimize) if self.first_at is not None else None
+        out.first_answer_s = self.first_at - self.started if self.first_at is not None else None
+        out.schedule = {
+            "first_answer_s": round(out.first_answer_s, 4) if out.first_answer_s is not None else None,
+            "first_answer_by": self.first_by,
+            "narrow_budget_s": None if window is None or math.isinf(window) else round(window, 4),
+            "minimize": self.minimize is not False,
+            "stopped": stopped,
+            "cancelled": self.cancelled,
+            # cancelled attempts still stopping when the answer was given (their solvers are killed;
+            # a compile stops at its next block of clauses, and nothing it does changes the answer)
+            "still_stopping": sorted(self.running),
+            "wall_s": round(time.monotonic() - self.started, 4),
+        }
+        if out.answer == WINNING and not out.memory_minimal and stopped in ("narrowing budget", "time limit"):
+            out.reason += (f"; smaller sizes not proven insufficient: the {stopped} ran out"
+                           + (" (--minimize narrows with the whole time limit)" if self.minimize is False else ""))
+        return out
+
+    def _phase_end(self) -> float:
+        if self.first_at is None:
+            return self.deadline
+        return min(self.deadline, self.first_at + narrow_window(self.first_at - self.started, self.minimize))
+
+    def _settled(self) -> str | None:
+        """Why the question is over, or None."""
+        st = self.st
+        if self.direct is not None or (st.explicit is not None and not st.explicit.winning):
+            return "decided"
+        if st.hi is not None and st.lo >= st.hi:
+            return "minimal"
+        return None
+
+    def _answered(self, by: str) -> None:
+        if self.first_at is None:
+            self.first_at, self.first_by = time.monotonic(), by
+            self.sat_from = min(self.sat_from, self.first_at)  # narrowing need not wait
+
+    def _next_size(self, ignore_wall: bool = False) -> int | None:
+        st = self.st
+        hi = st.hi
+        cap = self.max_memory if hi is None else min(self.max_memory, hi - 1)
+        busy = st.failed | set(self.running)
+        if st.best is not None:  # narrowing below the smallest SAT winner: a pair, then any open size
+            picks = narrowing(st.lo, min(st.best.memory, cap + 1), st.failed)
+            rest = [mu for mu in range(min(st.best.memory, cap + 1) - 1, st.lo - 1, -1)]
+            return next((mu for mu in [*picks, *rest] if mu not in busy), None)
+        if st.compile_wall is not None and not ignore_wall:
+            cap = min(cap, st.compile_wall - 1)
+        for mu in [1, *doubling(2, cap), *range(2, cap + 1)]:
+            if st.lo <= mu <= cap and mu not in busy:
+                return mu
+        return None
+
+    def _launch(self, until: float) -> None:
+        while len(self.running) < _JOBS:
+            left = until - time.monotonic()
+            if left < _MIN_SLICE_S:
+                return
+            mu = self._next_size()
+            if mu is None:
+                return
+            share = _SLICE["memoryless"] if mu == 1 else _SLICE["double" if self.first_at is None else "narrow"]
+            end = time.monotonic() + max(_MIN_SLICE_S, min(left, share * left))
+            token = Cancel()
+            thread = threading.Thread(target=self._sat, args=(mu, end, token), name=f"auto-mu{mu}", daemon=True)
+            self.running[mu] = _Run(mu, token, thread)
+            thread.start()
+
+    def _cancel(self, run: _Run, why: str) -> None:
+        if not run.token.cancelled:
+            run.token.cancel()
+            self.cancelled.append({"memory": run.mu, "why": why})
+
+    def _cancel_useless(self) -> None:
+        """Cancel sizes that can no longer matter: below a proof, or not below a winner."""
+        hi = self.st.hi
+        for mu, run in list(self.running.items()):
+            if mu < self.st.lo:
+                self._cancel(run, "proven insufficient")
+            elif hi is not None and mu >= hi:
+                self._cancel(run, "a smaller strategy won")
+
+    def _take(self, event: tuple[Any, ...]) -> None:
+        kind = event[0]
+        if kind == "error":
+            self.error = self.error or event[1]
+            if event[2] is not None:
+                self.running.pop(event[2], None)
+            else:
+                self.explicit_done = True
+            return
+        if kind == "explicit":
+            _, result, record = event
+            self.explicit_done = True
+            self.st.attempts.append(record)
+            self.st.times["explicit_s"] += record.get("solve_s") or 0.0
+            self.st.times["verify_s"] += record.pop("verify_s", 0.0)
+            if result is None:
+                return
+            self.st.explicit = result
+            if not result.winning or result.strategy is not None:
+                self._answered("explicit")
+            elif not self.running:
+                self.sat_from = time.monotonic()  # general strategies win, but no witness: SAT now
+            return
+        _, mu, results = event
+        self.running.pop(mu, None)
+        if results and results[0].status in (PREPROCESS, TRIVIAL):  # decided without a solver
+            self.direct = results[0]
+            return
+        had = self.st.best
+        self._take_sat(mu, results)
+        if self.st.best is not None and self.st.best is not had:
+            self._answered("sat")
+
+    def _take_sat(self, mu: int, results: list[SolveResult]) -> None:
+        st = self.st
+        for r in results:
+            for key in ("compile_s", "solve_s", "verify_s"):
+                st.times[key] += r.times.get(key, 0.0)
+            st.attempts.extend(r.attempts)
+            if any(a.get("stopped") == "compile" and a.get("cancelled") is False for a in r.attempts):
+                st.compile_wall = mu if st.compile_wall is None else min(st.compile_wall, mu)
+            if r.answer == WINNING and r.strategy is not None:
+                strategy = merge_equivalent_memory(drop_unused_memory(self.pomdp, r.strategy))
+                if strategy is not r.strategy and not verify(self.pomdp, strategy).ok:
+                    strategy = r.strategy  # cannot happen (same play); keep the verified one
+                if st.best is None or strategy.memory < st.best.memory:
+                    st.best, st.best_result = strategy, r
+            elif r.answer == NO_STRATEGY and r.complete:
+                st.lo = max(st.lo, mu + 1)
+        if not any(r.answer != ANSWER_UNKNOWN for r in results):
+            st.failed.add(mu)
+
+    # -- worker threads -----------------------------------------------------------------------
+    def _sat(self, mu: int, end: float, token: Cancel) -> None:
+        """Size ``mu`` until ``end``: the layered encoding with deepening k for half the time (SAT
+        is often found at a small k), then the complete rank encoding for the rest."""
+        out: list[SolveResult] = []
+        try:
+            for encoding, part in (("layered", 0.5), ("rank", 1.0)):
+                slice_s = max(_MIN_SLICE_S, part * (end - time.monotonic()))
+                workdir = self.req.workdir / f"mu{mu}-{encoding}" if self.req.workdir else None
+                sub = dataclasses.replace(self.req, classes=(auto_class(mu),), encoding=encoding, k="auto",
+                                          time_limit=min(slice_s, self.deadline - time.monotonic()),
+                                          workdir=workdir, jobs=1, prepass=False)  # memoryless runs beside
+                self.say(f"auto: memory {mu}, {encoding} encoding, {slice_s:.1f} s")
+                r = solve(self.pomdp, sub, self.registry, cancel=token)
+                out.append(r)
+                if (r.answer != ANSWER_UNKNOWN or r.status in (PREPROCESS, TRIVIAL) or token.cancelled
+                        or end - time.monotonic() < _MIN_SLICE_S):
+                    break
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller's thread
+            self.events.put(("error", exc, mu))
+            return
+        self.events.put(("sat", mu, out))
+
+    def _explicit(self) -> None:
+        """The belief-support algorithm in this thread (where pomsat cannot fork), until the
+        budget ends or the schedule is over."""
+        t0 = time.perf_counter()
+        try:
+            result = _explicit_until(self.pomdp, self.deadline, self.halt.is_set)
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller's thread
+            self.events.put(("error", exc, None))
+            return
+        self._explicit_done(result, None, time.perf_counter() - t0)
+
+    def _explicit_watch(self, child: forked.Forked, t0: float) -> None:
+        """Wait for the forked belief-support algorithm (killed when the schedule is over)."""
+        try:
+            reply = child.wait()
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller's thread
+            self.events.put(("error", exc, None))
+            return
+        if reply is not None and reply[0] == forked.ERROR:
+            self._explicit_done(None, str(reply[1]), time.perf_counter() - t0)
+        else:
+            self._explicit_done(reply[1] if reply is not None else None, None, time.perf_counter() - t0)
+
+    def _explicit_done(self, outcome: tuple[ExplicitResult, bool, float] | None, error: str | None,
+                       elapsed: float) -> None:
+        result = outcome[0] if outcome is not None else None
+        record: dict[str, Any] = {"memory": None, "k": None, "encoding": "explicit", "complete": True,
+                                  "solve_s": round(elapsed, 4)}
+        if error is not None:
+            record.update(status=ERROR, complete=False, reason=error)
+        elif result is None:  # stopped: at the deadline, or cancelled when the schedule was over
+            deadline = not self.halt.is_set()
+            self.st.explicit_timed_out = deadline
+            record.update(status=TIMEOUT if deadline else None, complete=False, cancelled=not deadline)
+        else:
+            record.update(status=EXPLICIT, answer=explicit_answer(result.winning), supports=result.supports,
+                          pairs=result.pairs)
+            if outcome is not None and result.strategy is not None:
+                _, ok, verify_s = outcome  # the verifier ran where the algorithm ran (the forked child)
+                record.update(memory=result.strategy.memory, verified=ok, verify_s=verify_s)
+                if not ok:  # an internal error: never report an unverified strategy
+                    result = dataclasses.replace(result, strategy=None,
+                                                 witness_note="internal error: the witness failed verification")
+        self.events.put(("explicit", result, record))
+
+
+def _explicit_until(pomdp: Pomdp, deadline: float,
+                    halted: Callable[[], bool] = lambda: False) -> tuple[ExplicitResult, bool, float] | None:
+    """The belief-support algorithm and its witness's verdict (ok, verify seconds); None when
+    stopped at ``deadline`` (a ``time.monotonic()``) or by ``halted``."""
+    try:
+        result = explicit(pomdp, stop=lambda: halted() or time.monotonic() > deadline)
+    except ExplicitStopped:
+        return None
+    t0 = time.perf_counter()
+    ok = result.strategy is not None and verify(pomdp, result.strategy).ok
+    return result, ok, time.perf_counter() - t0
+
+
+def solve_auto(pomdp: Pomdp, req: SolveRequest, *, max_memory: int = AUTO_MAX_MEMORY,
+               registry: Registry | None = None, progress: Callable[[str], None] | None = None,
+               minimize: bool | float = False, started: float | None = None) -> SolveResult:
+    """Run the schedule of the module's text; ``req`` gives solver, limits and options (its classes,
+    encoding and k are ignored: the schedule picks them).
+
+    ``minimize``: False (default) bounds the narrowing by what the first answer cost; True gives
+    it the whole budget; a number, that many seconds. ``started``: the ``time.monotonic()`` the
+    command started at (the budget and ``first_answer_s`` count from there; default: now).
+    """
+    registry = registry or load_registry(req.solvers_file)
+    registry.get(req.solver)  # an unknown solver is a usage error before any work
+    budget = req.time_limit if req.time_limit is not None else AUTO_BUDGET_S
+    schedule = _Schedule(pomdp, req, registry, progress or (lambda _msg: None), max_memory,
+                         time.monotonic() if started is None else started, budget, minimize)
+    return schedule.run()
+
+
+def _finish(pomdp: Pomdp, st: _State, solver_name: str) -> SolveResult:
+    """The answer from what the schedule found."""
+    ex = st.explicit
+    witness = ex.strategy if ex is not None and ex.winning else None
+    if st.best is not None and st.best_result is not None and (witness is None or st.best.memory <= witness.memory):
+        r = st.best_result
+        out = SolveResult(pomdp=pomdp, strategy_class=st.best.cls, encoding="rank", solver=dict(r.solver),
+                          answer=WINNING, complete=True, verified=True, cnf=dict(r.cnf), strategy=st.best,
+                          status=r.status, reason=r.reason)
+        out.memory_minimal = st.lo >= st.best.memory
+    elif ex is not None and not ex.winning:
+        out = SolveResult(pomdp=pomdp, strategy_class=auto_class(st.lo), encoding="explicit",
+                          solver={"name": "explicit", "version": __version__}, answer=NO_STRATEGY,
+                          complete=True, status=EXPLICIT,
+                          reason=f"no strategy of any kind (belief-support algorithm): {ex.reason}")
+    elif ex is not None and ex.strategy is not None:
+        out = SolveResult(pomdp=pomdp, strategy_class=ex.strategy.cls, encoding="explicit",
+                          solver={"name": "explicit", "version": __version__}, answer=WINNING, complete=True,
+                          verified=True, strategy=ex.strategy, status=EXPLICIT,
+                          reason=f"the belief-support algorithm's witness ({ex.witness_supports} supports)"
+                                 + ("; no smaller strategy found by SAT"
+                                    if any(a.get("encoding") != "explicit" for a in st.attempts) else ""))
+        out.memory_minimal = st.lo >= ex.strategy.memory
+    else:
+        why = ("general strategies win, but " + ex.witness_note if ex is not None
+               else "time limit reached before any attempt decided")
+        out = SolveResult(pomdp=pomdp, strategy_class=auto_class(st.lo), encoding="rank",
+                          solver={"name": solver_name, "version": None}, answer=ANSWER_UNKNOWN,
+                          complete=False, status=TIMEOUT if st.explicit_timed_out or st.failed else None,
+                          reason=f"{why}; every memory size below {st.lo} proven insufficient")
+    out.times = dict(st.times)
+    out.attempts = st.attempts
+    return out
