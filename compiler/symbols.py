@@ -14,6 +14,7 @@ from typing import Any
 from pomsat.compiler import __version__
 from pomsat.compiler.encodings.base import EncodingInfo
 from pomsat.compiler.errors import ModelError, UsageError
+from pomsat.compiler.files import write_atomic
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.strategy.classes import StrategyClass
 from pomsat.compiler.varpool import Family
@@ -95,10 +96,8 @@ def build_map(pomdp: Pomdp, info: EncodingInfo, num_clauses: int, gbd_hash: str)
 
 
 def write_map(path: Path, symmap: SymbolMap) -> None:
-    tmp = Path(str(path) + ".tmp")
     try:
-        tmp.write_text(json.dumps(symmap.data, indent=1) + "\n")
-        tmp.replace(path)
+        write_atomic(path, json.dumps(symmap.data, indent=1) + "\n", make_parents=False)
     except OSError as exc:
         raise UsageError(f"{path}: cannot write the symbol map: {exc.strerror or exc}") from None
 

@@ -18,6 +18,7 @@ import yaml
 
 from pomsat.compiler.formats import yaml_limits
 from pomsat.compiler.errors import ModelError, UsageError
+from pomsat.compiler.files import write_atomic
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.strategy.classes import Strategy
 
@@ -54,8 +55,7 @@ def write_strategy(path: str | os.PathLike[str], named: Mapping[str, Any], pomdp
     if pomdp is not None:
         named = with_model(named, pomdp)
     try:
-        with open(path, "w", encoding="utf-8") as fh:
-            fh.write(dump_strategy(named, _is_json(path)))
+        write_atomic(path, dump_strategy(named, _is_json(path)), make_parents=False)
     except OSError as exc:
         raise UsageError(f"{os.fspath(path)}: cannot write the strategy: {exc.strerror or exc}") from None
 

@@ -30,11 +30,11 @@ import fcntl
 import json
 import os
 import sys
-import tempfile
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Callable, Iterable, Iterator, Mapping
 
+from pomsat.compiler import files
 from pomsat.compiler.errors import StorageError, UsageError
 
 #: the merged view of a suite's records, regenerated from the per-task files
@@ -82,49 +82,22 @@ def storage_error(path: Path, exc: OSError, what: str = "cannot write") -> Stora
     return StorageError(f"{path}: {what}: {exc.strerror or exc} (errno {number}, {name})")
 
 
-def _fsync_dir(folder: Path) -> None:
-    fd = os.open(folder, os.O_RDONLY | os.O_DIRECTORY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-
-
 def write_atomic(path: Path, text: str, *, force: bool) -> None:
-    """Write ``text`` to ``path`` so that readers never see a partial file; see the module docstring.
+    """Write ``text`` to ``path`` so that readers never see a partial file
+    (:func:`pomsat.compiler.files.write_atomic`; see the module docstring).
 
     Raises :class:`RecordExists` if ``path`` exists and not ``force``, :class:`UsageError` if it
     is a symbolic link, :class:`StorageError` if the file system refuses the write.
     """
     path = Path(path)
-    tmp: str | None = None
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.{os.getpid()}.", suffix=".tmp")
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        if force:
-            os.replace(tmp, path)  # replaces a symbolic link itself, never its target
-        else:
-            try:
-                os.link(tmp, path)  # atomic and never replaces an existing file
-            except FileExistsError:
-                if path.is_symlink():
-                    raise UsageError(f"{path}: a symbolic link, not a record (links are not followed)") from None
-                raise RecordExists(f"{path}: a record exists already (use --force to redo)") from None
-        _fsync_dir(path.parent)
-    except (RecordExists, UsageError):
-        raise
+        files.write_atomic(path, text, replace=force)
+    except FileExistsError:
+        if path.is_symlink():
+            raise UsageError(f"{path}: a symbolic link, not a record (links are not followed)") from None
+        raise RecordExists(f"{path}: a record exists already (use --force to redo)") from None
     except OSError as exc:
         raise storage_error(path, exc) from None
-    finally:
-        if tmp is not None:
-            try:
-                os.unlink(tmp)
-            except FileNotFoundError:
-                pass
 
 
 def write_record(path: str | os.PathLike[str], record: Mapping[str, Any], force: bool = False) -> None:

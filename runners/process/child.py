@@ -16,11 +16,12 @@ from __future__ import annotations
 
 import importlib
 import json
-import os
 import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable, Mapping, Sequence
+
+from pomsat.compiler.files import write_atomic
 
 if TYPE_CHECKING:
     from pomsat.runners.process.executor import Cancel, Limits, ProcessOutcome
@@ -88,10 +89,7 @@ def _last_line(text: str) -> str:
 
 
 def _write(path: str, data: Mapping[str, Any]) -> None:
-    tmp = f"{path}.tmp"
-    with open(tmp, "w", encoding="utf-8") as fh:
-        json.dump(data, fh)
-    os.replace(tmp, path)
+    write_atomic(path, json.dumps(data), make_parents=False)  # the parent polls for it: whole or absent
 
 
 def main(argv: Sequence[str] | None = None) -> int:

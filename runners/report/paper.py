@@ -20,6 +20,7 @@ import statistics
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
+from pomsat.compiler.files import write_atomic
 from pomsat.compiler.errors import UsageError
 from pomsat.compiler.result import ANSWER_UNKNOWN, LOSING, NO_STRATEGY, SAT, TIMEOUT, UNSAT, WINNING
 from pomsat.runners.report.summary import (RESOLUTION_S, TIME_LABEL, Comparison, Table, contradictions, md_escape,
@@ -196,5 +197,5 @@ def render(records: Sequence[Mapping[str, Any]], table: Table, path: Path,
     else:
         lines.append("None: no configuration found a strategy in a class that another configuration, or the "
                      "explicit algorithm, proved hopeless.")
-    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    write_atomic(path, "\n".join(lines) + "\n", make_parents=False)
     return path

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
 
+from pomsat.compiler.files import write_atomic
 from pomsat.compiler.errors import UsageError
 from pomsat.runners.experiments.records import load_records
 from pomsat.runners.report.summary import (LAYOUTS, RESOLUTION_S, TIME_KEY, TIME_LABEL, Comparison, build_table, compare,
@@ -73,8 +74,8 @@ def render_report(results_dir: str | Path, out_dir: str | Path | None = None, ba
     }
     env = template_environment()
     files = ReportFiles(markdown=out / "report.md", latex=out / "report.tex", csv=out / "results.csv")
-    files.markdown.write_text(env.get_template("report.md.j2").render(**context), encoding="utf-8")
-    files.latex.write_text(env.get_template("report.tex.j2").render(**context), encoding="utf-8")
+    write_atomic(files.markdown, env.get_template("report.md.j2").render(**context), make_parents=False)
+    write_atomic(files.latex, env.get_template("report.tex.j2").render(**context), make_parents=False)
     write_csv(records, files.csv)
     paper_pair = None
     if layout == "paper":

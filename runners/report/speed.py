@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
+from pomsat.compiler.files import write_atomic
 from pomsat.compiler.result import DECIDED, WINNING
 from pomsat.runners.report.summary import TIME_LABEL, RESOLUTION_S, md_escape, natural_key, record_time, speedup
 
@@ -215,7 +216,7 @@ def render(records: Sequence[Mapping[str, Any]], path: Path, fast: str | None = 
         lines.append(f"| {md_escape(row.family)} | {md_escape(row.instance)} | {md_escape(row.cls)} | "
                      f"{md_escape(row.config)} | {len(row.times)} | {md_escape(answers)} | {row.median_s:.2f} | "
                      f"{min(row.times):.2f}–{max(row.times):.2f} | {share} |")
-    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    write_atomic(path, "\n".join(lines) + "\n", make_parents=False)
     return path
 
 
