@@ -21,8 +21,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable, Mapping, Sequence
 
-from pomsat.compiler.files import write_atomic
-
 if TYPE_CHECKING:
     from pomsat.runners.process.executor import Cancel, Limits, ProcessOutcome
 
@@ -89,6 +87,8 @@ def _last_line(text: str) -> str:
 
 
 def _write(path: str, data: Mapping[str, Any]) -> None:
+    from pomsat.compiler.files import write_atomic  # noqa: PLC0415 - the standard library alone at the top
+
     write_atomic(path, json.dumps(data), make_parents=False)  # the parent polls for it: whole or absent
 
 
