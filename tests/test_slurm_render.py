@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 from pomsat.compiler.errors import UsageError
+from pomsat.runners.process.pycommand import python_argv
 from pomsat.runners.experiments.slurm.render import (DEFAULT_MAX_ARRAY_SIZE, ArrayPart, SbatchContext, compress_indices,
                            job_limits, parse_max_array_size, parse_sbatch_parsable, parse_squeue,
                            render_sbatch, sanitize_job_name, slurm_time, split_indices)
@@ -44,9 +45,9 @@ def test_rendered_script_is_valid_bash_and_quotes_paths(tmp_path: Path) -> None:
     assert options["--partition"] == "short" and options["--account"] == "proj-42"
     exec_line = text.strip().splitlines()[-1]
     argv = shlex.split(exec_line)
-    assert argv[:6] == ["exec", "/opt/py env/bin/python3", "-m", "pomsat", "task",
-                        "/scratch/pomsat runs/paper m1"]
-    assert argv[6] == "$((SLURM_ARRAY_TASK_ID + 1001))"
+    task = python_argv("pomsat", ["task"], python="/opt/py env/bin/python3")  # -P: not the job folder's modules
+    assert argv[:len(task) + 2] == ["exec", *task, "/scratch/pomsat runs/paper m1"]
+    assert argv[len(task) + 2] == "$((SLURM_ARRAY_TASK_ID + 1001))"
 
 
 def test_script_body_computes_the_manifest_index(tmp_path: Path) -> None:
@@ -61,8 +62,8 @@ def test_script_body_computes_the_manifest_index(tmp_path: Path) -> None:
     done = subprocess.run(["bash", str(script)], capture_output=True, text=True,
                           env=dict(os.environ, SLURM_ARRAY_TASK_ID="5"))
     assert done.returncode == 0, done.stderr
-    assert done.stdout.split("|")[:5] == ["-m", "pomsat", "task", str(tmp_path / "run 'x'"),
-                                          "2007"]
+    task = python_argv("pomsat", ["task"], python=str(fake))[1:]
+    assert done.stdout.split("|")[:len(task) + 2] == [*task, str(tmp_path / "run 'x'"), "2007"]
 
 
 def test_optional_directives_are_left_out() -> None:
@@ -181,7 +182,7 @@ def test_packed_script_runs_each_elements_list(tmp_path: Path) -> None:
         done = subprocess.run(["bash", str(script)], capture_output=True, text=True,
                               env=dict(os.environ, SLURM_ARRAY_TASK_ID=str(element)))
         assert done.returncode == 0, done.stderr
-        seen.append(done.stdout.split("|")[4])
+        seen.append(done.stdout.split("|")[len(python_argv("pomsat", ["task"], python=str(fake)))])
     assert seen == ["5-8", "9-12", "13-16", "17-20", "21-24", "25-28", "29"]
     assert [i for spec in seen for i in parse_index_list(spec)] == list(range(5, 30))
 

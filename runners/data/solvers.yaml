@@ -76,15 +76,16 @@ solvers:
     compressed: [gz]
 
   pysat-cadical:
-    # python-sat's CaDiCaL 1.9.5 (newer than Debian's 1.5.3) through pomsat-pysat (runners/solvers/pysat_solve.py)
-    description: "CaDiCaL 1.9.5 of python-sat, as a child program (pomsat-pysat; python-sat installed)"
-    binary: [pomsat-pysat]
+    # python-sat's CaDiCaL 1.9.5 (newer than Debian's 1.5.3) run as python -P -m pomsat.runners.solvers.pysat_solve
+    # (the pomsat-pysat program), found when python-sat can be imported
+    description: "CaDiCaL 1.9.5 of python-sat, as a child program (pomsat-pysat; needs python-sat)"
+    binary: [{module: pomsat.runners.solvers.pysat_solve, requires: pysat}]
     args: ["--solver", "cadical195", "{cnf}"]
     convention: competition
 
   pysat-glucose:
-    description: "Glucose 4 of python-sat, as a child program (pomsat-pysat; python-sat installed)"
-    binary: [pomsat-pysat]
+    description: "Glucose 4 of python-sat, as a child program (pomsat-pysat; needs python-sat)"
+    binary: [{module: pomsat.runners.solvers.pysat_solve, requires: pysat}]
     args: ["--solver", "glucose4", "{cnf}"]
     convention: competition
 
@@ -92,14 +93,14 @@ solvers:
     # as a file solver the same program as pysat-cadical; `pomsat solve` instead keeps one CaDiCaL
     # per memory size in a child and adds the layers as k grows (runners/solve/incremental.py)
     description: "CaDiCaL 1.9.5 of python-sat, incremental over the k schedule (python-sat installed)"
-    binary: [pomsat-pysat]
+    binary: [{module: pomsat.runners.solvers.pysat_solve, requires: pysat}]
     args: ["--solver", "cadical195", "{cnf}"]
     convention: competition
     incremental: cadical195
 
   pysat-glucose-inc:
     description: "Glucose 4 of python-sat, incremental over the k schedule (python-sat installed)"
-    binary: [pomsat-pysat]
+    binary: [{module: pomsat.runners.solvers.pysat_solve, requires: pysat}]
     args: ["--solver", "glucose4", "{cnf}"]
     convention: competition
     incremental: glucose4

@@ -4,8 +4,9 @@ Work that may run away (the belief-support algorithm is exponential) runs in a c
 task's time and memory limits hold for it exactly as for a solver binary: the child is started,
 measured and killed by :func:`pomsat.runners.process.executor.execute`. The call goes by file, not by
 printed output: the parent writes ``call.json`` (the function's ``module:name`` and its keyword
-arguments, plain JSON data) and the child, ``python -m pomsat.runners.process.child call.json``, imports
-the function, calls it and writes its return value (plain JSON data) to ``value.json``. A
+arguments, plain JSON data) and the child, ``python -P -m pomsat.runners.process.child call.json``
+(:mod:`~pomsat.runners.process.pycommand`: never the current folder's modules), imports the
+function, calls it and writes its return value (plain JSON data) to ``value.json``. A
 :class:`~pomsat.compiler.errors.PomsatError` in the child becomes :attr:`ChildCall.error` (exit 2).
 
 This module imports only the standard library at the top, so starting a child costs little more
@@ -59,6 +60,7 @@ def call_in_child(function: Callable[..., Any], kwargs: Mapping[str, Any], limit
     ``cancel``: a token another thread may use to kill the child (the executor's ``Cancelled``).
     """
     from pomsat.runners.process.executor import execute
+    from pomsat.runners.process.pycommand import python_argv  # -P: never the current folder's modules
 
     workdir.mkdir(parents=True, exist_ok=True)
     call_file, value_file = workdir / f"{name}-call.json", workdir / f"{name}-value.json"
@@ -66,7 +68,7 @@ def call_in_child(function: Callable[..., Any], kwargs: Mapping[str, Any], limit
         value_file.unlink()
     call_file.write_text(json.dumps({"function": function_name(function), "kwargs": dict(kwargs),
                                      "value": str(value_file)}))
-    outcome = execute([sys.executable, "-m", "pomsat.runners.process.child", str(call_file)], limits, workdir, name=name,
+    outcome = execute(python_argv("pomsat.runners.process.child", [str(call_file)]), limits, workdir, name=name,
                       cancel=cancel)
     result = ChildCall(outcome)
     if outcome.limit is None and outcome.signal is None:

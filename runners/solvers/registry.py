@@ -31,7 +31,9 @@ overrides single keys of an entry with the same name. File format::
 A binary alternative is a name looked up on PATH (``kissat``), a path (contains ``/``; relative
 to the YAML file's folder; ``~`` expanded), or ``{name: N}``, ``{path: P}``,
 ``{package: PKG, file: F}`` (a file inside an installed Python package, found without importing
-it). ``{time_limit}`` is rendered in whole seconds (rounded up), ``{seed}`` as an integer; seed 0
+it), or ``{module: M, requires: PKG}`` (a Python program run as ``python -P -m M`` by this
+interpreter, never from the current folder (:mod:`pomsat.runners.process.pycommand`); found when
+``PKG``, a top-level package, can be imported: ``pysat-*`` need python-sat). ``{time_limit}`` is rendered in whole seconds (rounded up), ``{seed}`` as an integer; seed 0
 means the solver's own default, so ``seed_args`` are only added for a nonzero seed. ``{{`` and
 ``}}`` stand for literal braces.
 """
@@ -45,6 +47,7 @@ import os
 import re
 import shutil
 import signal
+import sys
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -54,6 +57,7 @@ import yaml
 
 from pomsat.compiler.formats import yaml_limits
 from pomsat.compiler.errors import UsageError
+from pomsat.runners.process.pycommand import python_argv
 from pomsat.runners.solvers.conventions import PARSERS
 
 ENV_VAR = "POMSAT_SOLVERS"
@@ -111,12 +115,15 @@ def _render(template: str, values: Mapping[str, str]) -> str:
 class BinarySpec:
     """One way of finding a solver's executable."""
 
-    kind: str  # "name" (on PATH), "path", or "package"
+    kind: str  # "name" (on PATH), "path", "package", or "module" (a Python program: python -P -m value)
     value: str
-    file: str | None = None
+    file: str | None = None  # the package's file; for a module, the top-level package it requires
     base_dir: str | None = None  # folder of the YAML file that named it (for relative paths)
 
     def find(self) -> str | None:
+        """The executable (for a module: this interpreter, when the module and what it requires import)."""
+        if self.kind == "module":
+            return sys.executable if all(_importable(m) for m in (self.value, self.file) if m) else None
         if self.kind == "name":
             found = shutil.which(self.value)
             return os.path.abspath(found) if found else None
@@ -140,10 +147,28 @@ class BinarySpec:
                 return found
         return None
 
+    def command(self, found: str) -> list[str]:
+        """The start of the command line once :meth:`find` gave ``found``."""
+        return python_argv(self.value, python=found) if self.kind == "module" else [found]
+
     def describe(self) -> str:
+        if self.kind == "module":
+            return f"Python module {self.value}" + (f" (needs Python package {self.file})" if self.file else "")
         if self.kind == "package":
             return f"{self.file} in Python package {self.value}"
         return f"{self.value} on PATH" if self.kind == "name" else self.value
+
+
+def _importable(module: str) -> bool:
+    """Can ``module`` be imported (found without running it; a dotted name imports its parents)?
+
+    >>> _importable("json"), _importable("no_such_module_pomsat")
+    (True, False)
+    """
+    try:
+        return importlib.util.find_spec(module) is not None
+    except (ImportError, ValueError):
+        return False
 
 
 def _executable(path: Path) -> str | None:
@@ -191,11 +216,19 @@ class SolverEntry:
 
     def require(self) -> str:
         """Like :meth:`resolve`, but a UsageError saying what was tried if nothing is found."""
-        found = self.resolve()
-        if found is None:
-            tried = "; ".join(spec.describe() for spec in self.binary)
-            raise UsageError(f"solver {self.name!r}: binary not found (tried {tried})")
-        return found
+        return self.command()[0]
+
+    def command(self) -> list[str]:
+        """The start of a run's command line: the binary found (``python -P -m M`` for a module).
+
+        A UsageError saying what was tried if nothing is found.
+        """
+        for spec in self.binary:
+            found = spec.find()
+            if found:
+                return spec.command(found)
+        tried = "; ".join(spec.describe() for spec in self.binary)
+        raise UsageError(f"solver {self.name!r}: binary not found (tried {tried})")
 
     def uses_model_file(self) -> bool:
         return any("model_file" in (_placeholders(t) or ()) for t in self.args)
@@ -225,7 +258,7 @@ class SolverEntry:
             optional += [_render(t, values) for t in self.seed_args]
         if seek_sat:
             optional += [_render(t, values) for t in self.sat_args]
-        out = [self.require(), *optional, *(_render(t, values) for t in self.args)]
+        out = [*self.command(), *optional, *(_render(t, values) for t in self.args)]
         if proof is not None:
             values["proof"] = os.fspath(proof)
             out += [_render(t, values) for t in self.proof_args]
@@ -245,7 +278,7 @@ class SolverEntry:
         from pomsat.runners.process.executor import Limits, execute  # the executor imports nothing from here
 
         with tempfile.TemporaryDirectory(prefix="pomsat-version-") as tmp:
-            outcome = execute([path, *self.version_args], Limits(wall_s=VERSION_TIMEOUT_S, max_output_mb=1),
+            outcome = execute([*self.command(), *self.version_args], Limits(wall_s=VERSION_TIMEOUT_S, max_output_mb=1),
                               Path(tmp), name="version")
             text = "" if outcome.limit else outcome.stdout_text() + "\n" + outcome.stderr_text()
         if outcome.limit is not None:
@@ -330,16 +363,20 @@ def _binary(value: Any, path: str, entry: str) -> tuple[BinarySpec, ...]:
         if isinstance(item, str) and item:
             kind = "path" if ("/" in item or item.startswith("~")) else "name"
             specs.append(BinarySpec(kind, item, base_dir=base))
-        elif isinstance(item, dict) and set(item) in ({"name"}, {"path"}, {"package", "file"}) and \
+        elif isinstance(item, dict) and set(item) in ({"name"}, {"path"}, {"package", "file"}, {"module"},
+                                                      {"module", "requires"}) and \
                 all(isinstance(v, str) and v for v in item.values()):
-            if "package" in item:
+            if "module" in item:
+                specs.append(BinarySpec("module", item["module"], item.get("requires")))
+            elif "package" in item:
                 specs.append(BinarySpec("package", item["package"], item["file"]))
             else:
                 kind = next(iter(item))
                 specs.append(BinarySpec(kind, item[kind], base_dir=base))
         else:
             raise _fail(path, entry, "binary",
-                        f"{item!r} is not a name, a path, {{name: N}}, {{path: P}} or {{package: PKG, file: F}}")
+                        f"{item!r} is not a name, a path, {{name: N}}, {{path: P}}, {{package: PKG, file: F}} "
+                        "or {module: M, requires: PKG}")
     if not specs:
         raise _fail(path, entry, "binary", "no alternative given")
     return tuple(specs)

@@ -11,4 +11,4 @@
 #SBATCH --partition=short
 #SBATCH --account=proj-42
 set -u
-exec '/opt/py env/bin/python3' -m pomsat task '/scratch/pomsat runs/paper m1' "$((SLURM_ARRAY_TASK_ID + 1001))"
+exec '/opt/py env/bin/python3' -P -m pomsat task '/scratch/pomsat runs/paper m1' "$((SLURM_ARRAY_TASK_ID + 1001))"

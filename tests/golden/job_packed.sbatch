@@ -17,4 +17,4 @@ set -u
 elements=(
   0-2 3-5 6-7,9 10
 )
-exec '/opt/py env/bin/python3' -m pomsat task '/scratch/pomsat runs/paper m1' "${elements[$SLURM_ARRAY_TASK_ID]}"
+exec '/opt/py env/bin/python3' -P -m pomsat task '/scratch/pomsat runs/paper m1' "${elements[$SLURM_ARRAY_TASK_ID]}"

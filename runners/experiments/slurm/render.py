@@ -1,7 +1,7 @@
 """SLURM job arrays as text: rendering sbatch scripts and reading scheduler output (no I/O).
 
 pomsat does not schedule anything on a cluster; it writes ordinary job arrays whose elements each
-run ``python -m pomsat task RUN_DIR INDEX``. Everything here is pure (apart from reading the
+run ``python -P -m pomsat task RUN_DIR INDEX``. Everything here is pure (apart from reading the
 template that ships with the package), so the rendering has a golden-file test and the parsing
 of ``scontrol``/``squeue``/``sbatch`` output is tested on strings. Running those programs is
 :mod:`runners.slurm_io`'s job.
@@ -40,6 +40,7 @@ import jinja2
 
 from pomsat.compiler.errors import UsageError
 from pomsat.compiler.text import one_line
+from pomsat.runners.process.pycommand import python_argv
 
 DEFAULT_MAX_ARRAY_SIZE = 1001
 TEMPLATE = "job.sbatch.j2"
@@ -96,6 +97,15 @@ class SbatchContext:
     def extra_directives(self) -> tuple[str, ...]:
         """The passed-through options as they appear after ``#SBATCH`` (values quoted)."""
         return tuple(_quoted_option(parse_sbatch_arg(text)) for text in self.extra)
+
+    @property
+    def task_command(self) -> str:
+        """``PYTHON -P -m pomsat task``, shell-quoted: never the modules of the folder the job starts in.
+
+        (:func:`~pomsat.runners.process.pycommand.python_argv`; ``python`` is the interpreter that
+        prepared the run, so its version decides between ``-P`` and the 3.10 form.)
+        """
+        return " ".join(shlex.quote(part) for part in python_argv("pomsat", ["task"], python=self.python))
 
     @property
     def array_spec(self) -> str:
