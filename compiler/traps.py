@@ -1,0 +1,475 @@
+"""The pure half of the ``traps`` search: strategy variables, base clauses, product chains, traps.
+
+The ``traps`` engine (docs/encodings.md, "traps"; the loop with the SAT solver is
+:mod:`pomsat.runners.solve.traps`) decides "is there a winning strategy of class C" by
+counterexample-guided search: the SAT solver sees only the strategy's variables, this module turns
+each of its models into a strategy, builds the product chain the strategy induces and either
+accepts it (every reachable pair reaches a target) or returns *traps* — sets of reachable pairs,
+closed under the strategy, with no target — and for each a clause that every strategy keeping the
+trap closed and reachable violates. It exists apart from the CNF encodings because its instance
+grows with the traps it learns, not with k × pairs, and because everything here is plain numpy,
+called in whichever process runs the loop.
+
+Variables (numbered densely from 1, :class:`TrapProblem`):
+
+* ``x[m, z, a]`` (obs controller, only for actions enabled at z) or ``x[m, a]`` (paper
+  controller): action a is in the set played at memory m (and observation z);
+* ``u[m, z', a, m']`` (memory > 1): after a in memory m, on the successor's observation z', the
+  memory may become m';
+* ``used[i]`` (memory >= 3, symmetry breaking): memory state i is some update's target.
+
+The chain is computed on the states reachable over all actions that lie in the almost-sure
+winning region W of the perfect-information MDP (:func:`pomsat.compiler.preprocess.mdp_winning_region`);
+a reachable state outside W (an avoid state, or one from which even a fully informed strategy
+cannot win) is an absorbing losing pair: reaching it loses whatever is played afterwards.
+
+>>> from pomsat.compiler.formats.native import from_dict
+>>> from pomsat.compiler.strategy.classes import StrategyClass
+>>> m = from_dict({"states": ["s", "G", "X"], "actions": ["go", "stop"], "initial": "s", "targets": ["G"],
+...                "avoid": ["X"], "transitions": {"s": {"go": {"s": "1/2", "G": "1/2"}, "stop": {"X": 1}}}})
+>>> p = TrapProblem(m, StrategyClass())
+>>> p.num_vars, p.base_clauses           # x[go], x[stop]; stop at the initial state reaches X
+(2, [[1, 2], [-2]])
+>>> chain = p.chain(p.assignment([1, 2]))  # play both: X is reachable
+>>> chain.wins, [t.clause for t in chain.traps()]
+(False, [[-2]])
+>>> p.chain(p.assignment([1, -2])).wins
+True
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Iterable, Sequence
+
+import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import breadth_first_order, connected_components
+
+from pomsat.compiler.model import Pomdp
+from pomsat.compiler.preprocess import mdp_winning_region, reachable_states
+from pomsat.compiler.strategy.classes import Strategy, StrategyClass
+
+#: kinds of :class:`Trap`
+CLOSED, LOSING_STATE = "closed", "losing-state"
+
+
+@dataclass(frozen=True)
+class Trap:
+    """One refutation of a strategy: the learned ``clause`` and what it rests on.
+
+    ``kind``: ``closed`` (a target-free set of ``size`` pairs closed under the strategy, up to
+    moves into losing states) or ``losing-state`` (a reachable pair whose state lies outside W);
+    ``path``: the length of the path from an initial pair that keeps it reachable; ``pairs``: the
+    pairs (state * memory + m) of the set, for tests and checks.
+    """
+
+    clause: list[int]
+    kind: str
+    size: int
+    path: int
+    pairs: tuple[int, ...]
+
+
+class Chain:
+    """The product chain one strategy (a truth assignment of the strategy variables) induces.
+
+    Nodes are pairs ``s * mu + m`` (and a root ``n * mu`` before the initial pairs); ``wins``:
+    every reachable pair reaches a target pair; :meth:`traps` explains a loss.
+    """
+
+    def __init__(self, problem: "TrapProblem", X: np.ndarray, U: np.ndarray | None) -> None:
+        self.problem, self.X, self.U = problem, X, U
+        p, mu = problem, problem.mu
+        n_nodes = p.num_states * mu
+        root = n_nodes
+        self.root = root
+        src_parts, dst_parts = [], []
+        for m in range(mu):
+            idx = np.flatnonzero(X[m, p.e_zs, p.e_a])
+            if U is None:
+                src_parts.append(p.e_s[idx] * mu + m)
+                dst_parts.append(p.e_t[idx] * mu)
+                continue
+            s_i, t_i, zt_i, a_i = p.e_s[idx], p.e_t[idx], p.e_zt[idx], p.e_a[idx]
+            for m2 in range(mu):
+                on = U[m, zt_i, a_i, m2]
+                src_parts.append(s_i[on] * mu + m)
+                dst_parts.append(t_i[on] * mu + m2)
+        src = np.concatenate(src_parts) if src_parts else np.zeros(0, np.int64)
+        dst = np.concatenate(dst_parts) if dst_parts else np.zeros(0, np.int64)
+        self.src, self.dst = src, dst
+        init = p.initial_pairs
+        size = n_nodes + 1
+        fwd = csr_matrix((np.ones(len(src) + len(init), dtype=np.int8),
+                          (np.concatenate([src, np.full(len(init), root)]), np.concatenate([dst, init]))),
+                         shape=(size, size))
+        order, pred = breadth_first_order(fwd, root, directed=True, return_predecessors=True)
+        self.order, self.pred = order, pred
+        reach = np.zeros(size, dtype=bool)
+        reach[order] = True
+        reach[root] = False
+        tp = p.target_pairs
+        bwd = csr_matrix((np.ones(len(src) + len(tp), dtype=np.int8),
+                          (np.concatenate([dst, np.full(len(tp), root)]), np.concatenate([src, tp]))),
+                         shape=(size, size))
+        good = np.zeros(size, dtype=bool)
+        good[breadth_first_order(bwd, root, directed=True, return_predecessors=False)] = True
+        self.reach = reach
+        self.losing = reach & ~good
+        self.losing[root] = False
+        self.wins = not self.losing.any()
+        self._lists: tuple | None = None
+        self._paths: dict[int, tuple[int, ...]] = {}
+
+    @property
+    def reachable_pairs(self) -> int:
+        return int(self.reach.sum())
+
+    # -- traps ---------------------------------------------------------------------------------
+    def traps(self, max_traps: int = 16) -> list[Trap]:
+        """Up to ``max_traps`` refutations, nearest to the initial pairs first: every reachable
+        losing-state pair, and every bottom SCC of the losing part (losing-state pairs removed).
+        Each clause is falsified by this chain's strategy and by every strategy that keeps the
+        set closed and reachable (docs/encodings.md, "traps")."""
+        if self.wins:
+            return []
+        p, mu = self.problem, self.problem.mu
+        rank = np.full(self.root + 1, np.iinfo(np.int64).max, dtype=np.int64)
+        rank[self.order] = np.arange(len(self.order))
+        lose = np.flatnonzero(self.losing)
+        at_losing_state = p.losing_state[lose // mu]
+        found: list[tuple[int, str, np.ndarray]] = []  # (rank of the entry pair, kind, pairs)
+        for q in lose[at_losing_state]:
+            found.append((int(rank[q]), LOSING_STATE, np.array([q])))
+        inner = lose[~at_losing_state]
+        if len(inner):
+            local = np.full(self.root + 1, -1, dtype=np.int64)
+            local[inner] = np.arange(len(inner))
+            on = (local[self.src] >= 0) & (local[self.dst] >= 0)
+            ls, ld = local[self.src[on]], local[self.dst[on]]
+            graph = csr_matrix((np.ones(len(ls), dtype=np.int8), (ls, ld)), shape=(len(inner), len(inner)))
+            ncomp, comp = connected_components(graph, directed=True, connection="strong")
+            leaves = np.zeros(ncomp, dtype=bool)
+            leaves[comp[ls][comp[ls] != comp[ld]]] = True
+            bottoms = np.flatnonzero(~leaves)
+            members = np.argsort(comp, kind="stable")
+            bounds = np.searchsorted(comp[members], np.arange(ncomp + 1))
+            for c in bottoms:
+                nodes = inner[members[bounds[c]:bounds[c + 1]]]
+                found.append((int(rank[nodes].min()), CLOSED, nodes))
+        found.sort(key=lambda f: (f[0], len(f[2])))
+        out: list[Trap] = []
+        seen: set[tuple[int, ...]] = set()
+        for _, kind, nodes in found:
+            if len(out) >= max_traps:
+                break
+            entry = int(nodes[np.argmin(rank[nodes])])
+            path = self.path_literals(entry)
+            escape = self.escape_literals(nodes) if kind == CLOSED else []
+            clause = sorted(set(escape) | set(path), key=abs)
+            key = tuple(clause)
+            if key in seen:
+                continue
+            seen.add(key)
+            out.append(Trap(clause, kind, len(nodes), self.path_length(entry), tuple(int(x) for x in nodes)))
+        return out
+
+    def path_length(self, node: int) -> int:
+        steps = 0
+        while self.pred[node] != self.root:
+            node = int(self.pred[node])
+            steps += 1
+        return steps
+
+    def path_literals(self, node: int) -> list[int]:
+        """¬x and ¬u of the choices along the BFS tree's (shortest) path from an initial pair.
+
+        Pure Python over lists (a path is short; numpy per step costs more than the step), with
+        the literals of every pair on a path kept for the other traps of this chain."""
+        p, mu = self.problem, self.problem.mu
+        if self._lists is None:
+            self._lists = (self.X.tolist(), self.U.tolist() if self.U is not None else None)
+        Xl, Ul = self._lists
+        e_t, e_a, e_zs, e_zt, eptr = p.lists()
+        x_full, u_id = p.x_list(), p.u_list()
+        pred, root, cache = self.pred, self.root, self._paths
+        walk: list[int] = []
+        while node not in cache:
+            prev = int(pred[node])
+            if prev == root or prev < 0:
+                cache[node] = ()
+                break
+            walk.append(node)
+            node = prev
+        for node in reversed(walk):
+            prev = int(pred[node])
+            (s, m), (t, m2) = divmod(prev, mu), divmod(node, mu)
+            for e in range(eptr[s], eptr[s + 1]):
+                if e_t[e] == t and Xl[m][e_zs[e]][e_a[e]] and (Ul is None or Ul[m][e_zt[e]][e_a[e]][m2]):
+                    break
+            else:  # pragma: no cover - the BFS edge exists, so some played action takes it
+                raise AssertionError("a path step without a played edge")
+            step = (-x_full[m][e_zs[e]][e_a[e]],) if Ul is None else \
+                (-x_full[m][e_zs[e]][e_a[e]], -u_id[m][e_zt[e]][e_a[e]][m2])
+            cache[node] = cache[prev] + step
+        return list(cache[walk[0]] if walk else cache[node])
+
+    def escape_literals(self, nodes: np.ndarray) -> list[int]:
+        """The choices the strategy did not make by which a play could leave ``nodes`` (a closed
+        set) other than into a losing state: unplayed actions with a successor pair outside the
+        set (under some update), unchosen updates of played actions to a pair outside it."""
+        p, mu, X, U = self.problem, self.problem.mu, self.X, self.U
+        inside = np.zeros(self.root + 1, dtype=bool)
+        inside[nodes] = True
+        s, m = nodes // mu, nodes % mu
+        lo, hi = p.eptr[s], p.eptr[s + 1]
+        count = hi - lo
+        if not count.sum():
+            return []
+        which = np.repeat(np.arange(len(nodes)), count)
+        offsets = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
+        e = lo[which] + offsets
+        mm = m[which]
+        a, t, zs, zt = p.e_a[e], p.e_t[e], p.e_zs[e], p.e_zt[e]
+        live = ~p.losing_state[t]
+        played = X[mm, zs, a]
+        outside = np.stack([~inside[t * mu + m2] for m2 in range(mu)], axis=1)  # (edges, mu)
+        lits: list[np.ndarray] = []
+        unplayed = live & ~played & outside.any(axis=1)
+        lits.append(p.x_full[mm[unplayed], zs[unplayed], a[unplayed]])
+        if U is not None:
+            for m2 in range(mu):
+                on = live & played & outside[:, m2] & ~U[mm, zt, a, m2]
+                lits.append(p.u_id[mm[on], zt[on], a[on], m2])
+        else:
+            assert not (live & played & outside[:, 0]).any(), "a trap is not closed under its strategy"
+        out = np.unique(np.concatenate(lits))
+        return [int(v) for v in out if v > 0]
+
+
+class TrapProblem:
+    """The strategy variables of one (model, class), the base clauses, and the static chain data.
+
+    ``base_clauses``: every action key plays a nonempty set of actions (exactly one if
+    deterministic), every update key a nonempty set of memory successors (exactly one if
+    deterministic), symmetry breaking over the memory states m1.. (``symmetry``), and one unit
+    ¬x[m0, O(s), a] per initial state s and action a with a successor outside W.
+    """
+
+    def __init__(self, pomdp: Pomdp, cls: StrategyClass, symmetry: bool = True) -> None:
+        self.pomdp, self.cls, self.mu = pomdp, cls, cls.memory
+        n, nz, na, mu = pomdp.num_states, pomdp.num_obs, pomdp.num_actions, cls.memory
+        self.num_states = n
+        reach = np.array(reachable_states(pomdp), dtype=bool)
+        win = np.array(mdp_winning_region(pomdp, reach.tolist()), dtype=bool)
+        is_target = np.zeros(n, dtype=bool)
+        is_target[list(pomdp.targets)] = True
+        self.is_target = is_target
+        #: reachable non-target states outside W (avoid states among them): absorbing and losing
+        self.losing_state = reach & ~win & ~is_target
+        live = reach & win & ~is_target
+        s_e, a_e, t_e = pomdp.trans.edges()
+        on = live[s_e]
+        self.e_s, self.e_a, self.e_t = s_e[on], a_e[on], t_e[on]
+        obs = np.array(pomdp.obs, dtype=np.int64)
+        self.e_zs, self.e_zt = obs[self.e_s], obs[self.e_t]
+        self.eptr = np.searchsorted(self.e_s, np.arange(n + 1)).astype(np.int64)
+        init = np.array(pomdp.initial_support(), dtype=np.int64)
+        self.initial_pairs = init * mu
+        self.target_pairs = (np.flatnonzero(is_target)[:, None] * mu + np.arange(mu)[None, :]).reshape(-1)
+
+        top = 0
+        obs_enabled = pomdp.obs_enabled()
+        self.x_full = np.zeros((mu, nz, na), dtype=np.int64)
+        self.action_keys: list[tuple[int, int | None, list[int]]] = []
+        if cls.paper_controller:
+            for m in range(mu):
+                ids = list(range(top + 1, top + 1 + na))
+                top += na
+                self.x_full[m, :, :] = np.array(ids)[None, :]
+                self.action_keys.append((m, None, ids))
+        else:
+            live_obs = sorted(set(obs[live].tolist()))
+            for m in range(mu):
+                for z in live_obs:
+                    acts = obs_enabled[z]
+                    if not acts:
+                        continue
+                    ids = list(range(top + 1, top + 1 + len(acts)))
+                    top += len(acts)
+                    self.x_full[m, z, list(acts)] = ids
+                    self.action_keys.append((m, z, ids))
+        self.u_id: np.ndarray | None = None
+        self.update_keys: list[tuple[int, int]] = []
+        if mu > 1:
+            self.u_id = np.zeros((mu, nz, na, mu), dtype=np.int64)
+            if len(self.e_s):
+                keys = np.unique(np.stack([self.e_zt, self.e_a], axis=1), axis=0)
+                self.update_keys = [(int(z), int(a)) for z, a in keys]
+            for m in range(mu):
+                for z, a in self.update_keys:
+                    self.u_id[m, z, a, :] = np.arange(top + 1, top + 1 + mu)
+                    top += mu
+        self.num_strategy_vars = top
+        self.used_id: dict[int, int] = {}
+        if mu >= 3 and symmetry and self.update_keys:
+            for i in range(1, mu - 1):
+                top += 1
+                self.used_id[i] = top
+        self.num_vars = top
+        self._edge_lists: tuple | None = None
+        self._x_list: list | None = None
+        self._u_list: list | None = None
+        self.base_clauses = self._base_clauses()
+
+    def _base_clauses(self) -> list[list[int]]:
+        det = self.cls.deterministic
+        rows: list[list[int]] = []
+
+        def one_of(ids: Sequence[int]) -> None:
+            rows.append(list(ids))
+            if det:
+                rows.extend([-ids[i], -ids[j]] for i in range(len(ids)) for j in range(i + 1, len(ids)))
+
+        for _, _, ids in self.action_keys:
+            one_of(ids)
+        u = self.u_id
+        if u is not None:
+            for m in range(self.mu):
+                for z, a in self.update_keys:
+                    one_of([int(v) for v in u[m, z, a, :]])
+            # m_i may be an update target only if m_{i-1} is one (m1.. are interchangeable: rename
+            # the used ones first; m0 is fixed as the initial memory)
+            for i in range(2, self.mu):
+                if i - 1 not in self.used_id:
+                    break
+                for m in range(self.mu):
+                    for z, a in self.update_keys:
+                        rows.append([-int(u[m, z, a, i]), self.used_id[i - 1]])
+                rows.append([-self.used_id[i - 1]] + [int(u[m, z, a, i - 1]) for m in range(self.mu)
+                                                      for z, a in self.update_keys])
+        # an initial state s (memory m0) playing a with a successor outside W loses at once
+        units = set()
+        for s in self.pomdp.initial_support():
+            lo, hi = int(self.eptr[s]), int(self.eptr[s + 1])
+            bad = self.losing_state[self.e_t[lo:hi]]
+            for e in lo + np.flatnonzero(bad):
+                units.add(-int(self.x_full[0, self.e_zs[e], self.e_a[e]]))
+        rows.extend([lit] for lit in sorted(units, key=abs))
+        if any(self.losing_state[s] for s in self.pomdp.initial_support()):
+            rows.append([])  # an initial state outside W: no strategy of any class
+        return rows
+
+    def lists(self) -> tuple[list[int], list[int], list[int], list[int], list[int]]:
+        """The edge arrays as Python lists (successor, action, observations, state pointers), once."""
+        if self._edge_lists is None:
+            self._edge_lists = (self.e_t.tolist(), self.e_a.tolist(), self.e_zs.tolist(), self.e_zt.tolist(),
+                                self.eptr.tolist())
+        return self._edge_lists
+
+    def x_list(self) -> list:
+        if self._x_list is None:
+            self._x_list = self.x_full.tolist()
+        return self._x_list
+
+    def u_list(self) -> list | None:
+        if self._u_list is None and self.u_id is not None:
+            self._u_list = self.u_id.tolist()
+        return self._u_list
+
+    # -- from a model --------------------------------------------------------------------------
+    def assignment(self, literals: Iterable[int]) -> np.ndarray:
+        """The truth table (index = variable id, 0 unused) of a model's literals."""
+        value = np.zeros(self.num_vars + 1, dtype=bool)
+        lits = np.fromiter((int(v) for v in literals), dtype=np.int64)
+        pos = lits[(lits > 0) & (lits <= self.num_vars)]
+        value[pos] = True
+        return value
+
+    def sigma(self, value: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """The strategy's choices as boolean arrays X[m, z, a] and U[m, z', a, m'] (or None)."""
+        X = value[self.x_full] & (self.x_full > 0)
+        U = None
+        if self.u_id is not None:
+            U = value[self.u_id] & (self.u_id > 0)
+        return X, U
+
+    def chain(self, value: np.ndarray) -> Chain:
+        return Chain(self, *self.sigma(value))
+
+    def strategy(self, value: np.ndarray) -> Strategy:
+        """The :class:`Strategy` of a model (checked by the independent verifier afterwards)."""
+        X, U = self.sigma(value)
+        pomdp, mu = self.pomdp, self.mu
+        actions: dict[tuple[int, int], frozenset[int]] = {}
+        for m, z, _ in self.action_keys:
+            if z is None:
+                aset = frozenset(int(a) for a in np.flatnonzero(X[m, 0, :]))
+                for zz in range(pomdp.num_obs):
+                    actions[(m, zz)] = aset
+            else:
+                actions[(m, z)] = frozenset(int(a) for a in np.flatnonzero(X[m, z, :]))
+        update: dict[tuple[int, int, int], frozenset[int]] = {}
+        if U is not None:
+            for m in range(mu):
+                for z, a in self.update_keys:
+                    nxt = frozenset(int(v) for v in np.flatnonzero(U[m, z, a, :]))
+                    if nxt:
+                        update[(m, z, a)] = nxt
+        return Strategy(self.cls, actions, update, initial_memory=0)
+
+    def strategy_literals(self, strategy: Strategy) -> list[int]:
+        """The literals of the strategy variables that write ``strategy`` (for tests: does a learned
+        clause exclude a winning strategy?). Keys the problem has no variables for are ignored."""
+        lits: list[int] = []
+        for m, z, ids in self.action_keys:
+            if z is None:  # the paper controller: the set of any observation (all are equal)
+                played = next((strategy.act(m, zz) for zz in range(self.pomdp.num_obs) if strategy.act(m, zz)),
+                              frozenset())
+            else:
+                played = strategy.act(m, z)
+            for v in ids:
+                a = int(np.argwhere(self.x_full[m] == v)[0][1])
+                lits.append(v if a in played else -v)
+        if self.u_id is not None:
+            for m in range(self.mu):
+                for z, a in self.update_keys:
+                    nxt = strategy.next_memory(m, z, a)
+                    lits.extend(int(v) if i in nxt else -int(v) for i, v in enumerate(self.u_id[m, z, a, :]))
+        return lits
+
+
+def clauses_satisfied(clauses: Sequence[Sequence[int]], value: np.ndarray) -> int | None:
+    """The index of the first clause ``value`` (a truth table) falsifies, or None.
+
+    >>> clauses_satisfied([[1, -2], [2]], np.array([False, True, True]))
+    >>> clauses_satisfied([[1, -2], [-1]], np.array([False, True, True]))
+    1
+    """
+    if not clauses:
+        return None
+    lens = np.fromiter((len(c) for c in clauses), dtype=np.int64, count=len(clauses))
+    if (lens == 0).any():
+        return int(np.flatnonzero(lens == 0)[0])
+    flat = np.fromiter((lit for c in clauses for lit in c), dtype=np.int64, count=int(lens.sum()))
+    var = np.abs(flat)
+    truth = np.where(var < len(value), value[np.minimum(var, len(value) - 1)], False)
+    sat = np.where(flat > 0, truth, ~truth)
+    starts = np.concatenate([[0], np.cumsum(lens)[:-1]])
+    ok = np.logical_or.reduceat(sat, starts)
+    bad = np.flatnonzero(~ok)
+    return int(bad[0]) if len(bad) else None
+
+
+def dimacs_text(num_vars: int, clauses: Sequence[Sequence[int]], comments: Sequence[str] = ()) -> str:
+    """The clauses as a DIMACS CNF (the final instance a ``traps`` run proved UNSAT, for DRAT).
+
+    >>> print(dimacs_text(2, [[1, -2], []]), end="")
+    p cnf 2 2
+    1 -2 0
+    0
+    """
+    lines = [f"c {c}" for c in comments] + [f"p cnf {num_vars} {len(clauses)}"]
+    lines += [" ".join(map(str, c)) + (" 0" if c else "0") for c in clauses]
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,282 @@
+"""The ``traps`` engine: counterexample-guided search over strategies with an incremental SAT solver.
+
+``--encoding traps`` (docs/encodings.md, "traps") asks an incremental python-sat solver only for the
+strategy's variables; each model is decoded, the product chain it induces is checked
+(:mod:`pomsat.compiler.traps`, pure numpy) and either the strategy wins — it is then decoded into a
+:class:`~pomsat.compiler.strategy.classes.Strategy`, its model checked against every clause given
+to the solver and the strategy run through the independent verifier — or the chain's traps are
+learned as clauses and the solver asked again. UNSAT is complete: no strategy of the class wins.
+There is no k.
+
+API (for the default schedule and the search):
+
+* :func:`traps_search` ``(pomdp, cls, *, deadline=None, stop=None, solver="cadical153", ...)`` ->
+  :class:`TrapsOutcome` runs the loop **in this process**. ``deadline``: a ``time.monotonic()``
+  instant; ``stop``: a callable asked between iterations (and, through the solver's interrupt, every
+  50 ms during a SAT call). Either ends the loop with status ``TIMEOUT``, answer ``unknown``.
+* :func:`traps_in_child` ``(pomdp, cls, limits, workdir, *, cancel=None, ...)`` -> :class:`TrapsOutcome`
+  runs the same loop in a child process under the executor's limits
+  (:func:`~pomsat.runners.process.child.call_in_child`): a time or memory limit, or a ``cancel``,
+  kills it like any solver; the strategy the child reports is verified again here.
+
+:class:`TrapsOutcome` carries ``answer`` (:mod:`pomsat.compiler.result`: ``winning``,
+``no-strategy``, ``unknown``), ``status`` (SAT, UNSAT, TIMEOUT, MEMOUT, ERROR), ``strategy`` (verified),
+``complete``, ``iterations``, ``clauses`` (learned), the figures, and :meth:`TrapsOutcome.as_dict`
+(the ``attempts`` entry of ``pomsat solve --json``).
+
+>>> from pomsat.compiler.formats.native import from_dict
+>>> m = from_dict({"states": ["s", "G", "X"], "actions": ["go", "stop"], "initial": "s", "targets": ["G"],
+...                "avoid": ["X"], "transitions": {"s": {"go": {"s": "1/2", "G": "1/2"}, "stop": {"X": 1}}}})
+>>> out = traps_search(m, StrategyClass())
+>>> out.answer, sorted(m.action_names[a] for a in out.strategy.act(0, m.obs[0]))
+('winning', ['go'])
+"""
+
+from __future__ import annotations
+
+import pickle
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+from pomsat.compiler.errors import UsageError
+from pomsat.compiler.model import Pomdp
+from pomsat.compiler.result import (ANSWER_UNKNOWN, CRASH, ERROR, NO_STRATEGY, SAT, TIMEOUT, UNKNOWN, UNSAT,
+                                    WINNING, status_for_limit)
+from pomsat.compiler.strategy.classes import Strategy, StrategyClass
+from pomsat.compiler.strategy.verify import verify
+from pomsat.runners.process.child import call_in_child
+from pomsat.runners.process.executor import Cancel, Limits
+
+#: the python-sat solver of the loop (measured against glucose4 and minisat22: results/traps/README.md)
+DEFAULT_SOLVER = "cadical153"
+#: traps learned per refuted strategy at most (nearest to the initial pairs first)
+DEFAULT_MAX_TRAPS = 16
+ENGINE = "traps"
+
+
+@dataclass
+class TrapsOutcome:
+    """What one traps search gave (see the module's text)."""
+
+    cls: StrategyClass
+    answer: str = ANSWER_UNKNOWN
+    status: str = UNKNOWN
+    strategy: Strategy | None = None
+    complete: bool = False
+    iterations: int = 0
+    clauses: int = 0  # learned
+    base_clauses: int = 0
+    variables: int = 0
+    reason: str = ""
+    wall_s: float = 0.0
+    cpu_s: float = 0.0
+    sat_s: float = 0.0  # inside the SAT solver
+    chain_s: float = 0.0  # building chains and traps
+    setup_s: float = 0.0
+    solver: str = DEFAULT_SOLVER
+    trap_kinds: dict[str, int] = field(default_factory=dict)
+    #: the final CNF (base and learned clauses) written for a DRAT check, if asked
+    cnf: str | None = None
+    peak_rss_mb: float | None = None
+    containment: str | None = None
+
+    @property
+    def verified(self) -> bool:
+        return self.answer == WINNING
+
+    def as_dict(self) -> dict[str, Any]:
+        """The ``attempts`` entry (engine, iterations, learned clauses, times)."""
+        return {
+            "memory": self.cls.memory, "k": None, "encoding": ENGINE, "engine": ENGINE, "status": self.status,
+            "complete": self.complete, "variables": self.variables, "clauses": self.base_clauses + self.clauses,
+            "base_clauses": self.base_clauses, "learned_clauses": self.clauses, "iterations": self.iterations,
+            "trap_kinds": dict(self.trap_kinds), "solver": self.solver, "gbd_hash": None,
+            "compile_s": round(self.setup_s, 4), "solve_s": round(self.wall_s, 4), "cpu_s": round(self.cpu_s, 4),
+            "sat_s": round(self.sat_s, 4), "chain_s": round(self.chain_s, 4), "peak_rss_mb": self.peak_rss_mb,
+            "containment": self.containment, **({"verified": self.verified} if self.status == SAT else {}),
+            **({"cnf": self.cnf} if self.cnf else {}),
+        }
+
+    def to_json(self, pomdp: Pomdp) -> dict[str, Any]:
+        """Plain JSON data, the strategy by the model's names (what a child sends back)."""
+        out = {k: v for k, v in self.__dict__.items() if k not in ("cls", "strategy")}
+        out["cls"] = self.cls.as_dict()
+        out["strategy"] = self.strategy.to_named(pomdp) if self.strategy is not None else None
+        return out
+
+    @staticmethod
+    def from_json(data: dict[str, Any], pomdp: Pomdp) -> "TrapsOutcome":
+        d = dict(data)
+        cls = StrategyClass.from_dict(d.pop("cls"))
+        named = d.pop("strategy")
+        out = TrapsOutcome(cls, **d)
+        out.strategy = Strategy.from_named(named, pomdp) if named is not None else None
+        return out
+
+
+def _new_solver(name: str) -> Any:
+    try:
+        from pysat.solvers import NoSuchSolverError, Solver
+    except ImportError:
+        raise UsageError("the traps engine needs python-sat (pip install python-sat)") from None
+    try:
+        return Solver(name=name)
+    except NoSuchSolverError:
+        raise UsageError(f"python-sat has no solver {name!r}") from None
+
+
+def traps_search(pomdp: Pomdp, cls: StrategyClass, *, deadline: float | None = None,
+                 stop: Callable[[], bool] | None = None, solver: str = DEFAULT_SOLVER, symmetry: bool = True,
+                 max_traps: int = DEFAULT_MAX_TRAPS, export: str | Path | None = None) -> TrapsOutcome:
+    """Decide "is there a winning strategy of class ``cls``" on ``pomdp`` (in this process).
+
+    ``export``: write the final CNF there (base and learned clauses, DIMACS) when the answer is
+    ``no-strategy``, so that a DRAT proof of its unsatisfiability can be made and checked.
+    """
+    from pomsat.compiler.traps import TrapProblem, clauses_satisfied, dimacs_text  # noqa: PLC0415 - numpy, scipy
+
+    w0, c0 = time.perf_counter(), time.process_time()
+    out = TrapsOutcome(cls, solver=solver)
+
+    def halted() -> bool:
+        return (deadline is not None and time.monotonic() >= deadline) or (stop is not None and stop())
+
+    def finish(answer: str, status: str, reason: str) -> TrapsOutcome:
+        out.answer, out.status, out.reason = answer, status, reason
+        out.complete = answer in (WINNING, NO_STRATEGY)
+        out.wall_s, out.cpu_s = time.perf_counter() - w0, time.process_time() - c0
+        if answer == NO_STRATEGY and export is not None:
+            Path(export).write_text(dimacs_text(problem.num_vars, clauses, [
+                f"pomsat traps: {pomdp.name} {cls.label()}; {len(problem.base_clauses)} base clauses, "
+                f"{out.clauses} learned"]))
+            out.cnf = str(export)
+        return out
+
+    problem = TrapProblem(pomdp, cls, symmetry)
+    clauses: list[list[int]] = [list(c) for c in problem.base_clauses]
+    out.base_clauses, out.variables = len(clauses), problem.num_vars
+    out.setup_s = time.perf_counter() - w0
+    if any(not c for c in clauses):
+        return finish(NO_STRATEGY, UNSAT, "an initial state lies outside the almost-sure winning region of the "
+                                          "perfect-information MDP: no strategy of any class")
+    sat = _new_solver(solver)
+    try:
+        for c in clauses:
+            sat.add_clause(c)
+        while True:
+            if halted():
+                return finish(ANSWER_UNKNOWN, TIMEOUT, f"stopped after {out.iterations} iterations")
+            t = time.perf_counter()
+            found = _solve(sat, halted)
+            out.sat_s += time.perf_counter() - t
+            if found is None:
+                return finish(ANSWER_UNKNOWN, TIMEOUT, f"stopped in the SAT call of iteration {out.iterations + 1}")
+            out.iterations += 1
+            if not found:
+                return finish(NO_STRATEGY, UNSAT, f"no strategy of class {cls.label()}: UNSAT after "
+                                                  f"{out.iterations} iterations, {out.clauses} learned trap clauses")
+            value = problem.assignment(sat.get_model() or [])
+            t = time.perf_counter()
+            chain = problem.chain(value)
+            if chain.wins:
+                out.chain_s += time.perf_counter() - t
+                bad = clauses_satisfied(clauses, value)
+                if bad is not None:
+                    return finish(ANSWER_UNKNOWN, ERROR, f"internal error: the solver's model falsifies clause {bad}")
+                strategy = problem.strategy(value)
+                verdict = verify(pomdp, strategy)
+                if not verdict.ok:
+                    return finish(ANSWER_UNKNOWN, ERROR,
+                                  f"internal error: a strategy the chain accepted failed verification: {verdict.reason}")
+                out.strategy = strategy
+                return finish(WINNING, SAT, verdict.reason)
+            traps = chain.traps(max_traps)
+            out.chain_s += time.perf_counter() - t
+            if not traps:
+                return finish(ANSWER_UNKNOWN, ERROR, "internal error: a losing chain without a trap")
+            for trap in traps:
+                out.trap_kinds[trap.kind] = out.trap_kinds.get(trap.kind, 0) + 1
+                clauses.append(trap.clause)
+                out.clauses += 1
+                sat.add_clause(trap.clause)
+                if not trap.clause:
+                    out.iterations += 0
+                    return finish(NO_STRATEGY, UNSAT, f"no strategy of class {cls.label()}: a trap reachable "
+                                                      f"under every strategy (after {out.iterations} iterations)")
+    finally:
+        sat.delete()
+
+
+def _solve(sat: Any, halted: Callable[[], bool]) -> bool | None:
+    """One SAT call that a stop or deadline interrupts (None then), asked every 50 ms."""
+    done = threading.Event()
+
+    def watch() -> None:
+        while not done.wait(0.05):
+            if halted():
+                sat.interrupt()
+                return
+
+    watcher = threading.Thread(target=watch, daemon=True)
+    watcher.start()
+    try:
+        answer = sat.solve_limited(expect_interrupt=True)
+    finally:
+        done.set()
+        watcher.join()
+    if answer is None:
+        sat.clear_interrupt()
+    return answer
+
+
+# -- in a child, under the executor's limits ------------------------------------------------------
+def run_traps_job(job: str) -> dict[str, Any]:
+    """The child's side: the pickled ``(pomdp, cls, options)`` of ``job``, searched; plain JSON back."""
+    with open(job, "rb") as fh:
+        pomdp, cls, options = pickle.load(fh)
+    return traps_search(pomdp, cls, **options).to_json(pomdp)
+
+
+def traps_in_child(pomdp: Pomdp, cls: StrategyClass, limits: Limits, workdir: Path, *,
+                   cancel: Cancel | None = None, solver: str = DEFAULT_SOLVER, symmetry: bool = True,
+                   max_traps: int = DEFAULT_MAX_TRAPS, export: str | Path | None = None,
+                   name: str | None = None) -> TrapsOutcome:
+    """:func:`traps_search` in a child process under ``limits`` (killed at a limit or a ``cancel``).
+
+    The child stops itself 0.2 s before the wall limit (so its figures come back); a child killed
+    by a limit or a signal gives status TIMEOUT, MEMOUT or CRASH, answer ``unknown``. A strategy
+    it reports is verified again here before the answer counts.
+    """
+    workdir.mkdir(parents=True, exist_ok=True)
+    tag = name or f"traps-{cls.label()}"
+    job_file = workdir / f"{tag}.pkl"
+    options: dict[str, Any] = {"solver": solver, "symmetry": symmetry, "max_traps": max_traps,
+                               "export": str(export) if export is not None else None}
+    if limits.wall_s is not None:
+        options["deadline"] = time.monotonic() + max(0.0, limits.wall_s - 0.2)
+    with open(job_file, "wb") as fh:
+        pickle.dump((pomdp, cls, options), fh)
+    call = call_in_child(run_traps_job, {"job": str(job_file)}, limits, workdir, name=tag, cancel=cancel)
+    job_file.unlink(missing_ok=True)
+    o = call.outcome
+    if call.returned and isinstance(call.value, dict):
+        out = TrapsOutcome.from_json(call.value, pomdp)
+        out.wall_s, out.cpu_s = o.wall_s, o.cpu_s
+        if out.strategy is not None:
+            verdict = verify(pomdp, out.strategy)
+            if not verdict.ok:
+                out.answer, out.status, out.complete = ANSWER_UNKNOWN, ERROR, False
+                out.reason = f"internal error: the child's strategy failed verification: {verdict.reason}"
+    else:
+        out = TrapsOutcome(cls, solver=solver, wall_s=o.wall_s, cpu_s=o.cpu_s)
+        if o.limit is not None:
+            out.status, out.reason = status_for_limit(o.limit), f"the traps child hit its {o.limit} limit"
+        elif o.signal is not None:
+            out.status, out.reason = CRASH, f"the traps child was killed by signal {o.signal}"
+        else:
+            out.status, out.reason = ERROR, call.error or f"the traps child exited with code {o.returncode}"
+    out.peak_rss_mb, out.containment = o.peak_rss_mb, o.containment
+    return out
