@@ -25,7 +25,8 @@ import numpy as np
 from pomsat.compiler import __version__
 from pomsat.compiler.dimacs import ClauseCounter, DimacsWriter
 from pomsat.compiler.errors import Stopped
-from pomsat.compiler.encodings import NO_PREPROCESS, EncodingInfo, make_encoding
+from pomsat.compiler.encodings import NO_PREPROCESS, make_encoding
+from pomsat.compiler.encodings.base import EncodingInfo
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.preprocess import Preprocessed, preprocess
 from pomsat.compiler.strategy.classes import StrategyClass

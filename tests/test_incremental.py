@@ -16,7 +16,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from pomsat.compiler.encodings import make_encoding
+from pomsat.compiler.encodings import ENCODINGS, make_encoding
 from pomsat.compiler.load import load_model
 from pomsat.compiler.preprocess import preprocess
 from pomsat.compiler.result import ERROR, MEMOUT, NO_STRATEGY, SAT, TIMEOUT, UNSAT, WINNING
@@ -64,7 +64,7 @@ def test_layered_layer_order_has_the_same_clauses_and_grows_with_k(pomdp, cls, k
     lasting part at any larger k (same ids), which is what the incremental solver relies on."""
     pre = preprocess(pomdp)
     small = make_encoding("layered", pomdp, cls, pre, k)
-    assert small.grows_with_k
+    assert ENCODINGS["layered"].grows_with_k
     assert Counter(emitted(small, "emit")) == Counter(emitted(small, "emit_permanent", "emit_final"))
     large = make_encoding("layered", pomdp, cls, pre, k + more)
     lasting = emitted(small, "emit_permanent")

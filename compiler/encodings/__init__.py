@@ -1,39 +1,103 @@
 """CNF encodings of "a winning strategy of this class exists" (docs/encodings.md).
 
-``make_encoding(name, ...)`` picks one by name: ``paper`` (the baseline), ``layered``
+Every fact about an encoding lives in its :class:`EncodingSpec` in :data:`ENCODINGS`, and every
+module reads it from there (the command line's ``--encoding`` choices, the suite checker, the k
+schedule, the preprocessing switch, the incremental solver): ``paper`` (the baseline), ``layered``
 (default), ``rank`` (size independent of k, always complete).
+
+The table names each encoder's module and class instead of importing them, so that reading the
+facts costs nothing (the encoders load numpy; ``pomsat --help`` and the belief-support path need
+none of it): :meth:`EncodingSpec.load` imports the class when something is compiled.
+
+Adding an encoding: write ``compiler/encodings/NAME.py`` with a subclass of
+:class:`~pomsat.compiler.encodings.base.Encoding` (``name = "NAME"``, :meth:`emit`), add one
+:class:`EncodingSpec` line to :data:`_SPECS`, and describe it in docs/encodings.md.
+
+>>> [e.name for e in ENCODINGS.values()]
+['layered', 'paper', 'rank']
+>>> ENCODINGS["rank"].needs_k, ENCODINGS["paper"].preprocess, ENCODINGS["layered"].grows_with_k
+(False, False, True)
+>>> sorted(NEEDS_K), sorted(NO_PREPROCESS)
+(['layered', 'paper'], ['paper'])
 """
 
 from __future__ import annotations
 
-from pomsat.compiler.encodings.base import Encoding, EncodingInfo
-from pomsat.compiler.encodings.layered import LayeredEncoding
-from pomsat.compiler.encodings.paper import PaperEncoding
-from pomsat.compiler.encodings.rank import RankEncoding
+import importlib
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
 from pomsat.compiler.errors import UsageError
-from pomsat.compiler.model import Pomdp
-from pomsat.compiler.preprocess import Preprocessed
-from pomsat.compiler.strategy.classes import StrategyClass
 
-ENCODINGS: dict[str, type[Encoding]] = {
-    "layered": LayeredEncoding,
-    "paper": PaperEncoding,
-    "rank": RankEncoding,
-}
+if TYPE_CHECKING:
+    from pomsat.compiler.encodings.base import Encoding
+    from pomsat.compiler.model import Pomdp
+    from pomsat.compiler.preprocess import Preprocessed
+    from pomsat.compiler.strategy.classes import StrategyClass
 
-#: encodings whose size depends on the path-length bound k
-NEEDS_K = frozenset({"layered", "paper"})
-#: encodings that run on the unpreprocessed model
-NO_PREPROCESS = frozenset({"paper"})
+
+@dataclass(frozen=True)
+class EncodingSpec:
+    """One encoding's facts: its name, where its encoder is, and how the search must treat it."""
+
+    name: str
+    #: ``module:Class`` of the encoder, imported by :meth:`load`
+    encoder: str
+    #: the CNF's size depends on the path-length bound k (the search deepens k; without it: one run)
+    needs_k: bool
+    #: compiled from the preprocessed model (False: the paper's baseline runs on the model as read)
+    preprocess: bool = True
+    #: :meth:`~pomsat.compiler.encodings.base.Encoding.emit_permanent` at k is a prefix of the same
+    #: at any larger k (same clauses, order and ids): an incremental solver keeps those clauses
+    #: from one k to the next; otherwise it gets a fresh solver per k
+    grows_with_k: bool = False
+    #: one line for ``--help`` and the docs
+    summary: str = ""
+
+    def load(self) -> type[Encoding]:
+        """The encoder class (its module imported now)."""
+        module, _, name = self.encoder.partition(":")
+        return getattr(importlib.import_module(module), name)  # type: ignore[no-any-return]
+
+
+_SPECS = (
+    EncodingSpec("layered", "pomsat.compiler.encodings.layered:LayeredEncoding", needs_k=True, grows_with_k=True,
+                 summary="witness edges with distance layers up to k (default)"),
+    EncodingSpec("paper", "pomsat.compiler.encodings.paper:PaperEncoding", needs_k=True, preprocess=False,
+                 summary="the paper's encoding, on the unpreprocessed model (the baseline)"),
+    EncodingSpec("rank", "pomsat.compiler.encodings.rank:RankEncoding", needs_k=False,
+                 summary="witness edges with a rank per pair: size independent of k, always complete"),
+)
+
+#: every encoding by name, in the order ``--encoding`` lists them
+ENCODINGS: dict[str, EncodingSpec] = {spec.name: spec for spec in _SPECS}
+#: encodings whose size depends on the path-length bound k (derived from :data:`ENCODINGS`)
+NEEDS_K = frozenset(spec.name for spec in _SPECS if spec.needs_k)
+#: encodings that run on the unpreprocessed model (derived from :data:`ENCODINGS`)
+NO_PREPROCESS = frozenset(spec.name for spec in _SPECS if not spec.preprocess)
+
+
+def encoding_spec(name: str) -> EncodingSpec:
+    """The named encoding's facts; an unknown name is a :class:`UsageError` listing the known ones."""
+    try:
+        return ENCODINGS[name]
+    except KeyError:
+        raise UsageError(f"unknown encoding {name!r} (expected one of: {', '.join(ENCODINGS)})") from None
 
 
 def make_encoding(name: str, pomdp: Pomdp, cls: StrategyClass, pre: Preprocessed, k: int | None,
                   symmetry: bool = True) -> Encoding:
-    try:
-        enc = ENCODINGS[name]
-    except KeyError:
-        raise UsageError(f"unknown encoding {name!r} (expected one of: {', '.join(ENCODINGS)})") from None
-    return enc(pomdp, cls, pre, k, symmetry)
+    """The named encoder, set up for one instance (nothing is emitted yet)."""
+    return encoding_spec(name).load()(pomdp, cls, pre, k, symmetry)
 
 
-__all__ = ["ENCODINGS", "NEEDS_K", "NO_PREPROCESS", "Encoding", "EncodingInfo", "make_encoding"]
+def __getattr__(name: str) -> Any:  # the encoders' shared types, loaded (with numpy) when asked for
+    if name in ("Encoding", "EncodingInfo"):
+        from pomsat.compiler.encodings import base  # noqa: PLC0415
+
+        return getattr(base, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+__all__ = ["ENCODINGS", "NEEDS_K", "NO_PREPROCESS", "Encoding", "EncodingInfo", "EncodingSpec", "encoding_spec",
+           "make_encoding"]

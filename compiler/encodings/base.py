@@ -266,10 +266,9 @@ class Encoding:
     def emit(self, sink: ClauseSink) -> None:
         raise NotImplementedError
 
-    #: True when :meth:`emit_permanent` at k is a prefix of :meth:`emit_permanent` at any larger k
-    #: (same clauses, same order, same variable ids): an incremental solver keeps those clauses
-    #: from one k to the next and swaps only :meth:`emit_final`
-    grows_with_k = False
+    # whether emit_permanent at k is a prefix of emit_permanent at any larger k (an incremental
+    # solver then keeps those clauses and swaps only emit_final) is the encoding's
+    # EncodingSpec.grows_with_k (pomsat.compiler.encodings.ENCODINGS)
 
     def emit_permanent(self, sink: ClauseSink) -> None:
         """The clauses a larger k keeps; with :meth:`emit_final`, the same clauses as :meth:`emit`."""

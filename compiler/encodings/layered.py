@@ -33,8 +33,7 @@ from pomsat.compiler.varpool import Family, VarPool
 
 
 class LayeredEncoding(WitnessEncoding):
-    name = "layered"
-    grows_with_k = True
+    name = "layered"  # grows_with_k in its EncodingSpec (pomsat.compiler.encodings)
 
     def __init__(self, pomdp: Pomdp, cls: StrategyClass, pre: Preprocessed, k: int | None,
                  symmetry: bool = True) -> None:

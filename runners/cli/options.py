@@ -8,12 +8,12 @@ from __future__ import annotations
 import argparse
 import math
 
+from pomsat.compiler.encodings import ENCODINGS
 from pomsat.compiler.errors import UsageError
 from pomsat.compiler.load import load_model
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.strategy.classes import StrategyClass, int_or_auto
 
-ENCODINGS = ("layered", "paper", "rank")
 #: --max-memory of --memory auto when not given
 DEFAULT_MAX_MEMORY = 4
 
@@ -142,7 +142,7 @@ def add_class_options(p: argparse.ArgumentParser, *, auto: str = "the smallest t
     p.add_argument("--deterministic", action="store_true", help="one action per key and one memory successor per update key")
     p.add_argument("--k", default="auto", metavar="N|auto", type=positive_int_or_auto,
                    help="path-length bound of the layered/paper encodings ('auto': deepen until SAT or complete)")
-    p.add_argument("--encoding", choices=ENCODINGS, default=None if strategy_auto else "layered",
+    p.add_argument("--encoding", choices=tuple(ENCODINGS), default=None if strategy_auto else "layered",
                    help="CNF encoding (default layered" + ("; --strategy auto picks its own)" if strategy_auto else ")"))
     p.add_argument("--no-preprocess", dest="preprocess", action="store_false",
                    help="skip reachability / MDP-winning-region / distance preprocessing")
