@@ -43,6 +43,7 @@ import signal
 import subprocess
 import sys
 import threading
+import time
 from contextlib import contextmanager
 from dataclasses import InitVar, dataclass
 from pathlib import Path
@@ -206,6 +207,12 @@ class ProcessOutcome:
     signalled: bool = False
     containment: str = "subreaper"
     output_bytes: int = 0
+    #: why the run has no figures of its supervisor ("the run supervisor was SIGKILLed", ...):
+    #: the supervisor died or stopped answering, pomsat killed the run's whole tree (not retried)
+    supervisor_error: str | None = None
+    #: where the memory figure comes from ("pss": proportional set sizes plus the shared memory
+    #: the run holds; "rss": summed resident sizes, where smaps_rollup is unreadable)
+    memory_source: str = "pss"
 
     def stdout_text(self) -> str:
         return self.stdout_path.read_text(errors="replace")
@@ -245,6 +252,75 @@ _START_SIGNALS = {signal.SIGINT, *STOP_SIGNALS}
 #: another thread (the main thread had it blocked while a supervisor started) does not interrupt
 #: the main thread's read, and Python runs its handler only once that thread runs bytecode again
 _WAKE_MS = 100
+#: a supervisor seen stopped (SIGSTOP, a debugger) this long without a word is killed with its run
+STOPPED_S = 0.5
+#: a supervisor silent this long while not stopped is killed with its run: it writes a line every
+#: 0.2 s, and a busy host may keep a runnable process off the CPU for a second or two
+SILENT_S = 5.0
+
+
+class _NotStarted(Exception):
+    """The spec could not be handed to the supervisor (it exited between runs): nothing ran."""
+
+
+def _proc_stat(pid: int) -> list[bytes] | None:
+    """The fields of ``/proc/PID/stat`` after the command name (state first), None if gone."""
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as f:
+            data = f.read()
+    except OSError:
+        return None
+    return data[data.rindex(b")") + 2:].split()
+
+
+def _signal(pid: int, sig: int) -> None:
+    try:
+        os.kill(pid, sig)
+    except (ProcessLookupError, PermissionError):
+        pass
+
+
+def kill_run_tree(solver: tuple[int, int] | None, members: dict[int, int]) -> int:
+    """Kill what is left of a run whose supervisor is gone; returns how many processes were killed.
+
+    The run is found three ways: the solver's session and process group (it leads both; a pid
+    is never reused while a group or session of that number has a member), the members the
+    supervisor last listed (pid to start time, so a reused pid is left alone), and the children
+    of any process found. Everything found is stopped first (SIGSTOP: a frozen process forks no
+    more and its children keep their parent), the listing repeated until nothing new turns up,
+    and then all of it is SIGKILLed.
+    """
+    if solver is not None:
+        members = {**members, solver[0]: solver[1]}
+    leader = solver[0] if solver is not None else None
+    if leader is not None:
+        fields = _proc_stat(leader)
+        if fields is not None and int(fields[19]) != solver[1]:  # type: ignore[index]
+            leader = None  # the number is another process's now: its session is not the run's
+    found: set[int] = set()
+    for _ in range(100):
+        new = set()
+        for name in os.listdir("/proc"):
+            if not name.isdigit():
+                continue
+            pid = int(name)
+            if pid in found or pid == os.getpid():
+                continue
+            fields = _proc_stat(pid)
+            if fields is None or fields[0] in (b"Z", b"X"):
+                continue
+            ppid, group, session, started = int(fields[1]), int(fields[2]), int(fields[3]), int(fields[19])
+            if (members.get(pid) == started or ppid in found
+                    or (leader is not None and leader in (group, session))):
+                new.add(pid)
+        if not new:
+            break
+        for pid in new:
+            _signal(pid, signal.SIGSTOP)
+        found |= new
+    for pid in found:
+        _signal(pid, signal.SIGKILL)
+    return len(found)
 
 
 def _spec(args: list[str], limits: Limits, soft_signal: int, stdout_path: Path, stderr_path: Path,
@@ -264,6 +340,9 @@ class _Supervisor:
 
     def __init__(self) -> None:
         self.owner = os.getpid()
+        #: (pid, start time) of the current run's solver and of its other members, as last told
+        self.solver: tuple[int, int] | None = None
+        self.members: dict[int, int] = {}
         old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, _START_SIGNALS)
         try:
             self.proc = subprocess.Popen(
@@ -278,30 +357,109 @@ class _Supervisor:
         return self.owner == os.getpid() and self.proc.poll() is None
 
     def run(self, spec: dict[str, Any]) -> dict[str, Any]:
-        """One run: send the spec, wait for the figures ({} if the supervisor died)."""
+        """One run: send the spec, wait for the figures while watching the supervisor.
+
+        Raises :class:`_NotStarted` if the spec cannot be sent. A supervisor that dies, is
+        stopped or falls silent is killed with the run's whole tree, and the figures are then
+        ``{"supervisor_error": why}``: the run is not started again.
+        """
         assert self.proc.stdin is not None and self.proc.stdout is not None
-        self.proc.stdin.write(json.dumps(spec).encode() + b"\n")
-        self.proc.stdin.flush()  # stdin stays open: its end closing tells that pomsat died
-        ready = select.poll()
-        ready.register(self.proc.stdout, select.POLLIN | select.POLLHUP)
-        while not ready.poll(_WAKE_MS):
-            pass  # back in Python between polls: a pending Ctrl-C or SIGTERM handler runs here
-        line = self.proc.stdout.readline()
+        self.solver = None
+        self.members = {}
         try:
-            figures = json.loads(line) if line else {}
-        except json.JSONDecodeError:
-            figures = {}
-        return figures if isinstance(figures, dict) else {}
+            self.proc.stdin.write(json.dumps(spec).encode() + b"\n")
+            self.proc.stdin.flush()  # stdin stays open: its end closing tells that pomsat died
+        except BrokenPipeError:
+            raise _NotStarted() from None
+        fd = self.proc.stdout.fileno()
+        ready = select.poll()
+        ready.register(fd, select.POLLIN | select.POLLHUP)
+        pending = b""
+        heard = time.monotonic()
+        wall = spec.get("wall_s")
+        overrun = None if wall is None else heard + wall + float(spec.get("grace_s") or 0) + 60
+        while True:
+            # back in Python between polls: a pending Ctrl-C or SIGTERM handler runs here
+            if ready.poll(_WAKE_MS):
+                chunk = os.read(fd, 1 << 16)
+                if not chunk:
+                    return self._lost(self._death())
+                heard = time.monotonic()
+                pending += chunk
+                while b"\n" in pending:
+                    line, pending = pending.split(b"\n", 1)
+                    if line.startswith(b"{"):
+                        try:
+                            figures = json.loads(line)
+                        except json.JSONDecodeError:
+                            return self._lost("the run supervisor wrote unreadable figures")
+                        return figures if isinstance(figures, dict) else {}
+                    self._note(line)
+                continue
+            now = time.monotonic()
+            fields = _proc_stat(self.proc.pid)
+            state = fields[0] if fields is not None else b"X"
+            if state in (b"T", b"t") and now - heard >= STOPPED_S:
+                return self._lost(f"the run supervisor was stopped (state {state.decode()}) for "
+                                  f"{now - heard:.1f} s")
+            if now - heard >= SILENT_S:
+                return self._lost(f"the run supervisor said nothing for {now - heard:.1f} s")
+            if overrun is not None and now > overrun:
+                return self._lost(f"the run supervisor let the run pass its wall limit of {wall:g} s by 60 s")
+
+    def _note(self, line: bytes) -> None:
+        """Keep what a supervisor's line says about the run (its solver, its members)."""
+        kind, _, rest = line.partition(b" ")
+        try:
+            pairs = [tuple(int(x) for x in item.split(b":")) for item in rest.split()]
+        except ValueError:
+            return
+        if kind == b"s" and pairs:
+            self.solver = (pairs[0][0], pairs[0][1])
+        elif kind == b"m":
+            self.members = {pid: start for pid, start in pairs}
+
+    def _death(self) -> str:
+        try:
+            code = self.proc.wait(timeout=2)
+        except subprocess.TimeoutExpired:
+            return "the run supervisor closed its pipe"
+        if code < 0:
+            try:
+                return f"the run supervisor was killed by {signal.Signals(-code).name}"
+            except ValueError:
+                return f"the run supervisor was killed by signal {-code}"
+        return f"the run supervisor exited with status {code} before it reported"
+
+    def _lost(self, why: str) -> dict[str, Any]:
+        """Kill the supervisor and whatever is left of its run; the figures say why."""
+        self.kill()
+        killed = kill_run_tree(self.solver, self.members)
+        figures: dict[str, Any] = {"supervisor_error": why, "tree_killed": killed}
+        if self.solver is not None:
+            figures["pid"] = self.solver[0]
+        return figures
+
+    def kill(self) -> None:
+        """SIGKILL the supervisor and reap it (the solver's death signal takes the solver along)."""
+        if self.proc.poll() is None:
+            self.proc.kill()
+        try:
+            self.proc.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            pass
 
     def stop(self) -> None:
-        """Ask it to kill its run (SIGTERM) and wait until it has; SIGKILL it if it is stuck."""
+        """Ask it to kill its run (SIGTERM, and SIGCONT if it was stopped) and wait until it has;
+        SIGKILL it and its run's tree if it has not within 3 s."""
         if self.proc.poll() is None:
             self.proc.send_signal(signal.SIGTERM)
+            self.proc.send_signal(signal.SIGCONT)
             try:
-                self.proc.wait(timeout=15)
+                self.proc.wait(timeout=3)
             except subprocess.TimeoutExpired:
-                self.proc.kill()  # the solver's own PDEATHSIG still takes the solver along
-                self.proc.wait()
+                self.kill()
+        kill_run_tree(getattr(self, "solver", None), getattr(self, "members", {}))
         self.close()
 
     def close(self) -> None:
@@ -359,8 +517,8 @@ def _cancellable(spec: dict[str, Any], cancel: Cancel) -> dict[str, Any]:
     cancel._attach(supervisor)
     try:
         figures = supervisor.run(spec)
-    except BrokenPipeError:
-        figures = {}
+    except _NotStarted:
+        figures = {"internal_error": "the run supervisor exited before it took the run"}
     except BaseException:
         supervisor.stop()
         raise
@@ -386,8 +544,13 @@ def _supervised(spec: dict[str, Any]) -> dict[str, Any]:
                 supervisor = _Supervisor()
             try:
                 figures = supervisor.run(spec)
-            except BrokenPipeError:
-                figures = {}  # it died between two runs (its starting thread ended): start anew
+            except _NotStarted:  # it exited between two runs (its starting thread ended): nothing
+                supervisor.close()  # ran, so a new supervisor may take the run once
+                if shared:
+                    _shared = None
+                if attempt == 2:
+                    return {"internal_error": "the run supervisor exited before it took the run"}
+                continue
             except BaseException:
                 supervisor.stop()
                 if shared:
@@ -395,11 +558,10 @@ def _supervised(spec: dict[str, Any]) -> dict[str, Any]:
                 raise
             if not shared:
                 supervisor.close()
-            if figures or attempt == 2:
-                return figures
-            if shared:
-                _shared.close()
+            elif "supervisor_error" in figures:
+                supervisor.close()
                 _shared = None
+            return figures  # a run whose supervisor died is reported so, never run again
         return {}
     finally:
         if shared:
@@ -429,11 +591,18 @@ def execute(argv: Sequence[str | os.PathLike[str]], limits: Limits, workdir: Pat
     stdout_path = workdir / f"{name}.out"
     stderr_path = workdir / f"{name}.err"
     spec = _spec(args, limits, soft_signal, stdout_path, stderr_path, env)
+    started = time.monotonic()
     with _sigterm_raises():
         figures = _supervised(spec) if cancel is None else _cancellable(spec, cancel)
     if "exec_error" in figures:
         number, text, filename = figures["exec_error"]
         raise OSError(number, text, filename)
+    if "supervisor_error" in figures:
+        return ProcessOutcome(
+            argv=args, returncode=-signal.SIGKILL, signal=signal.SIGKILL, wall_s=time.monotonic() - started,
+            cpu_s=0.0, peak_rss_mb=0.0, limit=None, stdout_path=stdout_path, stderr_path=stderr_path,
+            signalled=True, containment="subreaper", output_bytes=0,
+            supervisor_error=str(figures["supervisor_error"]))
     if "returncode" not in figures:
         detail = figures.get("internal_error") or "it exited without a report"
         raise RuntimeError(f"the run supervisor of {args[0]} failed: {detail}")
@@ -443,4 +612,5 @@ def execute(argv: Sequence[str | os.PathLike[str]], limits: Limits, workdir: Pat
         wall_s=float(figures["wall_s"]), cpu_s=float(figures["cpu_s"]),
         peak_rss_mb=figures["peak_rss_bytes"] / MB, limit=figures["limit"],
         stdout_path=stdout_path, stderr_path=stderr_path, signalled=bool(figures["signalled"]),
-        containment=str(figures["containment"]), output_bytes=int(figures["output_bytes"]))
+        containment=str(figures["containment"]), output_bytes=int(figures["output_bytes"]),
+        memory_source=str(figures.get("memory_source", "rss")))

@@ -69,6 +69,17 @@ APPROACH_SHARE = 0.25
 #: thousands of processes a scan costs milliseconds); the samples between them place only the
 #: processes that are new since the last listing
 SCAN_SHARE = 0.01
+#: seconds between two signs of life to pomsat while a run is under way (pomsat kills a
+#: supervisor that is stopped, or silent for much longer, and the run's whole tree with it)
+HEARTBEAT_S = 0.2
+#: the most members one line to pomsat names (pomsat also finds the run by its session)
+MAX_LISTED = 2048
+#: reading every member's ``smaps_rollup`` (its proportional set size: a page shared by n
+#: processes counts 1/n in each; the kernel walks the page tables, ~1 ms per GB mapped) and its
+#: open files (shared memory held through a file descriptor) must not cost more CPU time than
+#: this share of the time between two such reads; between them a member's figure is its RSS
+#: times the ratio the last read found, and a figure over the limit is always read afresh
+DEEP_SHARE = 0.03
 _CLOCK_TICKS = os.sysconf("SC_CLK_TCK")
 _PAGE = resource.getpagesize()
 _STOP_SIGNALS = (signal.SIGTERM, signal.SIGHUP, signal.SIGINT)
@@ -87,8 +98,12 @@ def prctl(option: int, value: int) -> bool:
                        ctypes.c_ulong(0)) == 0
 
 
-def _stat(pid: int) -> tuple[int, float, int, str] | None:
-    """(parent pid, CPU seconds of the process and its reaped children, RSS bytes, state)."""
+Info = tuple[int, float, int, str, int]
+
+
+def _stat(pid: int) -> Info | None:
+    """(parent pid, CPU seconds of the process and its reaped children, RSS bytes, state, start
+    time in clock ticks since boot)."""
     try:
         with open(f"/proc/{pid}/stat", "rb") as f:
             data = f.read()
@@ -98,7 +113,7 @@ def _stat(pid: int) -> tuple[int, float, int, str] | None:
     # after "pid (comm)": state ppid pgrp session tty tpgid flags minflt cminflt majflt cmajflt
     # utime stime cutime cstime priority nice threads itrealvalue starttime vsize rss
     cpu = sum(int(x) for x in fields[11:15]) / _CLOCK_TICKS
-    return int(fields[1]), cpu, int(fields[21]) * _PAGE, fields[0].decode()
+    return int(fields[1]), cpu, int(fields[21]) * _PAGE, fields[0].decode(), int(fields[19])
 
 
 def _high_water(pid: int) -> int:
@@ -113,26 +128,104 @@ def _high_water(pid: int) -> int:
     return 0
 
 
+def _rollup(pid: int) -> tuple[int, int] | None:
+    """(Pss, Pss_Shmem) of a process in bytes from ``/proc/PID/smaps_rollup``; None if unreadable."""
+    pss = shmem = 0
+    try:
+        with open(f"/proc/{pid}/smaps_rollup", "rb") as f:
+            for line in f:
+                if line.startswith(b"Pss:"):
+                    pss = int(line.split()[1]) * 1024
+                elif line.startswith(b"Pss_Shmem:"):
+                    shmem = int(line.split()[1]) * 1024
+                    break
+    except (OSError, ValueError, IndexError):
+        return None
+    return pss, shmem
+
+
+def _tmpfs_mounts() -> tuple[str, ...]:
+    """Where tmpfs (memory-backed) file systems are mounted, each with a trailing slash."""
+    found = []
+    try:
+        with open("/proc/self/mounts", "rb") as f:
+            for line in f:
+                parts = line.split()
+                if len(parts) > 2 and parts[2] == b"tmpfs":
+                    found.append(parts[1].decode(errors="replace").rstrip("/") + "/")
+    except OSError:
+        pass
+    return tuple(found)
+
+
+_TMPFS = _tmpfs_mounts()
+
+
+def shared_held(pids: "set[int] | dict[int, Any]") -> int:
+    """Bytes of shared memory the processes hold that no RSS shows: memfds and tmpfs files open
+    in them (each file once, its allocated size) and System V segments they created or attached
+    last (their resident size).
+
+    >>> fd = os.memfd_create("doctest"); os.write(fd, b"x" * 65536)
+    65536
+    >>> shared_held({os.getpid()}) >= 65536
+    True
+    >>> os.close(fd)
+    """
+    seen: set[tuple[int, int]] = set()
+    total = 0
+    for pid in pids:
+        try:
+            names = os.listdir(f"/proc/{pid}/fd")
+        except OSError:
+            continue
+        for name in names:
+            path = f"/proc/{pid}/fd/{name}"
+            try:
+                target = os.readlink(path)
+            except OSError:
+                continue
+            if target.startswith("/memfd:") or (target.startswith(_TMPFS) and _TMPFS):
+                try:
+                    st = os.stat(path)
+                except OSError:
+                    continue
+                key = (st.st_dev, st.st_ino)
+                if key not in seen:
+                    seen.add(key)
+                    total += st.st_blocks * 512
+    try:
+        with open("/proc/sysvipc/shm", "rb") as f:
+            next(f, None)
+            for line in f:
+                fields = line.split()
+                if len(fields) >= 15 and (int(fields[4]) in pids or int(fields[5]) in pids):
+                    total += int(fields[14])
+    except (OSError, ValueError):
+        pass
+    return total
+
+
 def _listed() -> set[int]:
     """The pids ``/proc`` lists now (one directory read)."""
     return {int(name) for name in os.listdir("/proc") if name.isdigit()}
 
 
-def descendants(root: int, listed: set[int] | None = None) -> dict[int, tuple[int, float, int, str]]:
+def descendants(root: int, listed: set[int] | None = None) -> dict[int, Info]:
     """Every process whose parent chain reaches ``root`` (not ``root`` itself), with its stat;
     ``listed``: the pids of a listing of ``/proc`` already made (default: list it now).
 
     >>> descendants(os.getpid()) == {} or isinstance(descendants(os.getpid()), dict)
     True
     """
-    table: dict[int, tuple[int, float, int, str]] = {}
+    table: dict[int, Info] = {}
     children: dict[int, list[int]] = {}
     for pid in _listed() if listed is None else listed:
         info = _stat(pid)
         if info is not None:
             table[pid] = info
             children.setdefault(info[0], []).append(pid)
-    found: dict[int, tuple[int, float, int, str]] = {}
+    found: dict[int, Info] = {}
     stack = [root]
     while stack:
         for pid in children.get(stack.pop(), ()):
@@ -161,10 +254,10 @@ class Tree:
 
     def __init__(self, root: int) -> None:
         self.root = root
-        self.members: dict[int, tuple[int, float, int, str]] = {}
+        self.members: dict[int, Info] = {}
         self.outside: set[int] = set()
 
-    def update(self, full: bool = False) -> dict[int, tuple[int, float, int, str]]:
+    def update(self, full: bool = False) -> dict[int, Info]:
         """Every live process whose parent chain reaches the root (not the root), with its stat."""
         listed = _listed()
         if full:
@@ -172,12 +265,12 @@ class Tree:
             self.outside = listed - self.members.keys() - {self.root}
             return self.members
         self.outside &= listed
-        members: dict[int, tuple[int, float, int, str]] = {}
+        members: dict[int, Info] = {}
         for pid in self.members.keys() & listed:
             info = _stat(pid)
             if info is not None:
                 members[pid] = info
-        unplaced: dict[int, tuple[int, float, int, str]] = {}
+        unplaced: dict[int, Info] = {}
         for pid in listed - self.outside - members.keys() - {self.root}:
             info = _stat(pid)
             if info is not None:
@@ -194,6 +287,58 @@ class Tree:
         return members
 
 
+class Link:
+    """The supervisor's lines to pomsat on its stdout: ``.`` (alive), ``s PID:START`` (the
+    solver), ``m PID:START ...`` (the run's other members, when they change), and last the
+    figures (one JSON object). Only the figures may block: pomsat reads all the time while a run
+    is under way, and a line that finds the pipe full is dropped (the next one says the same)."""
+
+    def __init__(self, fd: int | None) -> None:
+        self.fd = fd
+        self.last = 0.0
+        self.listed: frozenset[int] = frozenset()
+        if fd is not None:
+            os.set_blocking(fd, False)
+
+    def _send(self, line: bytes) -> None:
+        if self.fd is None:
+            return
+        try:
+            os.write(self.fd, line)
+        except BlockingIOError:
+            pass
+
+    def beat(self, now: float) -> None:
+        if now - self.last >= HEARTBEAT_S:
+            self._send(b".\n")
+            self.last = now
+
+    def solver(self, pid: int) -> None:
+        info = _stat(pid)
+        self._send(f"s {pid}:{info[4] if info else 0}\n".encode())
+
+    def members(self, members: dict[int, Info], now: float) -> None:
+        listed = frozenset(members)
+        if listed != self.listed:
+            self.listed = listed
+            named = sorted(members)[:MAX_LISTED]
+            self._send(("m " + " ".join(f"{pid}:{members[pid][4]}" for pid in named) + "\n").encode())
+            self.last = now
+
+    def figures(self, figures: dict[str, Any]) -> None:
+        """The run's figures; blocks until they are written (OSError if pomsat is gone)."""
+        if self.fd is None:
+            return
+        data = (json.dumps(figures) + "\n").encode()
+        poller = select.poll()
+        poller.register(self.fd, select.POLLOUT)
+        while data:
+            try:
+                data = data[os.write(self.fd, data):]
+            except BlockingIOError:
+                poller.poll(1000)
+
+
 def _own_rss() -> int:
     with open("/proc/self/statm", "rb") as f:
         return int(f.read().split()[1]) * _PAGE
@@ -204,35 +349,78 @@ def _open_output(path: str) -> int:
     return os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644)
 
 
-def _start(spec: dict[str, Any], out: int, err: int) -> int:
-    """Start the solver in a new session; raises OSError if it cannot be executed.
+def _child_setup(spec: dict[str, Any], out: int, err: int, null: int, supervisor: int, report: int) -> None:
+    """In the forked child, before ``exec``: the death signal, a new session, limits, the files.
 
-    ``posix_spawn`` (a vfork and exec, no Python in the child) keeps the start as cheap as a bare
-    ``subprocess.run``. The child's resource limits are inherited, so the supervisor lowers its
-    own soft limits for the spawn and raises them back afterwards (its own memory is far below).
+    ``PR_SET_PDEATHSIG(SIGKILL)`` makes the kernel kill the solver the moment its parent, this
+    supervisor, dies by any means (SIGKILL included; a solver that kills its own supervisor
+    kills itself with it). It survives ``exec``. Never returns: exec, or ``_exit(127)`` after
+    writing the errno to ``report``.
     """
-    argv = spec["argv"]
-    env = spec.get("env")
-    address_space = spec.get("as_bytes")
-    saved = {res: resource.getrlimit(res) for res in (resource.RLIMIT_CORE, resource.RLIMIT_AS)}
-    null = os.open(os.devnull, os.O_RDONLY | os.O_CLOEXEC)
     try:
-        resource.setrlimit(resource.RLIMIT_CORE, (0, saved[resource.RLIMIT_CORE][1]))
-        if address_space is not None:
-            hard = saved[resource.RLIMIT_AS][1]
-            if hard != resource.RLIM_INFINITY:
-                address_space = min(address_space, hard)
-            resource.setrlimit(resource.RLIMIT_AS, (address_space, hard))
-        actions = [(os.POSIX_SPAWN_DUP2, null, 0), (os.POSIX_SPAWN_DUP2, out, 1),
-                   (os.POSIX_SPAWN_DUP2, err, 2)]
-        everything = set(range(1, signal.NSIG)) - {signal.SIGKILL, signal.SIGSTOP}
-        spawn = os.posix_spawnp if os.sep not in argv[0] else os.posix_spawn
-        return spawn(argv[0], argv, os.environ if env is None else env, file_actions=actions,
-                     setsid=True, setsigmask=(), setsigdef=everything)
+        for sig in range(1, signal.NSIG):  # the solver starts with default dispositions and no mask
+            if sig not in (signal.SIGKILL, signal.SIGSTOP):
+                try:
+                    signal.signal(sig, signal.SIG_DFL)
+                except (OSError, ValueError):
+                    pass
+        signal.pthread_sigmask(signal.SIG_SETMASK, ())
+        prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+        if os.getppid() != supervisor:  # the supervisor died before the request took effect
+            os._exit(127)
+        os.setsid()
+        resource.setrlimit(resource.RLIMIT_CORE, (0, resource.getrlimit(resource.RLIMIT_CORE)[1]))
+        for res, value in ((resource.RLIMIT_AS, spec.get("as_bytes")), (resource.RLIMIT_FSIZE, spec.get("fsize_bytes"))):
+            if value is not None:
+                hard = resource.getrlimit(res)[1]
+                value = int(value if hard == resource.RLIM_INFINITY else min(value, hard))
+                resource.setrlimit(res, (value, hard))
+        os.dup2(null, 0)
+        os.dup2(out, 1)
+        os.dup2(err, 2)
+        argv = spec["argv"]
+        env = spec.get("env")
+        os.execvpe(argv[0], argv, dict(os.environ) if env is None else env)
+    except OSError as exc:
+        try:
+            os.write(report, json.dumps([exc.errno, exc.strerror, exc.filename]).encode())
+        except OSError:
+            pass
+    except BaseException:  # noqa: BLE001 - the child must never return into the supervisor
+        pass
+    os._exit(127)
+
+
+def _start(spec: dict[str, Any], out: int, err: int) -> int:
+    """Start the solver in a new session, with a death signal; raises OSError if it cannot be executed.
+
+    A fork of this small process and an exec (about a millisecond): unlike ``posix_spawn``, the
+    child can ask for ``PR_SET_PDEATHSIG`` before it execs, so the solver never outlives its
+    supervisor. The exec's failure comes back through a close-on-exec pipe.
+    """
+    null = os.open(os.devnull, os.O_RDONLY | os.O_CLOEXEC)
+    report_r, report_w = os.pipe()
+    me = os.getpid()
+    try:
+        pid = os.fork()
+        if pid == 0:
+            os.close(report_r)
+            _child_setup(spec, out, err, null, me, report_w)
+        os.close(report_w)
+        chunks = []
+        while True:
+            chunk = os.read(report_r, 4096)
+            if not chunk:
+                break
+            chunks.append(chunk)
     finally:
         os.close(null)
-        for res, value in saved.items():
-            resource.setrlimit(res, value)
+        os.close(report_r)
+    if chunks:  # the exec failed: the child has exited
+        os.waitpid(pid, 0)
+        number, text, filename = json.loads(b"".join(chunks))
+        raise OSError(number, text, filename)
+    return pid
 
 
 class Run:
@@ -269,6 +457,13 @@ class Run:
         self.last_rates = (0.0, 0.0)  # their growth in bytes per second since the sample before
         self.out_fds: list[int] = []
         self.output_size = 0
+        self.link = Link(None)
+        #: "pss" (proportional set sizes and held shared memory) or "rss" (smaps_rollup unreadable)
+        self.memory_source = "pss" if _rollup(os.getpid()) is not None else "rss"
+        self.ratios: dict[int, tuple[int, float]] = {}  # pid -> (start time, PSS / RSS at the last read)
+        self.shared = 0  # shared memory held, at the last read
+        self.last_deep = float("-inf")
+        self.deep_every = 0.0
 
     # -- measuring -----------------------------------------------------------------------------
     def _reaped_cpu(self) -> float:
@@ -277,10 +472,12 @@ class Run:
 
     def sample(self, now: float, full: bool) -> None:
         """Measure the run; ``full`` lists its processes (else the solver alone, at the start)."""
+        counted = True  # the figure is a measurement (not the estimate between two PSS reads)
         if full:
             scan = now - self.last_scan >= self.scan_every
             t0 = time.process_time()  # CPU time: a scan preempted on a busy host costs nothing more
             members = self.tree.update(full=scan)
+            self.link.members(members, now)
             if scan:
                 self.scan_every = max(SAMPLE_STEPS[-1], (time.process_time() - t0) / SCAN_SHARE)
                 self.last_scan = now
@@ -289,16 +486,24 @@ class Run:
             for pid, info in members.items():
                 live += info[1]
                 if info[3] != "Z":
-                    rss += info[2]
+                    ratio = self.ratios.get(pid)
+                    rss += int(info[2] * ratio[1]) if ratio is not None and ratio[0] == info[4] else info[2]
                     self.peak_hwm = max(self.peak_hwm, _high_water(pid))
             self.cpu = max(self.cpu, live + self._reaped_cpu())
+            if self.memory_source == "pss":
+                rss += self.shared
+                over = self.mem_bytes is not None and rss > self.mem_bytes
+                counted = over or now - self.last_deep >= self.deep_every
+                if counted:
+                    rss = self.deep(members, now)
         else:  # the first milliseconds: the solver alone, cheaply
             rss = 0
             info = _stat(self.pid) if self.solver_status is None else None
             if info is not None and info[3] != "Z":
                 rss = info[2]
                 self.peak_hwm = max(self.peak_hwm, _high_water(self.pid))
-        self.peak_rss = max(self.peak_rss, rss)
+        if counted:
+            self.peak_rss = max(self.peak_rss, rss)
         self.output_size = 0
         for fd in self.out_fds:
             try:
@@ -306,6 +511,31 @@ class Run:
             except OSError:
                 pass
         self.last_rates = self._rates(now, rss)
+
+    def deep(self, members: dict[int, Info], now: float) -> int:
+        """The run's memory as the kernel counts it: every member's proportional set size (its
+        shared memory pages apart) plus the shared memory the run holds, the larger of what its
+        mappings show (``Pss_Shmem``) and what its open memfds, tmpfs files and System V segments
+        hold. Updates the members' PSS / RSS ratios and when the next such read may be made."""
+        t0 = time.process_time()
+        total = mapped_shared = 0
+        ratios: dict[int, tuple[int, float]] = {}
+        for pid, info in members.items():
+            if info[3] == "Z":
+                continue
+            roll = _rollup(pid)
+            if roll is None:  # gone meanwhile, or unreadable: its RSS, an upper bound
+                total += info[2]
+                continue
+            pss, shmem = roll
+            total += pss - shmem
+            mapped_shared += shmem
+            ratios[pid] = (info[4], (pss - shmem) / info[2] if info[2] else 1.0)
+        self.ratios = ratios
+        self.shared = max(mapped_shared, shared_held(members))
+        self.last_deep = now
+        self.deep_every = (time.process_time() - t0) / DEEP_SHARE
+        return total + self.shared
 
     def _rates(self, now: float, rss: int) -> tuple[float, float]:
         """Bytes per second at which the summed RSS and the output grew since the last sample."""
@@ -369,6 +599,7 @@ class Run:
             self.reap()
             if not members or time.monotonic() > give_up:
                 return
+            self.link.beat(time.monotonic())
             time.sleep(0.001)
 
     def fire(self, which: str, now: float) -> None:
@@ -412,6 +643,7 @@ class Run:
             self.pid = _start(self.spec, out, err)
         except OSError as exc:
             return {"exec_error": [exc.errno, exc.strerror, exc.filename]}
+        self.link.solver(self.pid)
         poller = select.poll()
         try:
             pidfd: int | None = os.pidfd_open(self.pid)
@@ -431,7 +663,8 @@ class Run:
             self.check(now, start)
             if self.solver_status is not None:
                 break
-            wake = next_sample
+            self.link.beat(now)
+            wake = min(next_sample, self.link.last + HEARTBEAT_S)
             if self.wall_s is not None and self.limit is None:
                 wake = min(wake, start + self.wall_s)
             if self.kill_at is not None:
@@ -475,7 +708,7 @@ class Run:
         return {"pid": self.pid, "returncode": returncode, "wall_s": wall, "cpu_s": cpu,
                 "peak_rss_bytes": peak, "limit": limit, "signalled": self.signalled,
                 "containment": "subreaper" if self.subreaper else "process-group",
-                "output_bytes": self.output_size, "stopped": self.stop}
+                "output_bytes": self.output_size, "stopped": self.stop, "memory_source": self.memory_source}
 
     def sample_output(self) -> None:
         self.output_size = 0
@@ -534,6 +767,7 @@ def main() -> int:
     # pomsat blocks SIGINT / SIGTERM while it starts this process; handlers are in place now
     signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)
     subreaper = prctl(PR_SET_CHILD_SUBREAPER, 1)
+    link = Link(1)
     checked_parent = False
     while True:
         spec = _read_spec(0, wake_r, signals)
@@ -545,6 +779,7 @@ def main() -> int:
                 return 1  # pomsat is gone already
             checked_parent = True
         run = Run(spec, subreaper)
+        run.link = link
         signals.run = run
         try:
             figures = run.run(0, wake_r)
@@ -554,7 +789,7 @@ def main() -> int:
             figures = {"internal_error": traceback.format_exc()}
         signals.run = None
         try:
-            os.write(1, (json.dumps(figures) + "\n").encode())
+            link.figures(figures)
         except OSError:
             return 1  # pomsat is gone
         if run.stop is not None or signals.early is not None:

@@ -51,6 +51,8 @@ class SolverResult:
     model_checked: bool = False
     limits: dict[str, float | None] = field(default_factory=dict)
     containment: str = ""
+    #: where ``peak_rss_mb`` comes from (the executor's ``memory_source``: "pss" or "rss")
+    memory_source: str = ""
     #: the model's literals (a numpy int64 array), SAT only
     assignment: Any = field(default=None, repr=False)
 
@@ -194,6 +196,13 @@ def run_solver(entry: SolverEntry, cnf_path: str | os.PathLike[str], limits: Lim
     started = _clock()
     outcome = execute(argv, with_model_room(limits, _header_vars(cnf)), work, soft_signal=entry.soft_signal,
                       name="solver", cancel=cancel)
+    if outcome.supervisor_error is not None:  # the run's tree was killed; its output is not read
+        return SolverResult(status=ERROR, solver=entry.name, version=version, argv=argv, wall_s=outcome.wall_s,
+                            cpu_s=outcome.cpu_s, peak_rss_mb=outcome.peak_rss_mb, returncode=outcome.returncode,
+                            signal=outcome.signal, limits=limits.as_dict(), containment=outcome.containment,
+                            memory_source=outcome.memory_source,
+                            message=f"supervisor died: {outcome.supervisor_error}; pomsat killed the run's "
+                                    "processes (the run is not retried, its figures are unknown)")
     parsed = _parse_output(entry, cnf, outcome, model_file, check)
     # checking the model counts against the run's wall limit too (a run already stopped at a limit
     # is reported as such, its answer as late)
@@ -202,7 +211,8 @@ def run_solver(entry: SolverEntry, cnf_path: str | os.PathLike[str], limits: Lim
     result = SolverResult(status=ERROR, solver=entry.name, version=version, argv=argv,
                           wall_s=outcome.wall_s, cpu_s=outcome.cpu_s, peak_rss_mb=outcome.peak_rss_mb,
                           returncode=outcome.returncode, signal=outcome.signal, limit=outcome.limit,
-                          limits=limits.as_dict(), containment=outcome.containment)
+                          limits=limits.as_dict(), containment=outcome.containment,
+                          memory_source=outcome.memory_source)
     check_text = ""
     model_ok = False
     if parsed.answer == SAT and parsed.error is None and parsed.assignment is not None and check:

@@ -1,0 +1,249 @@
+"""The run supervisor cannot be taken out from below, and memory figures are the kernel's.
+
+Each test runs a real misbehaving fake solver (``tests/fake_solvers/``): one that SIGKILLs or
+SIGSTOPs its own supervisor, a supervisor killed from outside mid-run, 1 GB held in a memfd, a
+parent whose copy-on-write children share its pages. Timings are only generous bounds against a
+hang, never speed.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import psutil
+import pytest
+import yaml
+
+from pomsat.runners.process.executor import Limits, execute
+from pomsat.runners.process.supervisor import shared_held
+
+from fakes import FAKES, new_marker, survivors, wait_for, write_cnf
+
+PY = sys.executable
+REPO = Path(__file__).resolve().parent.parent
+
+pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="Linux process containment")
+
+
+@pytest.fixture
+def cnf(tmp_path: Path) -> Path:
+    return write_cnf(tmp_path / "f.cnf", 2, [[1, 2], [-1]])
+
+
+def fake(script: str, cnf: Path, marker: str, *extra: str) -> list[str]:
+    return [PY, str(FAKES / script), str(cnf), "--marker", marker, *extra]
+
+
+def gone_within(marker: str, seconds: float) -> bool:
+    end = time.monotonic() + seconds
+    while survivors(marker):
+        if time.monotonic() > end:
+            return False
+        time.sleep(0.02)
+    return True
+
+
+def kill_survivors(marker: str) -> None:
+    for proc in survivors(marker):
+        try:
+            proc.kill()
+        except psutil.Error:
+            pass
+
+
+def kill_stopped_supervisors() -> None:
+    """A stopped supervisor left behind by a failing test (so it cannot hold the next one)."""
+    for proc in psutil.process_iter(["cmdline", "status"]):
+        try:
+            if proc.info["status"] == psutil.STATUS_STOPPED and any("supervisor.py" in a for a in proc.info["cmdline"] or ()):
+                proc.kill()
+        except psutil.Error:
+            continue
+
+
+def registry(tmp_path: Path, *args: str) -> Path:
+    path = tmp_path / "attack.yaml"
+    path.write_text(yaml.safe_dump({"solvers": {"attack": {
+        "binary": PY, "args": [str(FAKES / "hit_parent.py"), "{cnf}", *args], "convention": "competition"}}}))
+    return path
+
+
+def pomsat_run(tmp_path: Path, cnf: Path, reg: Path, time_limit: float) -> subprocess.Popen[str]:
+    return subprocess.Popen([PY, "-m", "pomsat", "run", str(cnf), "--solver", "attack", "--solvers", str(reg),
+                             "--time-limit", str(time_limit), "--json", "--workdir", str(tmp_path / "w")],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            env={**os.environ, "PYTHONPATH": str(REPO)})
+
+
+# -- the solver attacks its supervisor -----------------------------------------------------------
+@pytest.mark.parametrize("setsid", ["0", "1"])
+def test_a_solver_that_sigkills_its_supervisor_dies_with_its_children(tmp_path: Path, cnf: Path, setsid: str) -> None:
+    """os.kill(os.getppid(), SIGKILL) with two burners (in its session, or escaped with setsid):
+    the outcome says the supervisor died, and nothing of the run is left."""
+    marker = new_marker()
+    try:
+        out = execute(fake("hit_parent.py", cnf, marker, "--children", "2", "--setsid", setsid, "--delay", "0.3"),
+                      Limits.of(20, 500), tmp_path)
+        clean = gone_within(marker, 1.0)
+    finally:
+        kill_survivors(marker)
+    assert out.supervisor_error is not None and "SIGKILL" in out.supervisor_error, out
+    assert out.signal == signal.SIGKILL and out.limit is None
+    assert clean, "processes of the run outlived its supervisor"
+
+
+def test_pomsat_run_records_a_killed_supervisor_as_an_error_without_a_traceback(tmp_path: Path, cnf: Path) -> None:
+    marker = new_marker()
+    proc = pomsat_run(tmp_path, cnf, registry(tmp_path, "--marker", marker, "--children", "1"), 10)
+    try:
+        out, err = proc.communicate(timeout=60)
+        clean = gone_within(marker, 1.0)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        kill_survivors(marker)
+    assert "Traceback" not in err, err
+    record = json.loads(out)
+    assert record["status"] == "ERROR", record
+    assert record["message"].startswith("supervisor died: the run supervisor was killed by SIGKILL"), record
+    assert clean
+
+
+def test_a_solver_that_stops_its_supervisor_cannot_hold_pomsat_run(tmp_path: Path, cnf: Path) -> None:
+    """SIGSTOP to the supervisor under --time-limit 3: pomsat kills it and the run, and ends."""
+    marker = new_marker()
+    proc = pomsat_run(tmp_path, cnf, registry(tmp_path, "--marker", marker, "--signal", "STOP"), 3)
+    try:
+        out, err = proc.communicate(timeout=20)  # hang guard; it ends about a second after the stop
+        clean = gone_within(marker, 1.0)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+        kill_survivors(marker)
+        kill_stopped_supervisors()
+    record = json.loads(out)
+    assert record["status"] == "ERROR" and "was stopped" in record["message"], (record, err)
+    assert clean
+
+
+def test_sigterm_ends_pomsat_while_its_supervisor_is_stopped(tmp_path: Path, cnf: Path) -> None:
+    marker = new_marker()
+    pidfile = tmp_path / "solver.pid"
+    proc = pomsat_run(tmp_path, cnf, registry(tmp_path, "--marker", marker, "--signal", "STOP",
+                                              "--pidfile", str(pidfile)), 60)
+    try:
+        wait_for(pidfile.exists, 60, "the solver's stop signal")
+        proc.send_signal(signal.SIGTERM)
+        proc.communicate(timeout=20)
+        clean = gone_within(marker, 1.0)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+        kill_survivors(marker)
+        kill_stopped_supervisors()
+    assert proc.returncode is not None
+    assert clean
+
+
+def test_a_supervisor_killed_from_outside_is_reported_and_not_run_again(tmp_path: Path, cnf: Path) -> None:
+    """The supervisor SIGKILLed mid-run: execute reports it, the solver and its child are gone,
+    and no second copy of the solver was started."""
+    marker = new_marker()
+    started: set[int] = set()
+    stop = threading.Event()
+
+    def attack() -> None:
+        first_seen: float | None = None
+        killed = False
+        while not stop.is_set():
+            for proc in survivors(marker):
+                try:
+                    parent = proc.parent()
+                    if parent is not None and "supervisor.py" in " ".join(parent.cmdline()):
+                        started.add(proc.pid)  # a solver (its child's parent is the solver)
+                        first_seen = first_seen or time.monotonic()
+                        if not killed and time.monotonic() - first_seen > 0.5:
+                            parent.kill()
+                            killed = True
+                except psutil.Error:
+                    continue
+            time.sleep(0.02)
+
+    watcher = threading.Thread(target=attack, daemon=True)
+    watcher.start()
+    try:
+        out = execute(fake("hang.py", cnf, marker, "--children", "1"), Limits.of(8, 500), tmp_path)
+        clean = gone_within(marker, 1.0)
+    finally:
+        stop.set()
+        watcher.join(5)
+        kill_survivors(marker)
+    assert out.supervisor_error is not None and "SIGKILL" in out.supervisor_error, out
+    assert out.wall_s < 8, "the run went on to its time limit: a second copy ran"
+    assert len(started) == 1, started
+    assert clean
+
+
+def test_the_executor_is_usable_after_a_supervisor_died(tmp_path: Path, cnf: Path) -> None:
+    marker = new_marker()
+    try:
+        first = execute(fake("hit_parent.py", cnf, marker), Limits.of(20, 500), tmp_path)
+    finally:
+        kill_survivors(marker)
+    assert first.supervisor_error is not None
+    again = execute(["true"], Limits.of(10, 100), tmp_path)
+    assert again.returncode == 0 and again.supervisor_error is None
+
+
+# -- memory as the kernel counts it ---------------------------------------------------------------
+def test_memory_held_in_a_memfd_counts_against_the_limit(tmp_path: Path, cnf: Path) -> None:
+    """1 GB written into a memfd, never mapped (no RSS at all), under a 300 MB limit: MEMOUT."""
+    out = execute(fake("memfd_hold.py", cnf, new_marker(), "--mb", "1000"), Limits.of(30, 300), tmp_path)
+    assert out.limit == "memory", out
+    assert out.peak_rss_mb > 300
+    assert out.memory_source == "pss"
+
+
+def test_copy_on_write_children_count_once(tmp_path: Path, cnf: Path) -> None:
+    """A 300 MB parent and 4 sleeping children sharing its pages: 1.5 GB of summed RSS, ~300 MB
+    of PSS; no MEMOUT under 1000 MB and a peak near the parent's size."""
+    out = execute(fake("cow_fork.py", cnf, new_marker(), "--mb", "300", "--children", "4", "--hold", "1.5"),
+                  Limits.of(30, 1000), tmp_path)
+    assert out.limit is None and out.returncode == 0, out
+    assert 290 < out.peak_rss_mb < 700, out.peak_rss_mb
+
+
+def test_a_hundred_copy_on_write_children_are_no_memout(tmp_path: Path, cnf: Path) -> None:
+    """100 MB shared by 101 processes is 10 GB of summed RSS and ~100 MB of PSS."""
+    out = execute(fake("cow_fork.py", cnf, new_marker(), "--mb", "100", "--children", "100", "--hold", "2"),
+                  Limits.of(60, 800), tmp_path)
+    assert out.limit is None, out
+    assert out.peak_rss_mb < 800
+
+
+def test_private_memory_over_the_limit_is_still_a_memout(tmp_path: Path, cnf: Path) -> None:
+    """Three children allocating 400 MB each (private pages): PSS equals RSS, MEMOUT under 500."""
+    out = execute(fake("fork_memory.py", cnf, new_marker(), "--children", "3", "--mb", "400"),
+                  Limits.of(30, 500), tmp_path)
+    assert out.limit == "memory", out
+
+
+def test_shared_held_counts_each_memfd_once() -> None:
+    fd = os.memfd_create("pomsat-test")
+    try:
+        os.write(fd, b"x" * (4 << 20))
+        again = os.dup(fd)
+        try:
+            held = shared_held({os.getpid()})
+        finally:
+            os.close(again)
+    finally:
+        os.close(fd)
+    assert 4 << 20 <= held < 8 << 20
