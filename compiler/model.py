@@ -5,7 +5,8 @@ each came from, and the builder checks the semantics (docs/semantics.md) so that
 same checks and the same messages (file, line, what was expected).
 
 States, actions and observations are dense integer ids with name tables; probabilities are kept
-(``Fraction`` when written exactly, ``float`` for decimals) because writers need them, but the
+exactly as written (``Fraction``; :class:`ExactDecimal` for decimals, never a float) because writers
+need them, but the
 algorithms use only supports. The transitions are flat arrays (:mod:`compiler.transitions`): whole
 rows given at once (:meth:`PomdpBuilder.try_add_row`) go straight into arrays, so a big model holds no
 Python object per transition.
@@ -16,6 +17,7 @@ from __future__ import annotations
 import hashlib
 import math
 import operator
+import re
 from array import array
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -24,12 +26,127 @@ from typing import Iterable, Mapping, Sequence
 from pomsat.compiler.errors import ModelError
 from pomsat.compiler.transitions import ProbabilityTable, Transitions, TransitionsWriter
 
+#: ``Fraction`` (exact forms; :class:`ExactDecimal` for decimals); ``float`` only in models built
+#: in code without the builder
 Prob = Fraction | float
 
 #: Decimal probabilities must sum to 1 within this absolute tolerance (Cassandra's files round to
 #: six digits: hallway.POMDP's start vector sums to 1.000008 before float error). Exact ones
 #: (integers, ``p/q``) must sum to exactly 1.
 DECIMAL_TOLERANCE = 1e-4
+
+
+#: the most digits a probability's numerator or denominator may have: a decimal like ``1e-400`` is
+#: read exactly (4000 digits is far beyond any model), but ``1e-999999999`` would take the
+#: machine's memory to hold exactly, and Python turns integers of more than 4300 digits into text
+#: only on request (the fingerprint needs them as text)
+MAX_DIGITS = 4000
+
+_DECIMAL = re.compile(r"\s*([+-]?)(\d*)(?:\.(\d*))?(?:[eE]([+-]?\d+))?\s*")
+
+
+class ExactDecimal(Fraction):
+    """A probability written as a decimal (``0.25``, ``1e-400``, ``2.5E-3``), held exactly.
+
+    It is a :class:`~fractions.Fraction` (the value is exact: ``1e-400`` is 1/10^400, never the
+    float 0), marked as written in decimal notation: decimal rows must sum to 1 only within
+    :data:`DECIMAL_TOLERANCE` (see :func:`sums_to_one`), and its text is the shortest decimal of
+    its value in Python's float style (``0.25``, ``1e-05``, ``1e-400``), so the fingerprint of a
+    model with everyday decimals is what it was when they were floats.
+
+    >>> ExactDecimal("1e-400") > 0, str(ExactDecimal("2.5E-3")), str(ExactDecimal("0.100"))
+    (True, '0.0025', '0.1')
+    >>> ExactDecimal("0.1") == Fraction(1, 10)
+    True
+    """
+
+    __slots__ = ()
+
+    def __new__(cls, numerator: "str | int | Fraction" = 0, denominator: int | None = None) -> "ExactDecimal":
+        if isinstance(numerator, str) and denominator is None:
+            num, den = _decimal_ratio(numerator)
+            return super().__new__(cls, num, den)
+        return super().__new__(cls, numerator, denominator)
+
+    def __str__(self) -> str:
+        return _decimal_text(self.numerator, self.denominator)
+
+    def __repr__(self) -> str:
+        return f"ExactDecimal({str(self)!r})"
+
+
+def _decimal_ratio(text: str) -> tuple[int, int]:
+    """(numerator, denominator) of a decimal text, exactly; ValueError if it is none or too long."""
+    m = _DECIMAL.fullmatch(text)
+    if m is None or not (m.group(2) or m.group(3)):
+        raise ValueError(f"not a decimal number: {text!r}")
+    sign, whole, frac, exp = m.group(1), m.group(2), m.group(3) or "", m.group(4)
+    digits = (whole + frac).lstrip("0") or "0"
+    shift = int(exp) if exp else 0
+    if len(exp or "") > 9 or len(digits) > MAX_DIGITS or abs(shift - len(frac)) > MAX_DIGITS:
+        raise ValueError(f"{text.strip()[:40]!r} needs more than {MAX_DIGITS} digits to be held exactly")
+    num, scale = int(digits), shift - len(frac)
+    num, den = (num * 10 ** scale, 1) if scale >= 0 else (num, 10 ** -scale)
+    return (-num if sign == "-" else num), den
+
+
+def _decimal_text(num: int, den: int) -> str:
+    """The value num/den (a finite decimal) in Python's float style: ``0.25``, ``1e-05``, ``1.0``."""
+    if num == 0:
+        return "0.0"
+    sign = "-" if num < 0 else ""
+    num = abs(num)
+    twos = (den & -den).bit_length() - 1
+    rest, fives = den >> twos, 0
+    while rest % 5 == 0:
+        rest //= 5
+        fives += 1
+    if rest != 1:
+        return f"{sign}{num}/{den}"  # not a finite decimal (only made by hand): the plain fraction
+    k = max(twos, fives)
+    digits = str(num * (10 ** k // den))
+    stripped = digits.rstrip("0")
+    k -= len(digits) - len(stripped)  # value = int(stripped) * 10**-k
+    digits = stripped
+    point = len(digits) - k  # the value is 0.DIGITS * 10**point
+    if point <= -4 or point > 16:
+        mantissa = digits[0] + ("." + digits[1:] if len(digits) > 1 else "")
+        e = point - 1
+        return f"{sign}{mantissa}e{'-' if e < 0 else '+'}{abs(e):02d}"
+    if point <= 0:
+        return f"{sign}0.{'0' * -point}{digits}"
+    if point >= len(digits):
+        return f"{sign}{digits}{'0' * (point - len(digits))}.0"
+    return f"{sign}{digits[:point]}.{digits[point:]}"
+
+
+def finite_decimal(p: Fraction) -> bool:
+    """Whether ``p`` has a finite decimal expansion (its denominator is 2^a 5^b).
+
+    >>> finite_decimal(Fraction(1, 40)), finite_decimal(Fraction(1, 3))
+    (True, False)
+    """
+    den = p.denominator
+    den >>= (den & -den).bit_length() - 1
+    while den % 5 == 0:
+        den //= 5
+    return den == 1
+
+
+def add_probabilities(p: Prob, q: Prob) -> Prob:
+    """``p + q`` for one successor given twice: a decimal if either is written as one and the sum
+    is a finite decimal (so a decimal row keeps the decimal tolerance), else the exact Fraction.
+
+    >>> add_probabilities(ExactDecimal("0.25"), ExactDecimal("0.5"))
+    ExactDecimal('0.75')
+    >>> add_probabilities(Fraction(1, 3), Fraction(1, 3))
+    Fraction(2, 3)
+    """
+    total = p + q
+    if isinstance(total, Fraction) and (isinstance(p, ExactDecimal) or isinstance(q, ExactDecimal)) \
+            and finite_decimal(total):
+        return ExactDecimal(total.numerator, total.denominator)
+    return total
 
 
 #: parsed probabilities by (type, written value): models repeat a handful of values (``1/3``,
@@ -40,10 +157,15 @@ _PARSED_MAX = 1 << 16
 
 
 def parse_probability(text: str | int | float | Fraction) -> Prob:
-    """``1``, ``1/3``, ``0.25``, ``1e-3`` → Fraction (exact forms) or float (decimals).
+    """``1``, ``1/3``, ``0.25``, ``1e-400`` → Fraction (exact forms) or ExactDecimal (decimals),
+    always the exact value written; ValueError if there is none (or it is not in [0, 1]).
+
+    A Python float (a model built in code) stands for its shortest decimal: ``0.1`` is 1/10.
 
     >>> parse_probability("1/3"), parse_probability("0.25"), parse_probability(1)
-    (Fraction(1, 3), 0.25, Fraction(1, 1))
+    (Fraction(1, 3), ExactDecimal('0.25'), Fraction(1, 1))
+    >>> parse_probability("1e-400") == Fraction(1, 10**400)
+    True
     """
     key = (type(text), text)
     try:
@@ -61,16 +183,18 @@ def _parse_probability(text: str | int | float | Fraction) -> Prob:
     if isinstance(text, bool):
         raise ValueError(f"not a probability: {text!r}")
     if isinstance(text, (int, Fraction)):
-        value: Prob = Fraction(text)
+        value: Prob = text if isinstance(text, ExactDecimal) else Fraction(text)
     elif isinstance(text, float):
-        value = text
+        if not math.isfinite(text):
+            raise ValueError(f"not a probability: {text!r}")
+        value = ExactDecimal(repr(text))
     else:
         s = str(text).strip()
         if "/" in s:
             num, _, den = s.partition("/")
             value = Fraction(int(num.strip()), int(den.strip()))
         elif any(c in s for c in ".eE"):
-            value = float(s)
+            value = ExactDecimal(s)
         else:
             value = Fraction(int(s))
     if not 0 <= value <= 1:
@@ -103,6 +227,30 @@ def sums_to_one(values: Iterable[Prob]) -> bool:
 
 
 @dataclass(frozen=True)
+class Acceptance:
+    """An infinite-play objective instead of reachability (docs/semantics.md, "Objectives").
+
+    ``buchi``: every set of ``sets`` is visited infinitely often (one set: GF a; safety G !b is
+    Büchi with every state accepting and b avoided). ``cobuchi``: the play eventually stays inside
+    ``sets[0]`` (FG a). With an acceptance the model has no targets: no state is absorbing but the
+    avoid states (absorbing and losing, as for reachability).
+
+    >>> Acceptance("buchi", (frozenset({1}),)).label()
+    'GF'
+    """
+
+    kind: str
+    sets: tuple[frozenset[int], ...]
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("buchi", "cobuchi") or not self.sets or (self.kind == "cobuchi" and len(self.sets) != 1):
+            raise ValueError(f"bad acceptance {self.kind!r} with {len(self.sets)} sets")
+
+    def label(self) -> str:
+        return "GF" if self.kind == "buchi" else "FG"
+
+
+@dataclass(frozen=True)
 class Pomdp:
     """A validated POMDP with dense ids. Build one with :class:`PomdpBuilder`."""
 
@@ -117,6 +265,8 @@ class Pomdp:
     initial: tuple[tuple[int, Prob], ...]  # initial distribution, support only positive entries
     targets: frozenset[int]
     avoid: frozenset[int] = field(default_factory=frozenset)
+    #: None: almost-sure reachability of ``targets``; else the infinite-play objective (no targets)
+    acceptance: Acceptance | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.trans, Transitions):
@@ -186,6 +336,8 @@ class Pomdp:
         h.update("".join(parts).encode())
         h.update(repr(sorted((s, str(p)) for s, p in self.initial)).encode())
         h.update(repr((sorted(self.targets), sorted(self.avoid))).encode())
+        if self.acceptance is not None:  # reachability models keep their fingerprints
+            h.update(repr((self.acceptance.kind, [sorted(x) for x in self.acceptance.sets])).encode())
         return h.hexdigest()[:16]
 
 
@@ -226,6 +378,8 @@ class PomdpBuilder:
         self._initial_line: int | None = None
         self._targets: set[int] = set()
         self._avoid: set[int] = set()
+        #: an infinite-play objective (:meth:`set_acceptance`): the model then needs no targets
+        self._acceptance: tuple[str, tuple[set[int], ...]] | None = None
         self.strict_states = False
         self.strict_actions = False
 
@@ -305,7 +459,8 @@ class PomdpBuilder:
         row = self._trans.setdefault(s, {}).setdefault(a, {})  # a row also given whole is merged in build
         if line is not None:
             self._trans_line.setdefault((s, a), line)
-        row[t] = row.get(t, 0) + p  # Fraction + float -> float, as intended
+        prev = row.get(t)
+        row[t] = p if prev is None else add_probabilities(prev, p)
 
     def try_add_row(self, state: str, action: str, dist: Mapping[str, object]) -> bool:
         """Add ``dist`` (successor -> probability) as the whole row of (state, action) and return
@@ -392,13 +547,20 @@ class PomdpBuilder:
         self._initial_line = line
         for name, p in dist.items():
             s = self.state(name, line)
-            self._initial[s] = self._initial.get(s, 0) + self._prob(p, line)
+            p = self._prob(p, line)
+            prev = self._initial.get(s)
+            self._initial[s] = p if prev is None else add_probabilities(prev, p)
 
     def add_target(self, state: str, line: int | None = None) -> None:
         self._targets.add(self.state(state, line))
 
     def add_avoid(self, state: str, line: int | None = None) -> None:
         self._avoid.add(self.state(state, line))
+
+    def set_acceptance(self, kind: str, sets: Sequence[Iterable[str]]) -> None:
+        """Büchi (``buchi``: each set visited infinitely often) or co-Büchi (``cobuchi``) sets of
+        state names instead of targets (compiler/objective.py gives them)."""
+        self._acceptance = (kind, tuple({self.state(n) for n in names} for names in sets))
 
     def _prob(self, prob: Prob | str, line: int | None) -> Prob:
         try:
@@ -420,7 +582,7 @@ class PomdpBuilder:
         if not sums_to_one(self._initial.values()):
             total = sum(float(v) for v in self._initial.values())
             raise self.error(f"initial probabilities sum to {total:g}, expected 1", self._initial_line)
-        if not self._targets:
+        if not self._targets and self._acceptance is None:
             raise self.error("the target set is empty (give targets in the model or with --target)")
         absorbing = self._targets | self._avoid
 
@@ -467,6 +629,8 @@ class PomdpBuilder:
             initial=tuple(sorted((s, p) for s, p in self._initial.items() if p > 0)),
             targets=frozenset(self._targets),
             avoid=frozenset(self._avoid - self._targets),
+            acceptance=None if self._acceptance is None else Acceptance(
+                self._acceptance[0], tuple(frozenset(x) for x in self._acceptance[1])),
         )
 
     def _fast_order(self, num_actions: int) -> tuple[list[int] | range, bool]:
@@ -513,7 +677,8 @@ class PomdpBuilder:
                     for i in rows:
                         for k in range(fp[i], fp[i + 1]):
                             t = f_succ[k]
-                            dist[t] = dist.get(t, 0) + values[f_pid[k]]
+                            prev, p = dist.get(t), values[f_pid[k]]
+                            dist[t] = p if prev is None else add_probabilities(prev, p)
                     w.add_choice(a, self._checked_row(s, a, dist, names))
                 if not actions:
                     raise self.error(

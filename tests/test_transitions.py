@@ -15,7 +15,7 @@ import pytest
 
 from pomsat.compiler.errors import ModelError
 from pomsat.compiler.load import load_model
-from pomsat.compiler.model import PomdpBuilder
+from pomsat.compiler.model import ExactDecimal, PomdpBuilder
 from pomsat.compiler.formats import native
 from pomsat.compiler.formats.native import from_dict
 from pomsat.compiler.transitions import Transitions
@@ -62,8 +62,9 @@ def test_the_row_view_reads_like_the_old_shape() -> None:
 def test_exact_and_decimal_probabilities_stay_as_written() -> None:
     p = from_dict(_model(40))
     values = {type(v) for r in p.trans for pairs in r.values() for _, v in pairs}
-    assert values == {Fraction, float}
-    assert Fraction(1, 2) in p.trans.prob_values and 0.5 in [v for v in p.trans.prob_values if type(v) is float]
+    assert values == {Fraction, ExactDecimal}  # decimals are exact too (issue 23), but kept apart
+    assert Fraction(1, 2) in p.trans.prob_values
+    assert "0.5" in [str(v) for v in p.trans.prob_values if type(v) is ExactDecimal]
 
 
 def test_a_row_given_whole_and_entry_by_entry_is_merged_then_checked() -> None:

@@ -455,12 +455,24 @@ def _numeric(tok: str) -> bool:
 
 
 # -- splitting --------------------------------------------------------------------------------
-def _normalizer(row: Row) -> Prob:
-    """1 for exact rows; 1/sum for decimal rows (already checked to be within the tolerance), so
-    that products T*O of rounded decimals still sum to 1 within the tolerance."""
-    if all(isinstance(v, Fraction) for v in row.values()):
-        return Fraction(1)
-    return 1.0 / sum(float(v) for v in row.values())
+def _normalizer(row: Row) -> Fraction:
+    """1 for rows that sum to exactly 1; 1/sum for decimal rows that do not (already checked to be
+    within the tolerance), exactly, so that products T*O of rounded decimals sum to exactly 1.
+    (A float here made ``1e-400`` zero: a wrong answer.)"""
+    if all(type(v) is Fraction for v in row.values()):
+        return Fraction(1)  # exact: checked to sum to exactly 1
+    total = sum(row.values(), Fraction(0))
+    return Fraction(1) if total == 1 else 1 / total
+
+
+def _scaled(p: Prob, tnorm: Fraction, q: Prob, onorm: Fraction) -> Prob:
+    """``p * tnorm * q * onorm`` exactly, keeping ``p`` itself (a decimal stays one) when the
+    other factors are 1, as they are for deterministic observations and rows that sum to 1."""
+    if q == 1 and tnorm == 1 and onorm == 1:
+        return p
+    if p == 1 and tnorm == 1 and onorm == 1:
+        return q
+    return p * tnorm * q * onorm
 
 
 def _split(t: _Tables, path: str | None, targets: Sequence[str], avoid: Sequence[str]) -> Pomdp:
@@ -562,7 +574,7 @@ def _split(t: _Tables, path: str | None, targets: Sequence[str], avoid: Sequence
                         )
                 onorm = _normalizer(orow)
                 for z, q in orow.items():
-                    out.append((f"{t.states[d]}|{t.obs[z]}", p * tnorm * q * onorm))
+                    out.append((f"{t.states[d]}|{t.obs[z]}", _scaled(p, tnorm, q, onorm)))
             rows.append((aname, out))
         for c in live:
             for aname, out in rows:

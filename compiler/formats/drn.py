@@ -37,6 +37,10 @@ from pomsat.compiler.model import Pomdp, PomdpBuilder, parse_probability
 from pomsat.compiler.targets import apply_specs
 
 TYPES = ("POMDP", "MDP")
+#: the most states a DRN text without a known size may declare (a file is bounded by its size: every
+#: state takes a line ``state N ...`` of at least :data:`STATE_LINE_BYTES` bytes)
+MAX_STATES = 100_000_000
+STATE_LINE_BYTES = 8
 HEADERS = ("@type:", "@value_type:", "@parameters", "@placeholders", "@reward_models", "@nr_states", "@nr_choices", "@model")
 
 
@@ -44,7 +48,7 @@ def read(path: str, targets: Sequence[str] = (), avoid: Sequence[str] = ()) -> P
     """Read a ``.drn`` file."""
     try:
         with open(path, encoding="utf-8") as fh:
-            return parse_drn(fh, path, targets, avoid)
+            return parse_drn(fh, path, targets, avoid, size_bytes=os.fstat(fh.fileno()).st_size)
     except UnicodeDecodeError as exc:
         raise ModelError(f"not a UTF-8 text file ({exc.reason})", path) from None
     except OSError as exc:
@@ -57,9 +61,11 @@ def parse_drn(
     targets: Sequence[str] = (),
     avoid: Sequence[str] = (),
     name: str | None = None,
+    size_bytes: int | None = None,
 ) -> Pomdp:
-    """Parse DRN text given as an iterable of lines (a file object works)."""
-    return _DrnParser(path, name).parse(_PushBack(enumerate(lines, 1)), targets, avoid)
+    """Parse DRN text given as an iterable of lines (a file object works); ``size_bytes``, the
+    text's size if known, bounds the states it may declare (see :data:`MAX_STATES`)."""
+    return _DrnParser(path, name, size_bytes).parse(_PushBack(enumerate(lines, 1)), targets, avoid)
 
 
 def _split_labels(text: str, err: "_Err") -> list[str]:
@@ -98,8 +104,9 @@ class _Err:
 
 
 class _DrnParser:
-    def __init__(self, path: str | None, name: str | None) -> None:
+    def __init__(self, path: str | None, name: str | None, size_bytes: int | None = None) -> None:
         self.path = path
+        self.size_bytes = size_bytes
         self.err = _Err(path)
         stem = os.path.splitext(os.path.basename(path))[0] if path else "model"
         self.builder = PomdpBuilder(path, name or stem)
@@ -135,6 +142,7 @@ class _DrnParser:
                 self.next_line(it, "the reward model names")
             elif line == "@nr_states":
                 self.nr_states = self.next_int(it, "@nr_states")
+                self.check_states(self.nr_states)
             elif line == "@nr_choices":
                 self.nr_choices = self.next_int(it, "@nr_choices")
             elif line == "@model":
@@ -147,6 +155,16 @@ class _DrnParser:
                 raise err(f"expected a header line ({', '.join(HEADERS)}), got {line[:60]!r}")
         raise err("the file ends before @model (is this a DRN file?)")
 
+    def check_states(self, n: int) -> None:
+        """Refuse a declared number of states the text cannot hold (before a name is made for each:
+        a 200-byte file declaring 10^12 states took the machine's memory)."""
+        size = self.size_bytes
+        most = MAX_STATES if size is None else min(MAX_STATES, size // STATE_LINE_BYTES + 1)
+        if n > most:
+            held = (f"a file of {size} bytes holds at most {most} `state N` lines" if size is not None and most < MAX_STATES
+                    else f"pomsat reads DRN models of up to {MAX_STATES} states")
+            raise self.err(f"@nr_states is {n}, but {held}")
+
     def next_line(self, it: Iterable[tuple[int, str]], what: str) -> str:
         for lineno, raw in it:
             self.err.line = lineno
@@ -156,6 +174,8 @@ class _DrnParser:
     def next_int(self, it: Iterable[tuple[int, str]], key: str) -> int:
         text = self.next_line(it, f"the number after {key}").strip()
         try:
+            if len(text) > 30:
+                raise ValueError(text)
             value = int(text)
         except ValueError:
             raise self.err(f"expected a whole number after {key}, got {text!r}") from None

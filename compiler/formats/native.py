@@ -33,9 +33,9 @@ from typing import Any, Callable, Iterator, Mapping, Sequence
 
 import yaml
 
-from pomsat.compiler.formats.yaml_limits import check_expansion
+from pomsat.compiler.formats.yaml_limits import check_depth, check_expansion
 from pomsat.compiler.errors import ModelError
-from pomsat.compiler.model import Pomdp, PomdpBuilder, Prob, parse_probability
+from pomsat.compiler.model import ExactDecimal, Pomdp, PomdpBuilder, Prob, parse_probability
 from pomsat.compiler.targets import apply_specs, replaces
 
 #: Lines of a composed document: a mapping becomes {key: (line, sub-tree)}, a sequence
@@ -54,6 +54,26 @@ _MAX_DEPTH = 32  # the format nests 4 deep; deeper means a recursive alias or a 
 _Loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 _CONSTRUCTOR = yaml.constructor.SafeConstructor()
 _NUMERIC = ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float")
+_FLOAT = "tag:yaml.org,2002:float"
+
+
+def _decimal(text: str) -> ExactDecimal | str:
+    """A number written with a point or an exponent, exactly (never a float: ``1e-400`` is not 0);
+    the text itself when it is no decimal (YAML's ``.inf``, ``.nan``, ``1:30.5``) or too long to
+    hold, so that a probability there is refused with its line and a name stays as written.
+
+    >>> _decimal("1e-400") > 0, _decimal("1_000.5"), _decimal(".inf")
+    (True, ExactDecimal('1000.5'), '.inf')
+    """
+    try:
+        return ExactDecimal(text.replace("_", "") if "_" in text and "__" not in text else text)
+    except ValueError:
+        return text
+
+
+def _yaml_decimal(_loader: Any, node: yaml.ScalarNode) -> ExactDecimal | str:
+    """YAML's float constructor, replaced: the scalar's own text, read exactly (see :func:`_decimal`)."""
+    return _decimal(node.value)
 
 
 def read(path: str, targets: Sequence[str] = (), avoid: Sequence[str] = ()) -> Pomdp:
@@ -94,7 +114,8 @@ def _pairs_unique(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
     return out
 
 
-_DECODER = json.JSONDecoder(object_pairs_hook=_pairs_unique)
+#: JSON numbers with a point or an exponent are read exactly from their text (``parse_float``)
+_DECODER = json.JSONDecoder(object_pairs_hook=_pairs_unique, parse_float=_decimal)
 _SCAN = _DECODER.scan_once
 _STRING = json.decoder.scanstring
 _WS = re.compile(r"[ \t\n\r]*")
@@ -281,7 +302,7 @@ def _json_load(text: str, path: str | None = None) -> Any:
                     value.from_file(path, at)
         return data
     except (_Syntax, ValueError, RecursionError):
-        return json.loads(text, object_pairs_hook=_pairs_unique)
+        return json.loads(text, object_pairs_hook=_pairs_unique, parse_float=_decimal)
 
 
 def _top_level(text: str, i: int, data: dict[str, Any]) -> int:
@@ -325,6 +346,7 @@ for _tag in ("bool", "timestamp", "binary", "value", "merge"):
 for _tag in ("set", "omap", "pairs"):
     _FastYamlLoader.yaml_constructors.pop("tag:yaml.org,2002:" + _tag, None)
 _FastYamlLoader.yaml_constructors["tag:yaml.org,2002:map"] = lambda loader, node: loader.construct_mapping(node)
+_FastYamlLoader.yaml_constructors[_FLOAT] = _yaml_decimal
 _FastYamlLoader.yaml_constructors[None] = lambda loader, node: (_ for _ in ()).throw(_Unusual("unknown tag"))
 
 
@@ -353,6 +375,7 @@ def fast_load(text: str, path: str | None, reread: bool = False) -> Any | None:
             return _json_load(text, path if reread else None)
         if _may_alias(text):
             return None
+        check_depth(text, path)  # the C loader would crash on a deep file
         return yaml.load(text, Loader=_FastYamlLoader)  # noqa: S506 - a safe loader
     except (_Unusual, ValueError, yaml.YAMLError, RecursionError):
         return None
@@ -378,6 +401,7 @@ def load_text(text: str, path: str | None) -> tuple[Any, Lines]:
         # JSON allows tabs only as whitespace (inside strings they must be escaped), but YAML
         # rejects tabs as indentation: spaces are equivalent.
         text = text.replace("\t", " ")
+    check_depth(text, path)  # before the loader recurses into it (the C loader would crash)
     try:
         node = yaml.compose(text, Loader=_Loader)
     except yaml.YAMLError as exc:
@@ -425,6 +449,8 @@ def _convert(node: yaml.Node, path: str | None, depth: int) -> tuple[Any, Lines]
             items.append(value)
             item_lines.append((child.start_mark.line + 1, sub))
         return items, item_lines
+    if node.tag == _FLOAT:
+        return _decimal(node.value), None
     if node.tag in _NUMERIC:
         return _CONSTRUCTOR.yaml_constructors[node.tag](_CONSTRUCTOR, node), None
     if node.tag == "tag:yaml.org,2002:null":

@@ -7,10 +7,16 @@ the nodes the document would have if every alias were written out — in time li
 of *distinct* nodes, memoised — and refuses it when the count exceeds a budget proportional to the
 file's size. Every YAML input pomsat reads (models, suites, strategy files, solver registries)
 goes through it.
+
+Nesting is bounded too (:func:`check_depth`): the C loader composes recursively in C, so a
+200-byte file of 100,000 ``[`` crashes the interpreter (a segmentation fault, not even an
+exception), and the pure-Python one raises ``RecursionError``. A document nesting deeper than
+:data:`MAX_NESTING` levels is refused before it is composed.
 """
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 import yaml
@@ -22,6 +28,62 @@ NODES_PER_CHAR = 4
 NODES_FLOOR = 100_000
 
 _Loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+#: the deepest nesting of collections accepted (a model nests 4 deep, a suite or strategy file a few more)
+MAX_NESTING = 200
+
+_NOT_BRACKET = re.compile(r"[^\[\]{}]+")
+_BLOCK_LEAD = re.compile(r"^[ \t]*(?:[-?][ \t]+)*", re.MULTILINE)
+_OPEN = (yaml.SequenceStartEvent, yaml.MappingStartEvent)
+_CLOSE = (yaml.SequenceEndEvent, yaml.MappingEndEvent)
+
+
+def _surely_shallow(text: str, limit: int) -> bool:
+    """A quick sufficient test that ``text`` nests at most ``limit`` deep: its brackets pair off
+    within a few rounds (flow collections) and no line starts far to the right or with a long run
+    of ``- `` (block collections: each level needs a column or an indicator more)."""
+    brackets = _NOT_BRACKET.sub("", text)
+    rounds = 0
+    while brackets and rounds < limit // 2:
+        fewer = brackets.replace("[]", "").replace("{}", "")
+        if fewer == brackets:
+            return False  # unbalanced (or brackets in quoted names): let the parser count
+        brackets, rounds = fewer, rounds + 1
+    if brackets:
+        return False
+    lead = max(map(len, _BLOCK_LEAD.findall(text)), default=0)
+    return rounds + 2 * lead + 2 <= limit
+
+
+def nesting_depth(text: str, limit: int) -> int:
+    """How deep ``text``'s collections nest, counted up to just beyond ``limit`` (YAML parser events:
+    no recursion, and the count stops there, so a deep file costs no more than ``limit`` levels).
+
+    >>> nesting_depth("a: [[1], {b: [2]}]", 100), nesting_depth("[" * 10**5, 100)
+    (4, 101)
+    """
+    depth = deepest = 0
+    try:
+        for event in yaml.parse(text, Loader=_Loader):
+            if isinstance(event, _OPEN):
+                depth += 1
+                if depth > deepest:
+                    deepest = depth
+                    if deepest > limit:
+                        break
+            elif isinstance(event, _CLOSE):
+                depth -= 1
+    except yaml.YAMLError:
+        pass  # the loader reports the syntax error itself
+    return deepest
+
+
+def check_depth(text: str, path: str | None, limit: int = MAX_NESTING) -> None:
+    """Raise a :class:`ModelError` naming ``path`` if the document nests deeper than ``limit``
+    (before the loader recurses into it)."""
+    if not _surely_shallow(text, limit) and nesting_depth(text, limit) > limit:
+        raise ModelError(f"the document nests deeper than {limit} levels (lists or mappings within each "
+                         "other); nothing pomsat reads nests that deep", path)
 
 
 def expanded_nodes(node: yaml.Node | None, limit: int) -> int:
@@ -67,5 +129,6 @@ def check_expansion(node: yaml.Node | None, text: str, path: str | None) -> None
 def safe_load(text: str, path: str | None) -> Any:
     """``yaml.safe_load`` of ``text``, refused if aliases blow it up (see :func:`check_expansion`).
     YAML errors propagate as :class:`yaml.YAMLError`."""
+    check_depth(text, path)
     check_expansion(yaml.compose(text, Loader=_Loader), text, path)
     return yaml.load(text, Loader=_Loader)

@@ -89,6 +89,9 @@ def read_strategy(path: str | os.PathLike[str], pomdp: Pomdp) -> Strategy:
         if line is None and mark is not None:
             line = mark.line + 1
         raise ModelError(f"not valid {'JSON' if _is_json(where) else 'YAML'}: {exc}", where, line) from None
+    except RecursionError:  # JSON nested thousands deep (YAML is refused by its nesting check)
+        raise ModelError(f"the document nests deeper than {yaml_limits.MAX_NESTING} levels (lists or mappings "
+                         "within each other); a strategy file nests a few", where) from None
     if not isinstance(data, dict):
         raise ModelError("a strategy file must hold a mapping with 'class' and 'actions'", where)
     stamp = data.get("model")
