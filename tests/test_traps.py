@@ -1,0 +1,206 @@
+"""The traps engine (CEGIS over strategies) agrees with the brute-force oracle, and its clauses are sound.
+
+* random small models, every class of the oracle, symmetry breaking on and off: the engine's
+  answer is the oracle's, and every strategy it reports passes the verifier;
+* every learned clause is sound on small models: over *every* strategy of the class (enumerated),
+  the traps of each losing one give clauses that it falsifies and that no winning strategy
+  falsifies — and the same check catches a deliberately unsound clause (escape literals dropped);
+* avoid states, the paper's examples M1–M3, the child wrapper, the deadline, the exported CNF.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import random
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+pytest.importorskip("pysat")
+
+from oracle import (ORACLE_CLASSES, exists_winning, memory_needed, paper_m1, paper_m2, paper_m3,  # noqa: E402
+                    pomdps, random_pomdp, randomisation_needed)
+
+from pomsat.compiler.formats.native import from_dict  # noqa: E402
+from pomsat.compiler.load import load_model  # noqa: E402
+from pomsat.compiler.result import ANSWER_UNKNOWN, NO_STRATEGY, SAT, TIMEOUT, UNSAT, WINNING  # noqa: E402
+from pomsat.compiler.strategy.classes import StrategyClass  # noqa: E402
+from pomsat.compiler.strategy.verify import verify  # noqa: E402
+from pomsat.compiler.traps import Chain, TrapProblem, clauses_satisfied  # noqa: E402
+from pomsat.runners.process.executor import Limits  # noqa: E402
+from pomsat.runners.solve.traps import traps_in_child, traps_search  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _check(model, cls, symmetry: bool = True) -> None:
+    expected = exists_winning(model, cls)
+    out = traps_search(model, cls, symmetry=symmetry)
+    assert out.answer == (WINNING if expected is not None else NO_STRATEGY), (cls.label(), out.reason)
+    assert out.complete
+    if out.answer == WINNING:
+        assert out.status == SAT and out.strategy is not None
+        assert verify(model, out.strategy).ok
+        assert out.strategy.cls == cls
+    else:
+        assert out.status == UNSAT and out.strategy is None
+
+
+@pytest.mark.parametrize("cls", ORACLE_CLASSES, ids=lambda c: c.label())
+@settings(max_examples=40, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@given(model=pomdps(), symmetry=st.booleans())
+def test_agrees_with_the_oracle(cls, model, symmetry):
+    _check(model, cls, symmetry)
+
+
+@pytest.mark.parametrize("cls", [c for c in ORACLE_CLASSES if c.memory <= 2], ids=lambda c: c.label())
+def test_agrees_with_the_oracle_on_larger_models(cls):
+    rng = random.Random(22)
+    for _ in range(25):
+        _check(random_pomdp(rng, max_states=7, max_actions=3, max_obs=3), cls)
+
+
+def test_both_answers_occur_in_the_random_models():
+    """The property tests are not vacuous: the oracle says winning and no-strategy for each class."""
+    rng = random.Random(5)
+    models = [random_pomdp(rng) for _ in range(60)]
+    for cls in (StrategyClass(), StrategyClass("fsc", 2, "paper", True)):
+        answers = {traps_search(m, cls).answer for m in models}
+        assert answers == {WINNING, NO_STRATEGY}
+
+
+@pytest.mark.parametrize("make,cls,wins", [
+    (paper_m1, StrategyClass(), True),
+    (paper_m2, StrategyClass(), False),
+    (paper_m3, StrategyClass(), True),
+    (paper_m3, StrategyClass(deterministic=True), True),
+    (memory_needed, StrategyClass(), False),
+    (memory_needed, StrategyClass("fsc", 2), True),
+    (randomisation_needed, StrategyClass(), True),
+    (randomisation_needed, StrategyClass(deterministic=True), False),
+])
+def test_hand_made_models(make, cls, wins):
+    model = make()
+    assert (exists_winning(model, cls) is not None) == wins
+    out = traps_search(model, cls)
+    assert out.answer == (WINNING if wins else NO_STRATEGY)
+
+
+@pytest.mark.parametrize("name", ["paper-m1", "paper-m2", "paper-m3"])
+@pytest.mark.parametrize("cls", [StrategyClass(), StrategyClass("fsc", 2), StrategyClass("fsc", 2, "paper"),
+                                 StrategyClass("fsc", 1, "paper", True)], ids=lambda c: c.label())
+def test_the_papers_examples(name, cls):
+    model = load_model(str(ROOT / "examples" / f"{name}.yaml"))
+    _check(model, cls)
+
+
+def test_avoid_states_are_losing_pairs():
+    """Playing 'risky' may reach the avoid state X: the strategy must play only 'safe'."""
+    m = from_dict({"states": ["s", "t", "G", "X"], "actions": ["safe", "risky"], "initial": "s",
+                   "targets": ["G"], "avoid": ["X"], "observations": {"s": "o", "t": "o", "G": "g", "X": "x"},
+                   "transitions": {"s": {"safe": {"t": 1}, "risky": {"G": "1/2", "X": "1/2"}},
+                                   "t": {"safe": {"G": "1/2", "s": "1/2"}, "risky": {"X": 1}}}})
+    out = traps_search(m, StrategyClass())
+    assert out.answer == WINNING
+    assert out.strategy.act(0, m.obs[0]) == {m.action_names.index("safe")}
+    assert out.trap_kinds.get("losing-state", 0) >= 1 or out.iterations == 1
+    # a model where the avoid state cannot be dodged: no strategy, complete
+    m2 = from_dict({"states": ["s", "G", "X"], "actions": ["go"], "initial": "s", "targets": ["G"],
+                    "avoid": ["X"], "transitions": {"s": {"go": {"G": "1/2", "X": "1/2"}}}})
+    out2 = traps_search(m2, StrategyClass("fsc", 2))
+    assert (out2.answer, out2.status, out2.complete) == (NO_STRATEGY, UNSAT, True)
+
+
+# -- soundness of the clauses, over every strategy ----------------------------------------------
+def _assignments(problem: TrapProblem):
+    """Every truth assignment of the strategy variables that satisfies the base clauses."""
+    n = problem.num_strategy_vars
+    base = [c for c in problem.base_clauses if all(abs(v) <= n for v in c)]
+    for bits in itertools.product((False, True), repeat=n):
+        value = problem.assignment([i + 1 if b else -(i + 1) for i, b in enumerate(bits)])
+        if clauses_satisfied(base, value) is None:
+            yield value
+
+
+def _sound_on(model, cls) -> bool:
+    """Every trap clause of every losing strategy is falsified by it and by no winning strategy."""
+    problem = TrapProblem(model, cls, symmetry=False)
+    if problem.num_strategy_vars > 12:
+        return True  # too many strategies to enumerate here
+    values = list(_assignments(problem))
+    winning = [v for v in values if problem.chain(v).wins]
+    for v in winning:
+        assert verify(model, problem.strategy(v)).ok
+    for v in values:
+        chain = problem.chain(v)
+        assert chain.wins == verify(model, problem.strategy(v)).ok
+        for trap in chain.traps(max_traps=64):
+            assert clauses_satisfied([trap.clause], v) == 0, "the refuted strategy satisfies its own clause"
+            for w in winning:
+                if clauses_satisfied([trap.clause], w) is not None:
+                    return False
+    return True
+
+
+@pytest.mark.parametrize("cls", [c for c in ORACLE_CLASSES if c.memory <= 2], ids=lambda c: c.label())
+def test_learned_clauses_never_exclude_a_winning_strategy(cls):
+    rng = random.Random(7)
+    for _ in range(40):
+        model = random_pomdp(rng, max_states=5)
+        assert _sound_on(model, cls), model.name
+
+
+def test_an_unsound_clause_is_caught(monkeypatch):
+    """Without the escape literals a trap clause forbids strategies that leave the set: the
+    enumeration above must notice on some small model."""
+    monkeypatch.setattr(Chain, "escape_literals", lambda self, nodes: [])
+    rng = random.Random(7)
+    cls = StrategyClass()
+    assert any(not _sound_on(random_pomdp(rng, max_states=5), cls) for _ in range(200))
+
+
+# -- the runner: child, deadline, export ----------------------------------------------------------
+def test_in_a_child_under_limits(tmp_path):
+    model = memory_needed()
+    out = traps_in_child(model, StrategyClass("fsc", 2), Limits(time_s=60), tmp_path)
+    assert out.answer == WINNING and verify(model, out.strategy).ok
+    assert out.iterations >= 1 and out.as_dict()["engine"] == "traps"
+    out1 = traps_in_child(model, StrategyClass(), Limits(time_s=60), tmp_path)
+    assert (out1.answer, out1.status) == (NO_STRATEGY, UNSAT)
+
+
+def test_a_past_deadline_stops_before_deciding():
+    out = traps_search(load_model("refuel:6-8"), StrategyClass(), deadline=time.monotonic() - 1)
+    assert (out.answer, out.status, out.complete) == (ANSWER_UNKNOWN, TIMEOUT, False)
+    calls = []
+    out = traps_search(memory_needed(), StrategyClass(), stop=lambda: calls.append(1) or True)
+    assert out.status == TIMEOUT and calls
+
+
+def test_the_exported_cnf_is_unsat(tmp_path):
+    from pysat.formula import CNF
+    from pysat.solvers import Solver
+
+    cnf = tmp_path / "final.cnf"
+    out = traps_search(load_model("refuel:6-8"), StrategyClass(), export=cnf)
+    assert out.answer == NO_STRATEGY and out.cnf == str(cnf)
+    formula = CNF(from_file=str(cnf))
+    assert len(formula.clauses) == out.base_clauses + out.clauses
+    with Solver(name="minisat22", bootstrap_with=formula.clauses) as s:
+        assert s.solve() is False
+
+
+def test_solve_command_line(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "pomsat", "solve", str(ROOT / "examples" / "paper-m3.yaml"),
+                           "--strategy", "fsc", "--memory", "2", "--encoding", "traps", "--json"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(proc.stdout)
+    assert data["answer"] == WINNING and data["verified"] and data["encoding"] == "traps"
+    assert data["attempts"][-1]["engine"] == "traps" and data["attempts"][-1]["iterations"] >= 1
