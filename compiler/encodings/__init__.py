@@ -3,7 +3,9 @@
 Every fact about an encoding lives in its :class:`EncodingSpec` in :data:`ENCODINGS`, and every
 module reads it from there (the command line's ``--encoding`` choices, the suite checker, the k
 schedule, the preprocessing switch, the incremental solver): ``paper`` (the baseline), ``layered``
-(default), ``rank`` (size independent of k, always complete).
+(default), ``rank`` (size independent of k, always complete); ``traps`` is no CNF encoding but a
+search over strategies with an incremental solver (``search``: ``pomsat solve`` runs it through
+:mod:`pomsat.runners.solve.traps`; there is nothing to compile).
 
 The table names each encoder's module and class instead of importing them, so that reading the
 facts costs nothing (the encoders load numpy; ``pomsat --help`` and the belief-support path need
@@ -14,7 +16,7 @@ Adding an encoding: write ``compiler/encodings/NAME.py`` with a subclass of
 :class:`EncodingSpec` line to :data:`_SPECS`, and describe it in docs/encodings.md.
 
 >>> [e.name for e in ENCODINGS.values()]
-['layered', 'paper', 'rank']
+['layered', 'paper', 'rank', 'traps']
 >>> ENCODINGS["rank"].needs_k, ENCODINGS["paper"].preprocess, ENCODINGS["layered"].grows_with_k
 (False, False, True)
 >>> sorted(NEEDS_K), sorted(NO_PREPROCESS)
@@ -53,6 +55,8 @@ class EncodingSpec:
     grows_with_k: bool = False
     #: one line for ``--help`` and the docs
     summary: str = ""
+    #: not a CNF encoding but a search engine (``traps``): ``encoder`` is its pure part, no CNF is compiled
+    search: bool = False
 
     def load(self) -> type[Encoding]:
         """The encoder class (its module imported now)."""
@@ -67,6 +71,8 @@ _SPECS = (
                  summary="the paper's encoding, on the unpreprocessed model (the baseline)"),
     EncodingSpec("rank", "pomsat.compiler.encodings.rank:RankEncoding", needs_k=False,
                  summary="witness edges with a rank per pair: size independent of k, always complete"),
+    EncodingSpec("traps", "pomsat.compiler.traps:TrapProblem", needs_k=False, search=True,
+                 summary="counterexample-guided search over strategies (no k, complete; pomsat solve only)"),
 )
 
 #: every encoding by name, in the order ``--encoding`` lists them
@@ -88,7 +94,11 @@ def encoding_spec(name: str) -> EncodingSpec:
 def make_encoding(name: str, pomdp: Pomdp, cls: StrategyClass, pre: Preprocessed, k: int | None,
                   symmetry: bool = True) -> Encoding:
     """The named encoder, set up for one instance (nothing is emitted yet)."""
-    return encoding_spec(name).load()(pomdp, cls, pre, k, symmetry)
+    spec = encoding_spec(name)
+    if spec.search:
+        raise UsageError(f"{name} is a search over strategies, not a CNF encoding: nothing to compile "
+                         f"(pomsat solve --encoding {name})")
+    return spec.load()(pomdp, cls, pre, k, symmetry)
 
 
 def __getattr__(name: str) -> Any:  # the encoders' shared types, loaded (with numpy) when asked for

@@ -39,7 +39,7 @@ import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any, Callable
 
 from pomsat.compiler.errors import UsageError
 from pomsat.compiler.model import Pomdp
@@ -55,6 +55,10 @@ DEFAULT_SOLVER = "cadical153"
 #: traps learned per refuted strategy at most (nearest to the initial pairs first)
 DEFAULT_MAX_TRAPS = 16
 ENGINE = "traps"
+
+if TYPE_CHECKING:
+    from pomsat.runners.solve.search import SolveRequest, SolveResult
+    from pomsat.runners.solvers.registry import Registry
 
 
 @dataclass
@@ -280,3 +284,122 @@ def traps_in_child(pomdp: Pomdp, cls: StrategyClass, limits: Limits, workdir: Pa
             out.status, out.reason = ERROR, call.error or f"the traps child exited with code {o.returncode}"
     out.peak_rss_mb, out.containment = o.peak_rss_mb, o.containment
     return out
+
+
+# -- pomsat solve --encoding traps ---------------------------------------------------------------
+def solve_traps(pomdp: Pomdp, req: "SolveRequest", registry: "Registry | None" = None,
+                progress: Callable[[str], None] | None = None, cancel: Cancel | None = None) -> "SolveResult":
+    """:func:`pomsat.runners.solve.search.solve` for ``--encoding traps``: the request's classes in
+    order, each searched by :func:`traps_in_child` under the time left, with the search's result
+    vocabulary and JSON (one ``attempts`` entry per class: engine, iterations, learned clauses).
+
+    The python-sat solver is the ``--solver`` entry's ``incremental`` one, else
+    :data:`DEFAULT_SOLVER`. ``--certify``: each complete UNSAT's final CNF (base and learned
+    clauses) is solved again by the ``--solver`` binary with a DRAT proof, and the proof checked.
+    """
+    import tempfile  # noqa: PLC0415
+
+    from pomsat.compiler.strategy.shrink import shrink, shrink_budget  # noqa: PLC0415
+    from pomsat.runners.solve.search import SolveResult, _halted_record, _stem  # noqa: PLC0415
+    from pomsat.runners.solvers.proof_check import check_limits, check_proof_file, require_proofs  # noqa: PLC0415
+    from pomsat.runners.solvers.registry import load_registry  # noqa: PLC0415
+    from pomsat.runners.solvers.run import run_solver  # noqa: PLC0415
+    from pomsat.runners.process.executor import Cancelled  # noqa: PLC0415
+
+    if getattr(pomdp, "acceptance", None) is not None:
+        raise UsageError("--encoding traps decides reachability objectives only (use rank for this objective)")
+    registry = registry or load_registry(req.solvers_file)
+    entry = registry.get(req.solver)
+    pysat_name = entry.incremental or DEFAULT_SOLVER
+    if req.certify:
+        require_proofs(entry, registry)
+    say = progress or (lambda _msg: None)
+    start = time.monotonic()
+
+    def left() -> float | None:
+        return None if req.time_limit is None else req.time_limit - (time.monotonic() - start)
+
+    result = SolveResult(pomdp=pomdp, strategy_class=req.classes[0], encoding=req.encoding,
+                         solver={"name": pysat_name, "version": _pysat_version()}, certify=req.certify)
+    proven_below, reason = True, ""
+    with tempfile.TemporaryDirectory(prefix="pomsat-") as tmp:
+        workdir = Path(req.workdir) if req.workdir else Path(tmp)
+        for cls in req.classes:
+            result.strategy_class = cls
+            remaining = left()
+            cancelled = cancel is not None and cancel.cancelled
+            if cancelled or (remaining is not None and remaining <= 0):
+                result.attempts.append(_halted_record(cls, req.encoding, None, "solve", cancelled, 0.0))
+                result.status, proven_below = None if cancelled else TIMEOUT, False
+                reason = "cancelled by the caller" if cancelled else "time limit reached"
+                break
+            stem = _stem(pomdp, cls, req.encoding, None)
+            export = workdir / f"{stem}.cnf" if req.certify else None
+            say(f"searching {cls.label()} by traps with python-sat {pysat_name}")
+            try:
+                out = traps_in_child(pomdp, cls, Limits(time_s=remaining, mem_mb=req.mem_limit_mb), workdir,
+                                     cancel=cancel, solver=pysat_name, symmetry=req.symmetry, export=export,
+                                     name=stem)
+            except Cancelled:
+                result.attempts.append(_halted_record(cls, req.encoding, None, "solve", True, None))
+                result.status, proven_below, reason = None, False, "cancelled by the caller"
+                break
+            record = out.as_dict()
+            result.attempts.append(record)
+            result.times["compile_s"] += out.setup_s
+            result.times["solve_s"] += out.wall_s
+            result.cnf = {"variables": out.variables, "clauses": out.base_clauses + out.clauses, "gbd_hash": None}
+            result.status, result.k = out.status, None
+            if out.answer == WINNING:
+                assert out.strategy is not None  # verified by traps_in_child
+                t0 = time.perf_counter()
+                strategy, verdict = out.strategy, verify(pomdp, out.strategy)
+                if req.shrink:
+                    strategy = shrink(pomdp, strategy, budget_s=shrink_budget(out.cpu_s))
+                    verdict = verify(pomdp, strategy)
+                result.times["verify_s"] += time.perf_counter() - t0
+                if not verdict.ok:
+                    record["verified"] = False
+                    result.status, proven_below = ERROR, False
+                    reason = f"internal error: the strategy failed verification: {verdict.reason}"
+                    break
+                result.strategy, result.verified, result.reason = strategy, True, verdict.reason
+                result.answer, result.complete = WINNING, True
+                result.memory_minimal = proven_below if req.classes[0].memory == 1 else None
+                return result
+            if out.answer == NO_STRATEGY:
+                if req.certify and out.cnf is not None:
+                    say(f"solving the final CNF of {cls.label()} with {entry.name} for a DRAT proof")
+                    proof = workdir / f"{stem}.drat"
+                    limits = Limits(time_s=left(), mem_mb=req.mem_limit_mb)
+                    run = run_solver(entry, out.cnf, limits, workdir, proof=proof, cancel=cancel)
+                    record["proof_solver"] = {"name": run.solver, "status": run.status, "wall_s": round(run.wall_s, 4)}
+                    if run.status != UNSAT:
+                        result.status, proven_below = run.status if run.status != SAT else ERROR, False
+                        reason = f"the final CNF's proof run ended {run.status}"
+                        break
+                    check = check_proof_file(out.cnf, proof, check_limits(left(), req.mem_limit_mb), workdir)
+                    record["proof_check"] = check.as_dict()
+                    result.times["check_s"] = result.times.get("check_s", 0.0) + check.check_s
+                    if not check.ok:
+                        result.status, proven_below = ERROR if check.status in ("REJECTED", ERROR) else check.status, False
+                        reason = f"proof check {check.status}: {check.reason}"
+                        break
+                continue
+            proven_below, reason = False, out.reason or f"traps search ended {out.status}"
+            break
+    if proven_below:
+        result.answer, result.complete = NO_STRATEGY, True
+        result.reason = (f"no strategy for memory {', '.join(str(c.memory) for c in req.classes)}: "
+                         "the traps search is complete")
+    else:
+        result.answer, result.complete, result.reason = ANSWER_UNKNOWN, False, reason
+    return result
+
+
+def _pysat_version() -> str | None:
+    try:
+        import pysat  # noqa: PLC0415
+    except ImportError:
+        return None
+    return f"python-sat {pysat.__version__}"
