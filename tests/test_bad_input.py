@@ -273,7 +273,7 @@ def test_fractions_must_be_exact(tmp_path: Path) -> None:
 
 
 # -- PRISM --------------------------------------------------------------------------------------
-PRISM_SNIPPET = "import sys; sys.modules['stormpy'] = None; from runners.cli import main; sys.exit(main(sys.argv[1:]))"
+PRISM_SNIPPET = "import sys; sys.modules['stormpy'] = None; from pomsat.runners.cli.main import main; sys.exit(main(sys.argv[1:]))"
 
 
 def test_prism_without_stormpy(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -282,10 +282,10 @@ def test_prism_without_stormpy(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) 
     monkeypatch.setitem(sys.modules, "stormpy", None)  # import stormpy -> ImportError
     with pytest.raises(UsageError) as exc:
         load_model(str(path), targets=["label:goal"])
-    assert "pip install 'pomsat[prism]'" in str(exc.value)
+    assert "pip install stormpy" in str(exc.value) and "pomsat[" not in str(exc.value)  # pomsat is not on PyPI
     proc = subprocess.run([sys.executable, "-c", PRISM_SNIPPET, "explicit", str(path), "--target", "label:goal"],
                           capture_output=True, text=True, cwd=ROOT, timeout=120)
-    assert_clean_usage_error(proc, "pip install 'pomsat[prism]'")
+    assert_clean_usage_error(proc, "pip install stormpy")
 
 
 def test_prism_syntax_error(tmp_path: Path) -> None:

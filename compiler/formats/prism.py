@@ -44,7 +44,8 @@ def _stormpy() -> Any:
         import stormpy
         import stormpy.pomdp  # noqa: F401  (make_canonic lives here)
     except ImportError:
-        raise UsageError("reading PRISM models needs stormpy: pip install 'pomsat[prism]'") from None
+        raise UsageError("reading PRISM models needs stormpy: pip install stormpy "
+                         "(or, in a clone of pomsat, pip install '.[prism]')") from None
     return stormpy
 
 

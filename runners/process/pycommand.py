@@ -44,7 +44,7 @@ def python_argv(module: str, args: Sequence[str] = (), *, python: str | None = N
 
     >>> python_argv("pomsat", ["task", "run", "0"], python="py", version=(3, 11))
     ['py', '-P', '-m', 'pomsat', 'task', 'run', '0']
-    >>> python_argv("pomsat", ["task"], python="py", version=(3, 10))[2:]
+    >>> python_argv("pomsat", ["task"], python="py", version=(3, 10))[3:]
     ['pomsat', 'task']
     """
     exe = python or sys.executable

@@ -46,7 +46,7 @@ def _pyplot() -> Any:
     try:
         import matplotlib
     except ImportError:
-        raise UsageError("drawing PNG/SVG needs matplotlib (pip install 'pomsat[plots]'), "
+        raise UsageError("drawing PNG/SVG needs matplotlib (pip install matplotlib; in a clone of pomsat, pip install '.[plots]'), "
                          "or write .dot") from None
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

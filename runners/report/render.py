@@ -72,6 +72,11 @@ def render_report(results_dir: str | Path, out_dir: str | Path | None = None, ba
         "hosts": sorted({str(r.get("host")) for r in records}),
         "versions": sorted({str(r.get("pomsat_version")) for r in records}),
     }
+    try:  # before the text: report.md names the plots only when they are drawn
+        from pomsat.runners.report import plots
+    except ImportError as exc:  # matplotlib is an optional extra
+        plots, no_plots = None, exc
+    context["plots"] = plots is not None
     env = template_environment()
     files = ReportFiles(markdown=out / "report.md", latex=out / "report.tex", csv=out / "results.csv")
     write_atomic(files.markdown, env.get_template("report.md.j2").render(**context), make_parents=False)
@@ -89,10 +94,8 @@ def render_report(results_dir: str | Path, out_dir: str | Path | None = None, ba
 
         more = [r for folder in also for r in load_records(folder)]
         files.speed = report_speed.render([*records, *more], out / "speed.md", fast, table.configs)
-    try:
-        from pomsat.runners.report import plots
-    except ImportError as exc:  # matplotlib is an optional extra
-        files.notes.append(f"no plots: {exc} (pip install 'pomsat[plots]')")
+    if plots is None:
+        files.notes.append(f"no plots: {no_plots} (pip install matplotlib; in a clone of pomsat, pip install '.[plots]')")
         return files
     files.cactus = plots.cactus(table, out / "cactus.png", time_limit(records))
     if comparison is not None:

@@ -170,8 +170,10 @@ def certificate(answer: str, status: str | None, attempts: Sequence[Mapping[str,
 
     A winning answer's certificate is its verified strategy (written with the model's
     ``fingerprint``, ``pomsat verify`` re-checks it); a no-strategy answer's is one checked DRAT
-    proof per complete UNSAT attempt. Anything else (an answer decided by preprocessing or by the
-    explicit algorithm, or no answer) is not certified.
+    proof per complete UNSAT attempt of the search (not of the memoryless pass before it, which
+    never answers no). Anything else (an answer decided by preprocessing or by the explicit
+    algorithm, or no answer) is not certified; ``--certify`` switches preprocessing off so that
+    a "no" of a class search always comes with its proofs.
 
     >>> certificate("winning", "SAT", [], "abc")["kind"]
     'strategy'
@@ -190,7 +192,9 @@ def certificate(answer: str, status: str | None, attempts: Sequence[Mapping[str,
                    reason="the strategy, verified on the product chain; pomsat verify re-checks it")
         return out
     if answer == NO_STRATEGY and status == UNSAT:
-        needed = [a for a in attempts if a.get("status") == UNSAT and a.get("complete")]
+        # the memoryless pass before a μ-memory search never answers no-strategy (runners/solve/prepass.py):
+        # its UNSAT is no part of what the answer rests on
+        needed = [a for a in attempts if a.get("status") == UNSAT and a.get("complete") and not a.get("prepass")]
         ok = bool(needed) and all((a.get("proof_check") or {}).get("status") == VERIFIED for a in needed)
         out.update(kind="drat", certified=ok,
                    reason="every complete UNSAT attempt's DRAT proof checked" if ok

@@ -25,6 +25,7 @@ from pomsat.runners.experiments.slurm import io as slurm_io
 from pomsat.runners.experiments.records import write_atomic
 from pomsat.runners.experiments.rundir import RunDir
 from pomsat.runners.experiments.suite import Task, expand, load_suite, task_cores
+from pomsat.runners.cli.outputs import output_folder
 
 #: the states a resubmission runs again
 RESUBMIT = ("failed", "missing")
@@ -115,7 +116,7 @@ def _create(run_dir: RunDir) -> None:
         raise UsageError(f"{run_dir.path} exists and is not an empty folder")
     slurm.check_run_dir(str(run_dir.path))
     for folder in (run_dir.path, run_dir.logs, run_dir.records):
-        folder.mkdir(parents=True, exist_ok=True)
+        output_folder("--out", folder)
 
 
 def _options(run_dir: RunDir, args: argparse.Namespace) -> dict[str, Any]:

@@ -9,6 +9,7 @@ from pomsat.compiler.errors import UsageError
 from pomsat.runners.experiments.bench import bench, summary_lines
 from pomsat.runners.cli.options import positive_int
 from pomsat.runners.experiments.suite import load_suite
+from pomsat.runners.cli.outputs import output_folder
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -30,6 +31,7 @@ def run(args: argparse.Namespace) -> int:
     if args.jobs is not None and args.jobs < 1:
         raise UsageError("--jobs must be at least 1")
     suite = load_suite(args.suite)
+    output_folder("--results", args.results)  # a file or a read-only folder: one line, before any task
     summary = bench(suite, args.results, jobs=args.jobs, force=args.force, filter_text=args.filter,
                     progress=not args.quiet)
     if summary.total == 0:

@@ -28,6 +28,7 @@ from pomsat.runners.experiments.records import (RecordExists, existing_record, r
 from pomsat.runners.experiments.rundir import RunDir
 from pomsat.runners.experiments.slurm.render import compress_indices
 from pomsat.runners.experiments.suite import Task
+from pomsat.runners.cli.outputs import output_folder
 
 #: at most this many conflicts are listed one per line in the text summary
 LISTED = 20
@@ -94,6 +95,7 @@ def merge(run_dir: RunDir, states: Sequence[runstate.TaskState], results: Path) 
 def run(args: argparse.Namespace) -> int:
     run_dir = RunDir.at(args.run_dir)
     tasks: list[Task] = run_dir.read_manifest()
+    output_folder("--results", args.results)  # a file or a read-only folder: one line, before any merge
     queue = slurm_io.queue_states()
     states = runstate.classify(run_dir, tasks, queue)
     merged = merge(run_dir, states, Path(args.results))

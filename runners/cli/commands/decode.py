@@ -22,6 +22,7 @@ from pomsat.compiler.strategy.verify import verify
 from pomsat.runners.solvers.conventions import parse
 from pomsat.runners.cli.exit_codes import CHECK_FAILED, DONE
 from pomsat.runners.cli.options import add_model_options, model_from_args
+from pomsat.runners.cli.outputs import check_output_file
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -56,6 +57,7 @@ def read_assignment(path: Path, max_var: int | None = None) -> list[int]:
 
 
 def run(args: argparse.Namespace) -> int:
+    check_output_file("--strategy-out", args.strategy_out)  # before any work (one line, exit 2)
     pomdp = model_from_args(args)
     symmap = read_map(Path(args.map))
     symmap.check_model(pomdp)

@@ -14,6 +14,7 @@ from typing import Any
 from pomsat.compiler.errors import UsageError
 from pomsat.compiler.formats.writers import NATIVE_EXTENSIONS, write_cassandra, write_drn, write_native
 from pomsat.runners.cli.options import add_model_options, model_from_args
+from pomsat.runners.cli.outputs import check_output_file
 
 
 def register(subparsers: Any) -> None:
@@ -37,6 +38,7 @@ def run(args: argparse.Namespace) -> int:
     if ext not in NATIVE_EXTENSIONS + (".drn", ".pomdp"):
         raise UsageError(f"{args.output}: unknown output format {ext or '(no extension)'!r}; "
                          f"expected one of {', '.join(NATIVE_EXTENSIONS + ('.drn', '.pomdp'))}")
+    check_output_file("-o", args.output)  # before the model is built (one line, exit 2)
     start = time.perf_counter()
     pomdp = model_from_args(args)
     built = time.perf_counter() - start

@@ -14,6 +14,7 @@ from pomsat.runners.experiments.calibrate import INSIDE, Window, calibrate
 from pomsat.runners.experiments.instances import write_instances
 from pomsat.runners.cli.options import positive_int, positive_number
 from pomsat.runners.experiments.suite import Suite, load_suite
+from pomsat.runners.cli.outputs import output_folder
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -61,6 +62,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     suite = load_suite(args.suite)
+    output_folder("-o", args.output)  # a file or a read-only folder: one line, before any instance
     say = None if args.quiet else (lambda m: print(f"pomsat: {m}", file=sys.stderr))
     if args.calibrate:
         return _calibrate(args, suite, say)

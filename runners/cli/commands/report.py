@@ -8,6 +8,7 @@ import sys
 from pomsat.compiler.errors import UsageError
 from pomsat.runners.report.summary import LAYOUTS, suite_order
 from pomsat.runners.report.render import render_report
+from pomsat.runners.cli.outputs import output_folder
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -56,6 +57,8 @@ def run(args: argparse.Namespace) -> int:
     if args.fast is not None and args.layout != "speed":
         raise UsageError("--fast needs --layout speed")
     order = suite_order(args.suite) if args.suite else None
+    if args.out is not None:
+        output_folder("--out", args.out)
     files = render_report(args.results, args.out, baseline=baseline, best=best, order=order,
                           layout=args.layout, also=args.also, paper_tables=args.paper_tables, fast=args.fast)
     for path in files.paths():

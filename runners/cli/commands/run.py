@@ -21,6 +21,9 @@ from pomsat.runners.cli.exit_codes import for_status
 from pomsat.runners.cli.options import nonnegative_int, positive_number, printable_name
 from pomsat.runners.solvers.registry import load_registry
 from pomsat.runners.solvers.run import SolverResult, run_solver
+from pomsat.runners.cli.outputs import output_folder
+from pomsat.compiler.cnfcheck import read_header
+from pomsat.compiler.errors import UsageError
 
 _S_LINE = {SAT: "SATISFIABLE", UNSAT: "UNSATISFIABLE"}
 
@@ -72,9 +75,25 @@ def print_competition(result: SolverResult) -> None:
         print(" ".join(line))
 
 
+def check_cnf_header(path: str) -> None:
+    """A file without a ``p cnf`` header is bad input (one line naming the file and line, exit 2),
+    not a solver ERROR with ``s UNKNOWN`` and exit 0 (issue 23: ``pomsat run README.md``)."""
+    if not Path(path).is_file():
+        raise UsageError(f"{path}: no such CNF file")
+    try:
+        read_header(path)
+    except ValueError as exc:  # names the file and line
+        raise UsageError(f"{one_line(exc)} (not a DIMACS CNF)") from None
+    except (OSError, EOFError) as exc:  # unreadable, or a broken .gz/.xz
+        raise UsageError(f"{path}: cannot read the CNF: {getattr(exc, 'strerror', None) or exc}") from None
+
+
 def run(args: argparse.Namespace) -> int:
     entry = load_registry(args.solvers).get(args.solver)
     limits = Limits.of(args.time_limit, args.mem_limit)
+    check_cnf_header(args.cnf)
+    if args.workdir:
+        output_folder("--workdir", args.workdir)
     with tempfile.TemporaryDirectory(prefix="pomsat-run-") as tmp:
         workdir = Path(args.workdir) if args.workdir else Path(tmp)
         result = run_solver(entry, args.cnf, limits, workdir, seed=args.seed, check=args.check)

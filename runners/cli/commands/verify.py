@@ -22,6 +22,7 @@ from pomsat.runners.report.draw import add_draw_options, check_draw_args, draw_f
 from pomsat.runners.cli.exit_codes import CHECK_FAILED, DONE
 from pomsat.runners.cli.commands.solve import check_chain_path
 from pomsat.runners.cli.options import add_model_options, model_from_args
+from pomsat.runners.cli.outputs import check_output_file
 
 
 def register(subparsers: Any) -> None:
@@ -42,6 +43,8 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     check_chain_path(args.export_chain)
+    for option in ("export_chain", "draw", "draw_grid"):  # before any work (one line, exit 2)
+        check_output_file("--" + option.replace("_", "-"), getattr(args, option, None))
     pomdp = model_from_args(args)
     check_draw_args(args, pomdp)
     strategy = read_strategy(args.strategy_file, pomdp)
