@@ -13,7 +13,7 @@ pomsat recorded beside what really happened (medians of ``--runs`` runs, default
 
 It uses whatever ``pomsat`` the interpreter imports, so the same script measures two checkouts:
 ``python benchmarks/containment_figures.py [--runs N]``. Results go to stdout (and
-``results/containment_figures.txt`` with ``--save``).
+``results/containment/containment_figures.txt`` with ``--save``).
 """
 
 from __future__ import annotations
@@ -233,7 +233,11 @@ def supervisor_killed_from_outside(work: Path, cnf: Path) -> dict[str, object]:
 def memfd_memory(work: Path, cnf: Path) -> dict[str, object]:
     """3 GB written into a memfd (never mapped) under a 500 MB limit."""
     argv = [PY, str(FAKES / "memfd_hold.py"), str(cnf), "--mb", "3000"]
-    out = execute(argv, Limits.of(10, 500), work)
+    try:  # the file cap raised where pomsat has one (by default it stops the memfd at 64 MB)
+        limits = Limits(time_s=10, mem_mb=500, max_output_mb=4000)
+    except TypeError:
+        limits = Limits.of(10, 500)
+    out = execute(argv, limits, work)
     return {"limit": out.limit, "recorded_peak_mb": round(out.peak_rss_mb, 1), "real_mb": ">= 3000",
             "source": getattr(out, "memory_source", "rss")}
 
@@ -256,14 +260,19 @@ def fast_output(work: Path, cnf: Path) -> dict[str, object]:
 
 def big_proof(work: Path, cnf: Path) -> dict[str, object]:
     """A registry entry with ``proof: drat-text`` writing a 1 GB proof (``run_solver(proof=...)``,
-    what ``solve --certify`` does) under the default limits: MB on disk and the status."""
+    what ``solve --certify`` does) under a 256 MB proof limit (where pomsat has one): MB on disk
+    and the status."""
     from pomsat.runners.solvers.registry import load_registry
     from pomsat.runners.solvers.run import run_solver
 
     registry = _registry(work, "prf", "sized_proof.py", "--mb", "1000", proof="drat-text",
                          proof_args=["--proof", "{proof}"])
     proof = work / "big.drat"
-    result = run_solver(load_registry(registry).get("prf"), cnf, Limits(wall_s=60), work / "w-prf", proof=proof)
+    try:
+        limits = Limits(wall_s=60, max_proof_mb=256)  # type: ignore[call-arg]
+    except TypeError:  # a pomsat without a proof limit
+        limits = Limits(wall_s=60)
+    result = run_solver(load_registry(registry).get("prf"), cnf, limits, work / "w-prf", proof=proof)
     size = proof.stat().st_size / 2**20 if proof.exists() else 0.0
     if proof.exists():
         proof.unlink()
@@ -355,7 +364,7 @@ def main() -> None:
             lines.append(f"{case.__name__}: {json.dumps(merged)}")
             print(lines[-1], flush=True)
     if args.save:
-        out = Path(__file__).resolve().parent.parent / "results" / "containment_figures.txt"
+        out = Path(__file__).resolve().parent.parent / "results" / "containment" / "containment_figures.txt"
         with open(out, "a", encoding="utf-8") as fh:
             fh.write("\n".join(lines) + "\n\n")
 

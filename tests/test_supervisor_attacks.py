@@ -204,8 +204,10 @@ def test_the_executor_is_usable_after_a_supervisor_died(tmp_path: Path, cnf: Pat
 
 # -- memory as the kernel counts it ---------------------------------------------------------------
 def test_memory_held_in_a_memfd_counts_against_the_limit(tmp_path: Path, cnf: Path) -> None:
-    """1 GB written into a memfd, never mapped (no RSS at all), under a 300 MB limit: MEMOUT."""
-    out = execute(fake("memfd_hold.py", cnf, new_marker(), "--mb", "1000"), Limits.of(30, 300), tmp_path)
+    """1 GB written into a memfd, never mapped (no RSS at all), under a 300 MB limit: MEMOUT (the
+    file cap raised: by default a memfd, like any file of the run, stops at the output limit)."""
+    out = execute(fake("memfd_hold.py", cnf, new_marker(), "--mb", "1000"),
+                  Limits(time_s=30, mem_mb=300, max_output_mb=2000), tmp_path)
     assert out.limit == "memory", out
     assert out.peak_rss_mb > 300
     assert out.memory_source == "pss"
@@ -247,3 +249,51 @@ def test_shared_held_counts_each_memfd_once() -> None:
     finally:
         os.close(fd)
     assert 4 << 20 <= held < 8 << 20
+
+
+# -- everything a run writes is bounded -----------------------------------------------------------
+def test_every_file_of_a_run_stops_at_the_output_limit(tmp_path: Path, cnf: Path) -> None:
+    """A solver printing 200 MB as fast as it can under a 16 MB output limit: the file on disk is
+    the limit and a byte (RLIMIT_FSIZE), whatever the sampling saw."""
+    out = execute(fake("chatter.py", cnf, new_marker(), "--mb", "200", "--kind", "c"),
+                  Limits(wall_s=60, max_output_mb=16), tmp_path, name="chat")
+    assert out.limit == "output", out
+    assert (tmp_path / "chat.out").stat().st_size <= 16 * 2**20 + 1
+
+
+def test_a_memfd_is_a_file_of_the_run_too(tmp_path: Path, cnf: Path) -> None:
+    """Under the default limits the fake's 1 GB memfd write fails at the output limit (EFBIG)."""
+    out = execute(fake("memfd_hold.py", cnf, new_marker(), "--mb", "1000"), Limits.of(30, 4000), tmp_path)
+    assert out.returncode != 0 and out.peak_rss_mb < 500, out
+    assert "File too large" in out.stderr_text()
+
+
+def test_a_proof_counts_against_its_own_limit(tmp_path: Path, cnf: Path) -> None:
+    from pomsat.runners.solvers.registry import load_registry
+    from pomsat.runners.solvers.run import run_solver
+
+    reg = tmp_path / "prf.yaml"
+    reg.write_text(yaml.safe_dump({"solvers": {"prf": {
+        "binary": PY, "args": [str(FAKES / "sized_proof.py"), "{cnf}", "--mb", "300"], "convention": "competition",
+        "proof": "drat-text", "proof_args": ["--proof", "{proof}"]}}}))
+    proof = tmp_path / "p.drat"
+    result = run_solver(load_registry(reg).get("prf"), cnf, Limits(wall_s=60, max_proof_mb=32), tmp_path / "w",
+                        proof=proof)
+    assert result.status == "ERROR" and result.message.startswith("proof limit 32 MB"), result
+    # sampled (dense near the limit); the hard cap on every file is the larger limit, the output's
+    assert proof.stat().st_size <= (64 + 1) * 2**20 + 1
+
+
+def test_an_old_proof_file_is_not_the_runs(tmp_path: Path, cnf: Path) -> None:
+    from pomsat.runners.solvers.registry import load_registry
+    from pomsat.runners.solvers.run import run_solver
+
+    reg = tmp_path / "prf.yaml"
+    reg.write_text(yaml.safe_dump({"solvers": {"prf": {
+        "binary": PY, "args": [str(FAKES / "sized_proof.py"), "{cnf}", "--mb", "1"], "convention": "competition",
+        "proof": "drat-text", "proof_args": ["--proof", "{proof}"]}}}))
+    proof = tmp_path / "p.drat"
+    proof.write_bytes(b"x" * (40 << 20))
+    result = run_solver(load_registry(reg).get("prf"), cnf, Limits(wall_s=60, max_proof_mb=32), tmp_path / "w",
+                        proof=proof)
+    assert result.status == "UNSAT", result

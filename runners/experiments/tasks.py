@@ -36,7 +36,7 @@ from pomsat.runners.experiments.records import (RECORD_SCHEMA, RecordExists, loa
 from pomsat.runners.process.child import call_in_child
 from pomsat.runners.process.executor import Limits
 from pomsat.runners.solve.explicit import explicit_task
-from pomsat.runners.solve.search import SolveRequest, solve
+from pomsat.runners.solve.facade import SolveRequest, answer
 from pomsat.runners.solvers.run import limit_message
 from pomsat.runners.experiments.suite import Task, config_classes, task_cores
 
@@ -61,7 +61,7 @@ def _base_record(task: Task) -> dict[str, Any]:
         "status": None, "answer": ANSWER_UNKNOWN, "complete": False, "verified": False,
         "expected": task.expected, "verdict": VERDICT_UNKNOWN, "reason": "",
         "times": {"load_s": 0.0, "compile_s": 0.0, "solve_s": 0.0, "verify_s": 0.0, "total_s": 0.0},
-        "cpu_s": 0.0, "peak_rss_mb": 0.0, "containment": None, "cnf": {"variables": 0, "clauses": 0},
+        "cpu_s": 0.0, "peak_rss_mb": 0.0, "containment": None, "memory_source": None, "cnf": {"variables": 0, "clauses": 0},
         "attempts": [], "memory_minimal": None, "strategy": None,
         "host": socket.gethostname(), "pomsat_version": __version__,
         "python": platform.python_version(), "pid": os.getpid(),
@@ -131,7 +131,7 @@ def _run_sat(task: Task, pomdp: Pomdp, record: dict[str, Any], workdir: Path | N
         command_line=["pomsat", "task", task.suite, task.id], certify=bool(c.get("certify")),
         prepass=bool(c.get("prepass")), jobs=task_cores(c),
     )
-    result = solve(pomdp, req).as_dict()
+    result = answer(pomdp, req).as_dict()
     if req.certify:
         record.update(certified=result["certified"], certificate=result["certificate"])
     for key in ("prepass", "race"):  # what the memoryless pass and the k race did, when they ran
@@ -147,6 +147,7 @@ def _run_sat(task: Task, pomdp: Pomdp, record: dict[str, Any], workdir: Path | N
     record["cpu_s"] = round(sum(float(a.get("cpu_s") or 0.0) for a in attempts), 6)
     record["peak_rss_mb"] = round(max([float(a.get("peak_rss_mb") or 0.0) for a in attempts], default=0.0), 3)
     record["containment"] = attempts[-1].get("containment") if attempts else None
+    record["memory_source"] = attempts[-1].get("memory_source") if attempts else None
 
 
 def _run_explicit(task: Task, record: dict[str, Any], workdir: Path | None) -> None:
@@ -157,7 +158,8 @@ def _run_explicit(task: Task, record: dict[str, Any], workdir: Path | None) -> N
                                              "avoid": list(task.avoid)},
                              limits, Path(workdir) if workdir else Path(tmp), name="explicit")
     out = call.outcome
-    record.update(cpu_s=round(out.cpu_s, 6), peak_rss_mb=round(out.peak_rss_mb, 3), containment=out.containment)
+    record.update(cpu_s=round(out.cpu_s, 6), peak_rss_mb=round(out.peak_rss_mb, 3), containment=out.containment,
+                  memory_source=out.memory_source)
     record["times"]["solve_s"] = out.wall_s
     record["times"]["process_s"] = out.wall_s
     if out.limit is not None:

@@ -18,7 +18,7 @@ from __future__ import annotations
 import importlib
 import json
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable, Mapping, Sequence
 
@@ -68,8 +68,9 @@ def call_in_child(function: Callable[..., Any], kwargs: Mapping[str, Any], limit
         value_file.unlink()
     call_file.write_text(json.dumps({"function": function_name(function), "kwargs": dict(kwargs),
                                      "value": str(value_file)}))
-    outcome = execute(python_argv("pomsat.runners.process.child", [str(call_file)]), limits, workdir, name=name,
-                      cancel=cancel)
+    # the value file may be larger than the output limit: only stdout and stderr count (sampled)
+    outcome = execute(python_argv("pomsat.runners.process.child", [str(call_file)]), replace(limits, cap_files=False),
+                      workdir, name=name, cancel=cancel)
     result = ChildCall(outcome)
     if outcome.limit is None and outcome.signal is None:
         try:

@@ -56,6 +56,8 @@ MB = 1024 * 1024
 SUPERVISOR = Path(__file__).with_name("supervisor.py")
 #: default cap on what a run may print (stdout and stderr together), in MB
 DEFAULT_OUTPUT_MB = 64.0
+#: default cap on the proof a run writes (the files given as ``proof_files``), in MB
+DEFAULT_PROOF_MB = 2048.0
 #: signals that stop pomsat cleanly while a run is under way (SIGHUP: the terminal went away)
 STOP_SIGNALS = (signal.SIGTERM, signal.SIGHUP)
 
@@ -140,7 +142,8 @@ class Limits:
     RLIMIT_AS is ``max(factor * mem_mb, mem_mb + 1024)`` MB, far above what the RSS sampling
     allows, so it only stops allocation bursts the sampling cannot see. ``time_s`` (constructor
     only) sets both ``wall_s`` and ``cpu_s``, like :meth:`of`. ``max_output_mb``: what the run may
-    print (stdout and stderr together) before it is killed with limit "output".
+    print (stdout and stderr together) before it is killed with limit "output"; ``max_proof_mb``:
+    the same for the proof files of the run (``execute(..., proof_files=...)``).
 
     >>> Limits.of(10, 500).as_dict()["max_output_mb"]
     64.0
@@ -153,6 +156,11 @@ class Limits:
     address_space_factor: float = 4.0
     time_s: InitVar[float | None] = None
     max_output_mb: float | None = DEFAULT_OUTPUT_MB
+    max_proof_mb: float | None = DEFAULT_PROOF_MB
+    #: also cap every file the run writes at the larger of the output and proof limits
+    #: (``RLIMIT_FSIZE``: a write past it fails and the writer gets SIGXFSZ), so the output limit
+    #: holds to the byte for one file whatever the sampling sees
+    cap_files: bool = True
 
     def __post_init__(self, time_s: float | None) -> None:
         if time_s is not None:
@@ -160,7 +168,7 @@ class Limits:
                 raise UsageError("give time_s, or wall_s and cpu_s, not both")
             object.__setattr__(self, "wall_s", time_s)
             object.__setattr__(self, "cpu_s", time_s)
-        for name in ("wall_s", "cpu_s", "mem_mb", "max_output_mb"):
+        for name in ("wall_s", "cpu_s", "mem_mb", "max_output_mb", "max_proof_mb"):
             value = getattr(self, name)
             if value is not None and not value > 0:
                 raise UsageError(f"limit {name} must be positive, got {value}")
@@ -173,6 +181,14 @@ class Limits:
         """The usual ``--time-limit S --mem-limit MB``: S bounds both wall-clock and CPU time."""
         return cls(wall_s=time_limit, cpu_s=time_limit, mem_mb=mem_limit, grace_s=grace_s)
 
+    def file_size_bytes(self, proofs: bool) -> int | None:
+        """The run's ``RLIMIT_FSIZE``: one byte over the output limit (the proof limit if larger
+        and a proof is written), so a run stopped by it is seen over its limit; None: no cap."""
+        caps = [self.max_output_mb, self.max_proof_mb if proofs else None]
+        if not self.cap_files or any(c is None for c in caps[: 2 if proofs else 1]):
+            return None
+        return int(max(c for c in caps if c is not None) * MB) + 1
+
     def address_space_bytes(self) -> int | None:
         if self.mem_mb is None:
             return None
@@ -181,7 +197,7 @@ class Limits:
 
     def as_dict(self) -> dict[str, float | None]:
         return {"wall_s": self.wall_s, "cpu_s": self.cpu_s, "mem_mb": self.mem_mb, "grace_s": self.grace_s,
-                "max_output_mb": self.max_output_mb}
+                "max_output_mb": self.max_output_mb, "max_proof_mb": self.max_proof_mb}
 
 
 @dataclass(frozen=True)
@@ -207,6 +223,8 @@ class ProcessOutcome:
     signalled: bool = False
     containment: str = "subreaper"
     output_bytes: int = 0
+    #: what the run wrote to its proof files
+    proof_bytes: int = 0
     #: why the run has no figures of its supervisor ("the run supervisor was SIGKILLed", ...):
     #: the supervisor died or stopped answering, pomsat killed the run's whole tree (not retried)
     supervisor_error: str | None = None
@@ -324,13 +342,16 @@ def kill_run_tree(solver: tuple[int, int] | None, members: dict[int, int]) -> in
 
 
 def _spec(args: list[str], limits: Limits, soft_signal: int, stdout_path: Path, stderr_path: Path,
-          env: dict[str, str] | None) -> dict[str, Any]:
+          env: dict[str, str] | None, proof_files: Sequence[str] = ()) -> dict[str, Any]:
     return {
         "argv": args, "env": env, "stdout": str(stdout_path), "stderr": str(stderr_path),
         "wall_s": limits.wall_s, "cpu_s": limits.cpu_s, "mem_mb": limits.mem_mb,
         "grace_s": limits.grace_s, "soft_signal": int(soft_signal),
         "as_bytes": limits.address_space_bytes(),
         "max_output_bytes": None if limits.max_output_mb is None else int(limits.max_output_mb * MB),
+        "proof_files": list(proof_files),
+        "max_proof_bytes": None if limits.max_proof_mb is None or not proof_files else int(limits.max_proof_mb * MB),
+        "fsize_bytes": limits.file_size_bytes(bool(proof_files)),
         "parent": os.getpid(),
     }
 
@@ -570,8 +591,11 @@ def _supervised(spec: dict[str, Any]) -> dict[str, Any]:
 
 def execute(argv: Sequence[str | os.PathLike[str]], limits: Limits, workdir: Path,
             soft_signal: int = signal.SIGTERM, *, name: str = "run",
-            env: dict[str, str] | None = None, cancel: Cancel | None = None) -> ProcessOutcome:
+            env: dict[str, str] | None = None, cancel: Cancel | None = None,
+            proof_files: Sequence[str | os.PathLike[str]] = ()) -> ProcessOutcome:
     """Run ``argv`` under ``limits``; stdout and stderr go to ``workdir/NAME.out`` and ``.err``.
+
+    ``proof_files``: files the run writes whose sizes count against ``limits.max_proof_mb``.
 
     Raises OSError if the program cannot be started (e.g. FileNotFoundError); re-raises
     KeyboardInterrupt / :class:`Terminated` after killing the run; raises :class:`Cancelled`
@@ -590,7 +614,7 @@ def execute(argv: Sequence[str | os.PathLike[str]], limits: Limits, workdir: Pat
     workdir.mkdir(parents=True, exist_ok=True)
     stdout_path = workdir / f"{name}.out"
     stderr_path = workdir / f"{name}.err"
-    spec = _spec(args, limits, soft_signal, stdout_path, stderr_path, env)
+    spec = _spec(args, limits, soft_signal, stdout_path, stderr_path, env, [os.fspath(f) for f in proof_files])
     started = time.monotonic()
     with _sigterm_raises():
         figures = _supervised(spec) if cancel is None else _cancellable(spec, cancel)
@@ -613,4 +637,4 @@ def execute(argv: Sequence[str | os.PathLike[str]], limits: Limits, workdir: Pat
         peak_rss_mb=figures["peak_rss_bytes"] / MB, limit=figures["limit"],
         stdout_path=stdout_path, stderr_path=stderr_path, signalled=bool(figures["signalled"]),
         containment=str(figures["containment"]), output_bytes=int(figures["output_bytes"]),
-        memory_source=str(figures.get("memory_source", "rss")))
+        memory_source=str(figures.get("memory_source", "rss")), proof_bytes=int(figures.get("proof_bytes", 0)))

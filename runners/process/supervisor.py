@@ -436,6 +436,11 @@ class Run:
         mem_mb = spec.get("mem_mb")
         self.mem_bytes = None if mem_mb is None else mem_mb * MB
         self.output_bytes = spec.get("max_output_bytes")
+        self.proof_files: list[str] = list(spec.get("proof_files") or ())
+        self.proof_bytes = spec.get("max_proof_bytes")
+        self.proof_size = 0
+        self.proof_last: tuple[float, int] | None = None
+        self.proof_rate = 0.0
         self.grace_s = float(spec.get("grace_s", 1.0))
         self.soft_signal = int(spec.get("soft_signal", signal.SIGTERM))
         self.pid = 0
@@ -511,6 +516,21 @@ class Run:
             except OSError:
                 pass
         self.last_rates = self._rates(now, rss)
+        if self.proof_files:
+            self.sample_proof(now)
+
+    def sample_proof(self, now: float) -> None:
+        """The size of the proof files the solver writes, and the rate at which it grows."""
+        size = 0
+        for path in self.proof_files:
+            try:
+                size += os.stat(path).st_size
+            except OSError:
+                pass
+        self.proof_size = size
+        if self.proof_last is not None and now > self.proof_last[0]:
+            self.proof_rate = (size - self.proof_last[1]) / (now - self.proof_last[0])
+        self.proof_last = (now, size)
 
     def deep(self, members: dict[int, Info], now: float) -> int:
         """The run's memory as the kernel counts it: every member's proportional set size (its
@@ -557,7 +577,8 @@ class Run:
         """
         shortest = step
         for limit, used, rate in ((self.mem_bytes, max(self.peak_rss, self.peak_hwm), self.last_rates[0]),
-                                  (self.output_bytes, self.output_size, self.last_rates[1])):
+                                  (self.output_bytes, self.output_size, self.last_rates[1]),
+                                  (self.proof_bytes, self.proof_size, self.proof_rate)):
             if limit is not None and rate > 0:
                 shortest = min(shortest, APPROACH_SHARE * max(0, limit - used) / rate)
         return max(MIN_STEP, shortest) if shortest < step else step
@@ -622,6 +643,8 @@ class Run:
         if self.mem_bytes is not None and peak > self.mem_bytes:
             self.fire("memory", now)
         if self.output_bytes is not None and self.output_size > self.output_bytes:
+            self.fire("output", now)
+        if self.proof_bytes is not None and self.proof_size > self.proof_bytes:
             self.fire("output", now)
         if self.cpu_s_limit is not None and self.cpu > self.cpu_s_limit:
             self.fire("cpu", now)
@@ -689,6 +712,8 @@ class Run:
         else:
             returncode = os.WEXITSTATUS(self.solver_status)
         self.sample_output()
+        if self.proof_files:
+            self.sample_proof(time.monotonic())
         # wait4's ru_maxrss also counts the supervisor copy the solver was before exec (at most
         # the supervisor's RSS at the fork): above that it is exact, below it the samples must do.
         waited = self.solver_maxrss if self.solver_maxrss > own_rss else 0
@@ -701,6 +726,10 @@ class Run:
                 limit = "memory"
             elif self.output_bytes is not None and self.output_size > self.output_bytes:
                 limit = "output"
+            elif self.proof_bytes is not None and self.proof_size > self.proof_bytes:
+                limit = "output"
+            elif returncode == -signal.SIGXFSZ:  # a file reached RLIMIT_FSIZE (the output cap)
+                limit = "output"
             elif self.cpu_s_limit is not None and cpu > self.cpu_s_limit:
                 limit = "cpu"
             elif self.wall_s is not None and wall > self.wall_s:
@@ -708,7 +737,8 @@ class Run:
         return {"pid": self.pid, "returncode": returncode, "wall_s": wall, "cpu_s": cpu,
                 "peak_rss_bytes": peak, "limit": limit, "signalled": self.signalled,
                 "containment": "subreaper" if self.subreaper else "process-group",
-                "output_bytes": self.output_size, "stopped": self.stop, "memory_source": self.memory_source}
+                "output_bytes": self.output_size, "stopped": self.stop, "memory_source": self.memory_source,
+                "proof_bytes": self.proof_size}
 
     def sample_output(self) -> None:
         self.output_size = 0

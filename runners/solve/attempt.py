@@ -126,6 +126,7 @@ class Attempt:
             "solve_s": round(run.wall_s, 4) if run else None,
             "cpu_s": run.cpu_s if run else None, "peak_rss_mb": run.peak_rss_mb if run else None,
             "containment": run.containment if run else None,
+            "memory_source": run.memory_source if run else None,
         }
         if self.verdict is not None:
             out["verified"] = self.verdict.ok

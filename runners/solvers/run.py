@@ -91,6 +91,8 @@ def _signal_name(number: int) -> str:
 
 def limit_message(outcome: ProcessOutcome, limits: Limits) -> str:
     """Which limit stopped the run, and what it used ("wall-clock limit 10 s (ran 10.02 s)")."""
+    if outcome.limit == "output" and limits.max_proof_mb is not None and outcome.proof_bytes > limits.max_proof_mb * 2**20:
+        return f"proof limit {limits.max_proof_mb:g} MB (wrote {outcome.proof_bytes / 2**20:.1f} MB or more)"
     if outcome.limit == "output":
         return (f"output limit {limits.max_output_mb:g} MB (printed {outcome.output_bytes / 2**20:.1f} MB "
                 "or more)")
@@ -189,13 +191,15 @@ def run_solver(entry: SolverEntry, cnf_path: str | os.PathLike[str], limits: Lim
     model_file = work / "model.txt"
     if model_file.exists():
         model_file.unlink()
+    if proof is not None and os.path.lexists(proof):  # an old proof is not this run's (nor its size)
+        os.unlink(proof)
     argv = entry.argv(_input_for(entry, cnf, work), model_file, proof=proof,
                       time_limit=solver_time_limit, seed=seed, seek_sat=seek_sat)
     version = entry.version()
     # the output limit's message names the asked limit; the model's room comes on top of it
     started = _clock()
     outcome = execute(argv, with_model_room(limits, _header_vars(cnf)), work, soft_signal=entry.soft_signal,
-                      name="solver", cancel=cancel)
+                      name="solver", cancel=cancel, proof_files=[proof] if proof is not None else [])
     if outcome.supervisor_error is not None:  # the run's tree was killed; its output is not read
         return SolverResult(status=ERROR, solver=entry.name, version=version, argv=argv, wall_s=outcome.wall_s,
                             cpu_s=outcome.cpu_s, peak_rss_mb=outcome.peak_rss_mb, returncode=outcome.returncode,
