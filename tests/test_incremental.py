@@ -199,7 +199,7 @@ def test_random_models_with_seeded_rng_small_memory_auto() -> None:
 def test_portfolio_wins_on_hallway_and_says_which_lane() -> None:
     pomdp = load_model("hallway:HW1")
     cls = StrategyClass("fsc", 2, "paper")
-    r = solve(pomdp, request(cls, "kissat", jobs=2, partner="pysat-glucose-inc"))
+    r = solve(pomdp, request(cls, "kissat", jobs=2, portfolio_solver="pysat-glucose-inc"))
     assert r.answer == WINNING and r.verified and verify(pomdp, r.strategy).ok
     (record,) = r.race
     assert record["lanes"] == ["pysat-glucose-inc", "kissat"] and record["winner"] in record["lanes"]
@@ -211,17 +211,17 @@ def test_portfolio_wins_on_hallway_and_says_which_lane() -> None:
 @given(pomdps(max_states=5), st.sampled_from(CLASSES))
 def test_portfolio_agrees_with_brute_force(pomdp, cls) -> None:
     truth = exists_winning(pomdp, cls) is not None
-    r = solve(pomdp, request(cls, "kissat", jobs=2, partner="pysat-cadical-inc"))
+    r = solve(pomdp, request(cls, "kissat", jobs=2, portfolio_solver="pysat-cadical-inc"))
     assert r.answer == (WINNING if truth else NO_STRATEGY), r.reason
     assert r.complete
 
 
-def test_a_partner_must_be_incremental() -> None:
+def test_a_portfolio_solver_must_be_incremental() -> None:
     from pomsat.compiler.errors import UsageError
 
     with pytest.raises(UsageError, match="not incremental"):
         solve(load_model("hallway:HW1"), request(StrategyClass("fsc", 2, "paper"), "kissat", jobs=2,
-                                                 partner="minisat"))
+                                                 portfolio_solver="minisat"))
 
 
 def test_a_suite_runs_the_incremental_solver(tmp_path: Path) -> None:

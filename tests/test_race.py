@@ -106,7 +106,7 @@ def test_a_free_core_starts_the_entry_on_the_bound_its_partner_still_runs(tmp_pa
     assert result.answer == "winning" and result.verified and result.k == 22
     record = result.as_dict()["race"][0]
     assert record["bounds"] == [11, 22] and record["winner"] == 22 and record["winner_solver"] == "split"
-    assert record["partner"]["solver"] == "split" and record["partner"]["k"] == 22
+    assert record["joined"]["solver"] == "split" and record["joined"]["k"] == 22
     assert [(k["k"], k["solver"]) for k in record["killed"]] == [(22, "partner")]
     assert [(a["k"], a["status"], a["race"]) for a in result.attempts] == [(11, "UNSAT", "finished"), (22, "SAT", "won")]
     assert result.attempts[-1]["solver"] == "split"

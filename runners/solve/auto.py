@@ -235,7 +235,7 @@ class _Schedule:
             raise self.error
         if self.direct is not None:
             return self.direct
-        out = _finish(self.pomdp, self.st, self.registry.get(self.req.solver).name)
+        out = _finish(self.pomdp, self.st, self.registry.get(self.req.solver).name, self.req.certify)
         window = narrow_window(self.first_at - self.started, self.minimize) if self.first_at is not None else None
         out.first_answer_s = self.first_at - self.started if self.first_at is not None else None
         out.schedule = {
@@ -471,8 +471,8 @@ def solve_auto(pomdp: Pomdp, req: SolveRequest, *, max_memory: int = AUTO_MAX_ME
     return schedule.run()
 
 
-def _finish(pomdp: Pomdp, st: _State, solver_name: str) -> SolveResult:
-    """The answer from what the schedule found."""
+def _finish(pomdp: Pomdp, st: _State, solver_name: str, certify: bool) -> SolveResult:
+    """The answer from what the schedule found (with its certificate when ``certify``)."""
     ex = st.explicit
     witness = ex.strategy if ex is not None and ex.winning else None
     if st.best is not None and st.best_result is not None and (witness is None or st.best.memory <= witness.memory):
@@ -503,4 +503,5 @@ def _finish(pomdp: Pomdp, st: _State, solver_name: str) -> SolveResult:
                           reason=f"{why}; every memory size below {st.lo} proven insufficient")
     out.times = dict(st.times)
     out.attempts = st.attempts
+    out.certify = certify
     return out

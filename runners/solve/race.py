@@ -15,11 +15,11 @@ unchanged), and waits:
   killed, since UNSAT at k implies UNSAT at every smaller k (a strategy whose paths are at most
   k' < k long also has paths at most k long).
 
-The two bounds may be given to two solvers (``second`` solves the larger: the caller gives it
-the registry's ``sat_partner``, CaDiCaL beside kissat). When a run ends with an incomplete UNSAT
+The two bounds may be given to two solvers (``sat_partner`` solves the larger: the caller gives
+it the registry entry's ``sat_partner``, CaDiCaL beside kissat). When a run ends with an incomplete UNSAT
 while the other still runs (Hallway: k0 refuted, 2·k0 still searching), a core is free:
-``refill`` may then start the other solver on the bound that still runs, and whichever of the
-two answers first wins. Solvers differ by an order of magnitude on single instances (HW6 μ = 2,
+``refill`` may then start the other solver on the bound that still runs (recorded as
+``joined``), and whichever of the two answers first wins. Solvers differ by an order of magnitude on single instances (HW6 μ = 2,
 k = 56: kissat 78.6 s, CaDiCaL 3.5 s; HW9 k = 82: kissat 39.8 s, CaDiCaL 24.8 s), so the race's
 time becomes the faster one's. At most two runs go at any time, and a solver started later gets
 only what is left of the race's time limit.
@@ -98,8 +98,9 @@ class RaceRecord:
     #: runs that ended on their own (an error, a crash, an answer after the winner's) whose result
     #: the winner overrides: not among the attempts returned, but what they used is the task's too
     overridden: list[dict[str, Any]] = field(default_factory=list)
-    #: the second solver started on the running bound once a core was free (``refill``)
-    partner: dict[str, Any] = field(default_factory=dict)
+    #: the other solver started on the running bound once a core was free (``refill``): it
+    #: *joined* the run there (``joined`` in JSON: its solver, k and start time)
+    joined: dict[str, Any] = field(default_factory=dict)
     winner_solver: str | None = None
 
     def as_dict(self) -> dict[str, Any]:
@@ -107,8 +108,8 @@ class RaceRecord:
                "wall_s": round(self.wall_s, 4)}
         if self.overridden:
             out["overridden"] = [dict(o) for o in self.overridden]
-        if self.partner:
-            out["partner"] = dict(self.partner)
+        if self.joined:
+            out["joined"] = dict(self.joined)
         if self.winner_solver is not None:
             out["winner_solver"] = self.winner_solver
         return out
@@ -123,7 +124,7 @@ def race(steps: Sequence[Attempt], compile_next: Callable[[], Attempt] | None, e
          limits: Limits, workdirs: Sequence[Path], check: Callable[[Attempt], None],
          cancel: Cancel | None = None,
          seek_sat: Callable[[Attempt], bool] = lambda step: False,
-         refill: Refill | None = None, second: SolverEntry | None = None) -> tuple[list[Attempt], RaceRecord]:
+         refill: Refill | None = None, sat_partner: SolverEntry | None = None) -> tuple[list[Attempt], RaceRecord]:
     """Solve the attempts at once; return the finished ones to judge (in order) and the record.
 
     ``steps``: compiled attempts (the first is started before ``compile_next`` compiles the
@@ -133,7 +134,7 @@ def race(steps: Sequence[Attempt], compile_next: Callable[[], Attempt] | None, e
     ``cancel``: the caller's token; cancelling it kills every run of the race (they are then
     only on the record's ``killed`` list). ``refill``: called once, with the attempt still
     running and its solver, when the other ends with an incomplete UNSAT; what it returns is
-    started at once. ``second``: the solver of the attempt ``compile_next`` makes (default
+    started at once. ``sat_partner``: the solver of the attempt ``compile_next`` makes (default
     ``entry``).
     """
     t0 = time.monotonic()
@@ -142,7 +143,7 @@ def race(steps: Sequence[Attempt], compile_next: Callable[[], Attempt] | None, e
     threads: list[threading.Thread] = []
     all_steps: list[Attempt] = []
     solvers: list[SolverEntry] = []
-    partner: dict[str, Any] = {}
+    joined: dict[str, Any] = {}
 
     def time_left() -> Limits:
         """``limits`` less the time the race has run: a run started later ends with the others."""
@@ -177,7 +178,7 @@ def race(steps: Sequence[Attempt], compile_next: Callable[[], Attempt] | None, e
             for step, workdir in zip(steps, workdirs):
                 start(step, workdir)
             if compile_next is not None:
-                start(compile_next(), workdirs[len(all_steps)], second or entry)
+                start(compile_next(), workdirs[len(all_steps)], sat_partner or entry)
             while len(finished) < len(all_steps):
                 index, exc = done.get()
                 finished[index] = exc
@@ -198,9 +199,9 @@ def race(steps: Sequence[Attempt], compile_next: Callable[[], Attempt] | None, e
                         tokens[i].cancel()
                     rest = [i for i in running if i not in implied]
                     extra = (refill(all_steps[rest[0]], solvers[rest[0]])
-                             if refill is not None and not partner and len(rest) == 1 else None)
+                             if refill is not None and not joined and len(rest) == 1 else None)
                     if extra is not None:
-                        partner.update(solver=extra[1].name, k=extra[0].k,
+                        joined.update(solver=extra[1].name, k=extra[0].k,
                                        started_s=round(time.monotonic() - t0, 4))
                         start(extra[0], extra[2], extra[1], time_left())
     finally:
@@ -208,13 +209,13 @@ def race(steps: Sequence[Attempt], compile_next: Callable[[], Attempt] | None, e
         while not done.empty():
             index, exc = done.get()
             finished.setdefault(index, exc)
-    record = RaceRecord(bounds=[s.k for s in all_steps], wall_s=time.monotonic() - t0, partner=partner)
+    record = RaceRecord(bounds=[s.k for s in all_steps], wall_s=time.monotonic() - t0, joined=joined)
     for index, exc in sorted(finished.items()):
         if isinstance(exc, Cancelled):
             record.killed.append({"k": all_steps[index].k, "encoding": all_steps[index].encoding,
                                   "solver": solvers[index].name,
                                   "cpu_s": exc.figures.get("cpu_s"), "wall_s": exc.figures.get("wall_s")})
-    if partner:
+    if joined:
         record.bounds = list(dict.fromkeys(record.bounds))
     if winner is None:
         return [all_steps[i] for i in sorted(finished) if finished[i] is None], record

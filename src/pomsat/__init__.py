@@ -49,8 +49,8 @@ _EXPORTS = {
     "ModelError": "pomsat.compiler.errors",
     "UsageError": "pomsat.compiler.errors",
     "solve": "pomsat.api",
-    "SolveRequest": "pomsat.runners.solve.search",
-    "SolveResult": "pomsat.runners.solve.search",
+    "SolveRequest": "pomsat.runners.solve.request",
+    "SolveResult": "pomsat.runners.solve.request",
 }
 
 __all__ = ["__version__", *_EXPORTS]

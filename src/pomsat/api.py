@@ -3,8 +3,9 @@
 :func:`solve` is ``pomsat solve`` without the command line: it loads the model (a path, a family
 spec or a :class:`~pomsat.compiler.model.Pomdp` already built), parses the class options with
 :meth:`StrategyClass.from_options <pomsat.compiler.strategy.classes.StrategyClass.from_options>` and runs
-:func:`pomsat.runners.solve.search.solve`; the :class:`~pomsat.runners.solve.search.SolveResult` it returns is
-what ``pomsat solve --json`` prints (:meth:`~pomsat.runners.solve.search.SolveResult.to_json`).
+:func:`pomsat.runners.solve.facade.answer` (the one door the command line uses too); the
+:class:`~pomsat.runners.solve.request.SolveResult` it returns is what ``pomsat solve --json`` prints
+(:meth:`~pomsat.runners.solve.request.SolveResult.to_json`).
 """
 
 from __future__ import annotations
@@ -17,9 +18,7 @@ from pomsat.compiler.errors import UsageError
 from pomsat.compiler.load import load_model
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.strategy.classes import StrategyClass
-from pomsat.runners.solve.auto import AUTO_MAX_MEMORY, solve_auto
-from pomsat.runners.solve.search import SolveRequest, SolveResult
-from pomsat.runners.solve.search import solve as _search
+from pomsat.runners.solve.facade import SolveRequest, SolveResult, answer
 
 
 def solve(model: Pomdp | str | os.PathLike[str], strategy: str | None = None, memory: int | str | None = None, *,
@@ -85,8 +84,5 @@ def solve(model: Pomdp | str | os.PathLike[str], strategy: str | None = None, me
                            solvers_file=solvers_file, command_line=["pomsat.solve"], certify=certify,
                            prepass=prepass)
     if auto:
-        result = solve_auto(pomdp, request, max_memory=AUTO_MAX_MEMORY if max_memory is None else max_memory,
-                            progress=progress, minimize=minimize)
-        result.certify = certify  # the auto schedule builds its own result
-        return result
-    return _search(pomdp, request, progress=progress)
+        return answer(pomdp, request, auto=True, max_memory=max_memory, minimize=minimize, progress=progress)
+    return answer(pomdp, request, progress=progress)

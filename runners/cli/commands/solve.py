@@ -15,12 +15,11 @@ from pomsat.compiler.result import NO_STRATEGY, WINNING
 from pomsat.compiler.strategy.files import dump_strategy, write_strategy
 from pomsat.runners.report.draw import add_draw_options, check_draw_args, draw_from_args
 from pomsat.compiler.strategy.classes import Strategy, StrategyClass
-from pomsat.runners.solve.auto import AUTO_MAX_MEMORY, solve_auto
 from pomsat.runners.cli.options import (add_class_options, add_model_options, auto_strategy, classes_from_args, k_from_args,
                                     model_from_args, positive_int, positive_number, printable_name)
 from pomsat.runners.cli.exit_codes import DONE, add_exit_status_option, for_answer
 from pomsat.runners.solve.race import default_jobs
-from pomsat.runners.solve.search import SolveRequest, solve
+from pomsat.runners.solve.facade import SolveRequest, answer
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -38,9 +37,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "2*k0), the first definitive answer wins and the other run is killed (default: 2 on a "
                         "machine with two or more cores, else 1)")
     p.add_argument("--no-race", dest="jobs", action="store_const", const=1, help="the same as --jobs 1")
-    p.add_argument("--partner", default=None, type=printable_name, metavar="SOLVER",
-                   help="when racing, an incremental solver (e.g. pysat-glucose-inc) takes the whole k schedule "
-                        "while --solver takes it from its second bound; the first definitive answer wins")
+    p.add_argument("--portfolio", "--partner", dest="portfolio", default=None, type=printable_name, metavar="SOLVER",
+                   help="when racing, a portfolio of two lanes: an incremental solver (e.g. pysat-glucose-inc) "
+                        "takes the whole k schedule while --solver takes it from its second bound; the first "
+                        "definitive answer wins (--partner: the older name)")
     p.add_argument("--minimize", action="store_true",
                    help="--strategy auto: after the first verified answer, narrow the strategy's memory with the "
                         "whole time limit (default: at most twice what the first answer took)")
@@ -75,7 +75,7 @@ def request_from_args(args: argparse.Namespace) -> SolveRequest:
         mem_limit_mb=args.mem_limit, preprocess=args.preprocess, symmetry=args.symmetry,
         workdir=_workdir(args.workdir), shrink=args.shrink,
         solvers_file=args.solvers, command_line=["pomsat", *sys.argv[1:]], certify=args.certify,
-        jobs=default_jobs() if args.jobs is None else args.jobs, partner=args.partner, prepass=args.prepass,
+        jobs=default_jobs() if args.jobs is None else args.jobs, portfolio_solver=args.portfolio, prepass=args.prepass,
     )
 
 
@@ -98,15 +98,13 @@ def run(args: argparse.Namespace) -> int:
     req = request_from_args(args)
     progress = None if (args.quiet or args.json) else (lambda msg: print(f"pomsat: {msg}", file=sys.stderr))
     if auto_strategy(args):
-        max_memory = AUTO_MAX_MEMORY if args.max_memory is None else args.max_memory
-        outcome = solve_auto(pomdp, req, max_memory=max_memory, progress=progress, started=started,
-                             minimize=args.minimize_time if args.minimize_time is not None else args.minimize)
+        outcome = answer(pomdp, req, auto=True, max_memory=args.max_memory, started=started, progress=progress,
+                         minimize=args.minimize_time if args.minimize_time is not None else args.minimize)
     else:
         if args.minimize or args.minimize_time is not None:
             raise UsageError("--minimize and --minimize-time are for --strategy auto (--memory auto already "
                              "reports the smallest memory size)")
-        outcome = solve(pomdp, req, progress=progress)
-    outcome.certify = req.certify  # the auto schedule builds its own result
+        outcome = answer(pomdp, req, progress=progress)
     result = outcome.as_dict()
     if args.strategy_out and result.get("strategy"):
         write_strategy(args.strategy_out, result["strategy"], pomdp)
