@@ -59,7 +59,7 @@ def main() -> int:
     ap.add_argument("--baseline", default=None, help="git revision measured in the same run")
     ap.add_argument("--instances", default=DEFAULT, help="comma-separated SPEC:MEMORY (e.g. rocksample:RS7:2)")
     ap.add_argument("--solve-args", default="", help="extra arguments of pomsat solve")
-    ap.add_argument("--out", default="results/answer-path")
+    ap.add_argument("--out", default="results/speed/answer-path")
     args = ap.parse_args()
     extra = args.solve_args.split()
     instances = []

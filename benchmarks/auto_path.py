@@ -8,7 +8,7 @@ medians of the wall time over the runs. The machine is shared and loaded: read t
 the ratios, not the milliseconds.
 
     python benchmarks/auto_path.py examples/paper-m3.yaml corridor:500 hallway:HW1 --runs 3 \\
-        --time-limit 60 --out results/auto_path
+        --time-limit 60 --out results/auto-path/auto_path
 """
 
 from __future__ import annotations
@@ -46,7 +46,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("models", nargs="+", help="model specs; 'FILE --target SPEC' as one quoted argument")
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--time-limit", type=float, default=60.0, help="--time-limit of both configurations")
-    ap.add_argument("--out", default="results/auto_path")
+    ap.add_argument("--out", default="results/auto-path/auto_path")
     args = ap.parse_args(argv)
     configs = {"before (--strategy memoryless)": ["--strategy", "memoryless"], "after (default: auto)": []}
     rows = []

@@ -152,7 +152,7 @@ def main() -> int:
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--states", type=int, default=60_000)
     ap.add_argument("--baseline", default=None, help="git revision measured in the same run as the baseline")
-    ap.add_argument("--out", default="results/big-model")
+    ap.add_argument("--out", default="results/speed/big-model")
     ap.add_argument("--write-only", default=None, metavar="FILE", help="write the model file and stop")
     ap.add_argument("--compile-args", default="", help="extra arguments of pomsat compile")
     ap.add_argument("--compile-reps", type=int, default=None, help="compile runs (default: --reps)")

@@ -4,7 +4,7 @@ For each instance the three encodings are compiled REPS times, each in a fresh p
 RSS is that compile's own, read from wait4), and the median wall time, clauses per second and
 peak RSS are reported, with the paper encoding as the baseline measured in the same run.
 
-    python benchmarks/compile_throughput.py [--reps 3] [--out results/compile-throughput]
+    python benchmarks/compile_throughput.py [--reps 3] [--out results/compile-throughput/compile-throughput]
 """
 
 from __future__ import annotations
@@ -54,7 +54,7 @@ def one_run(spec: str, opts: list[str], encoding: str, k: int, tmp: Path) -> dic
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--reps", type=int, default=3)
-    ap.add_argument("--out", default="results/compile-throughput")
+    ap.add_argument("--out", default="results/compile-throughput/compile-throughput")
     ap.add_argument("--only", default=None, help="substring of the model spec")
     args = ap.parse_args()
     rows = []

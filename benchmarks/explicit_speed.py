@@ -9,7 +9,7 @@ generation, import, verification and printing included). The machine is shared: 
 few runs on loaded cores, so read ratios, not milliseconds.
 
     python benchmarks/explicit_speed.py escape:8 hallway:HW1 --runs 3 --limit 300 \\
-        --out results/explicit_speed
+        --out results/explicit-speed/explicit_speed
 """
 
 from __future__ import annotations
@@ -65,7 +65,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--limit", type=float, default=300.0, help="wall limit per run, seconds")
     ap.add_argument("--before-runs", type=int, default=None, help="runs of the old algorithm (default --runs)")
-    ap.add_argument("--out", default="results/explicit_speed", help="writes OUT.json and OUT.md")
+    ap.add_argument("--out", default="results/explicit-speed/explicit_speed", help="writes OUT.json and OUT.md")
     args = ap.parse_args(argv)
     rows = []
     for spec in args.specs:
