@@ -50,15 +50,29 @@ def paused_gc() -> Iterator[None]:
 
 
 def load_model(source: str, targets: Sequence[str] = (), avoid: Sequence[str] = (), *,
-               constants: str | None = None, prop: str | None = None) -> Pomdp:
+               constants: str | None = None, prop: str | None = None, objective: str | None = None) -> Pomdp:
     """Read a model file or generate a family instance, applying target/avoid specs.
 
     ``constants`` (``"N=6,RADIUS=2"``) and ``prop`` (``'Pmax=? [F "goal"]'``) are PRISM's: the
     undefined constants of the file and the property whose sets are the target and avoid states.
+    ``objective`` (``"GF goal & G !bad"``, compiler/objective.py) replaces the targets; a
+    generalized Büchi objective comes back as its product with a counter.
 
     >>> load_model("corridor:5").num_states > 0
     True
+    >>> load_model("corridor:5", objective="GF goal").acceptance.kind
+    'buchi'
     """
+    if objective is not None:
+        from pomsat.compiler.objective import degeneralize, parse, spec
+
+        parse(objective)  # syntax errors name the option, before any file is read
+        if targets:
+            raise UsageError("--objective and --target cannot be given together (write the target in the objective: F a)")
+        if prop is not None:
+            raise UsageError("--objective and --prop cannot be given together (give the property to --objective)")
+        with paused_gc():
+            return degeneralize(_load_model(str(source), [spec(objective)], avoid, constants, None))
     with paused_gc():
         return _load_model(str(source), targets, avoid, constants, prop)
 

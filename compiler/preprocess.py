@@ -29,6 +29,12 @@ class Preprocessed:
     dist: tuple[int, ...]  # state -> distance to targets within W (0 for targets)
     initial_losing: tuple[int, ...]  # initial states outside W (non-empty: no strategy at all)
     enabled: bool
+    #: Büchi models (docs/encodings.md "Objectives"): state -> an accepting state of W, encoded
+    #: with rank 0 and still propagating reachability (``kept`` holds the non-accepting ones);
+    #: empty for reachability and co-Büchi
+    accepting: tuple[bool, ...] = ()
+    #: co-Büchi models: state -> in W and inside the co-Büchi set (may belong to the closed set)
+    inside: tuple[bool, ...] = ()
 
     def kept_states(self) -> list[int]:
         return [s for s, k in enumerate(self.kept) if k]
@@ -120,7 +126,104 @@ def distances(pomdp: Pomdp, region: list[bool]) -> list[int]:
     return _backward_bfs(n, sorted(pomdp.targets), s_e[on], t_e[on])
 
 
+def _safe_closure(pomdp: Pomdp, cur: np.ndarray) -> np.ndarray:
+    """The largest subset of ``cur`` in which every state has an action whose support stays in it."""
+    s_e, c_e, t_e = _edges(pomdp)
+    n, num_choices = pomdp.num_states, pomdp.trans.num_choices
+    choice_state = np.repeat(np.arange(n, dtype=np.int64), np.diff(np.frombuffer(pomdp.trans.state_ptr, dtype=np.int64)))
+    cur = cur.copy()
+    while True:
+        leaves = np.bincount(c_e, weights=~cur[t_e], minlength=num_choices) > 0
+        has_safe = np.zeros(n, dtype=bool)
+        has_safe[choice_state[~leaves]] = True
+        nxt = cur & has_safe
+        if np.array_equal(nxt, cur):
+            return cur
+        cur = nxt
+
+
+def _reach_within(pomdp: Pomdp, cur: np.ndarray, goal: np.ndarray) -> np.ndarray:
+    """States of ``cur`` that reach ``goal`` over actions whose support stays in ``cur``."""
+    s_e, c_e, t_e = _edges(pomdp)
+    leaves = np.bincount(c_e, weights=~cur[t_e], minlength=pomdp.trans.num_choices) > 0
+    on = ~leaves[c_e] & cur[s_e]
+    starts = np.nonzero(cur & goal)[0].tolist()
+    return np.array(_backward_bfs(pomdp.num_states, starts, s_e[on], t_e[on])) != UNREACHABLE
+
+
+def mdp_infinite_region(pomdp: Pomdp, within: list[bool]) -> list[bool]:
+    """Almost-sure winning states of the perfect-information MDP for the model's Büchi or co-Büchi
+    objective, restricted to ``within``.
+
+    Büchi: the largest W (minus avoid states) in which every state has an action staying in W and
+    reaches an accepting state of W over such actions (playing all of them uniformly then visits
+    the accepting states infinitely often). Co-Büchi: the states that almost surely reach the
+    largest closed subset of the co-Büchi set.
+    """
+    acc = pomdp.acceptance
+    assert acc is not None
+    n = pomdp.num_states
+    is_avoid = np.zeros(n, dtype=bool)
+    is_avoid[list(pomdp.avoid)] = True
+    cur = np.array(within, dtype=bool) & ~is_avoid
+    if acc.kind == "cobuchi":
+        inside = np.zeros(n, dtype=bool)
+        inside[list(acc.sets[0])] = True
+        core = _safe_closure(pomdp, cur & inside)
+        while True:  # almost-sure reachability of the closed core, as mdp_winning_region does
+            cur = _safe_closure(pomdp, cur)
+            reach = _reach_within(pomdp, cur, core) & cur
+            if np.array_equal(reach, cur):
+                return cur.tolist()
+            cur = reach
+    accepting = np.zeros(n, dtype=bool)
+    for part in acc.sets:  # one set after degeneralize; a model read by hand may have several
+        accepting[list(part)] = True
+    while True:
+        cur = _safe_closure(pomdp, cur)
+        reach = _reach_within(pomdp, cur, accepting) & cur
+        if len(acc.sets) > 1:
+            for part in acc.sets:
+                goal = np.zeros(n, dtype=bool)
+                goal[list(part)] = True
+                reach &= _reach_within(pomdp, cur, goal)
+        if np.array_equal(reach, cur):
+            return cur.tolist()
+        cur = reach
+
+
+def _preprocess_infinite(pomdp: Pomdp, enabled: bool) -> Preprocessed:
+    n = pomdp.num_states
+    acc = pomdp.acceptance
+    assert acc is not None
+    if enabled:
+        win = mdp_infinite_region(pomdp, reachable_states(pomdp))
+    else:
+        win = [s not in pomdp.avoid for s in range(n)]
+    member = np.zeros(n, dtype=bool)
+    member[list(acc.sets[0])] = True
+    region = np.array(win, dtype=bool)
+    losing_init = tuple(s for s in pomdp.initial_support() if not win[s])
+    if acc.kind == "cobuchi":
+        kept = tuple(region.tolist())
+        return Preprocessed(kept, tuple([0] * n), losing_init, enabled, inside=tuple((region & member).tolist()))
+    accepting = region & member
+    dist = _backward_bfs(n, np.nonzero(accepting)[0].tolist(), *_inner_edges(pomdp, region, accepting))
+    if not enabled:
+        dist = [0 if a else 1 for a in accepting.tolist()]
+    kept = tuple((region & ~accepting).tolist())
+    return Preprocessed(kept, tuple(dist), losing_init, enabled, accepting=tuple(accepting.tolist()))
+
+
+def _inner_edges(pomdp: Pomdp, region: np.ndarray, stop: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    s_e, _, t_e = _edges(pomdp)
+    on = region[s_e] & ~stop[s_e] & region[t_e]
+    return s_e[on], t_e[on]
+
+
 def preprocess(pomdp: Pomdp, enabled: bool = True) -> Preprocessed:
+    if pomdp.acceptance is not None:
+        return _preprocess_infinite(pomdp, enabled)
     n = pomdp.num_states
     targets = pomdp.targets
     if not enabled:

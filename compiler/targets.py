@@ -143,8 +143,20 @@ def apply_specs(
     name several builder states. The builder must already know every state. Returns the selected
     (target, avoid) state names so a reader can check its own entries against them.
     Call before ``builder.build()``; the caller skips the model's own targets/avoid when
-    :func:`replaces` says so.
+    :func:`replaces` says so. A target spec ``objective:FORMULA`` (what ``--objective`` becomes,
+    compiler/objective.py) replaces the targets by the objective's sets.
     """
+    from pomsat.compiler import objective
+
+    goals = [t for t in targets or () if str(t).startswith(objective.SPEC_PREFIX)]
+    if goals:
+        if len(goals) != len(targets or ()):
+            raise UsageError("--objective and --target cannot be given together (write the target in the objective: F a)")
+        avoid_names: set[str] = set()
+        for spec in (parse_spec(a) for a in avoid or ()):
+            avoid_names |= select(spec, "--avoid", builder.state_names(), labels, obs_of, path, aliases)
+        return objective.apply(builder, goals[0][len(objective.SPEC_PREFIX):], avoid_names, labels, obs_of, path,
+                               aliases)
     parsed_t = [parse_spec(t) for t in targets or ()]
     parsed_a = [parse_spec(a) for a in avoid or ()]
     names = builder.state_names()

@@ -20,12 +20,16 @@ from typing import Any
 import numpy as np
 
 from pomsat.compiler.dimacs import ClauseSink
+from pomsat.compiler.errors import UsageError
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.preprocess import Preprocessed
 from pomsat.compiler.strategy.classes import StrategyClass
 from pomsat.compiler.varpool import Family, VarPool
 
 TARGET, KEPT, LOSING = 0, 1, 2
+
+#: the encodings of each infinite-play objective (docs/encodings.md "Objectives"), default first
+OBJECTIVE_ENCODINGS: dict[str, tuple[str, ...]] = {"buchi": ("rank", "layered"), "cobuchi": ("rank",)}
 
 
 @dataclass
@@ -40,15 +44,21 @@ class EdgeTable:
     kind: np.ndarray  # TARGET / KEPT / LOSING for t
 
     @staticmethod
-    def build(pomdp: Pomdp, kept: tuple[bool, ...]) -> "EdgeTable":
+    def build(pomdp: Pomdp, kept: tuple[bool, ...], accepting: tuple[bool, ...] = ()) -> "EdgeTable":
+        """Edges out of kept states; with Büchi ``accepting`` states also out of those, and an
+        edge into one is of kind TARGET (rank 0, but reachability propagates through it)."""
         kept_arr = np.array(kept, dtype=bool)
+        acc_arr = np.array(accepting, dtype=bool) if accepting else None
+        source = kept_arr if acc_arr is None else kept_arr | acc_arr
         s_arr, a_arr, t_arr = pomdp.trans.edges()  # in (state, action, successor) order
-        if not kept_arr.all():
-            on = kept_arr[s_arr]
+        if not source.all():
+            on = source[s_arr]
             s_arr, a_arr, t_arr = s_arr[on], a_arr[on], t_arr[on]
         obs = np.array(pomdp.obs, dtype=np.int64)
         is_target = np.zeros(pomdp.num_states, dtype=bool)
         is_target[list(pomdp.targets)] = True
+        if acc_arr is not None:
+            is_target |= acc_arr
         kind = np.where(is_target[t_arr], TARGET, np.where(kept_arr[t_arr], KEPT, LOSING)) if len(t_arr) else t_arr
         return EdgeTable(s_arr, a_arr, t_arr, obs[s_arr], obs[t_arr], kind.astype(np.int64))
 
@@ -66,13 +76,15 @@ def clauses_by_width(rows: list[list[int]]) -> dict[int, np.ndarray]:
 
 def csr_blocks(values: np.ndarray, offsets: np.ndarray, head: np.ndarray | None = None):
     """Clauses given in CSR form (row r = values[offsets[r]:offsets[r+1]], optionally preceded by
-    the literal head[r]) as equal-width numpy blocks, one per distinct row length."""
+    the literal head[r], or the literals head[r, :] of a 2-D head) as equal-width numpy blocks,
+    one per distinct row length."""
     lengths = np.diff(offsets)
     for w in np.unique(lengths):
         rows = np.nonzero(lengths == w)[0]
         body = values[offsets[rows][:, None] + np.arange(w)[None, :]] if w else np.zeros((len(rows), 0), np.int64)
         if head is not None:
-            body = np.concatenate([head[rows][:, None], body], axis=1)
+            h = head[rows]
+            body = np.concatenate([h[:, None] if h.ndim == 1 else h, body], axis=1)
         if body.shape[1]:
             yield body
 
@@ -127,7 +139,15 @@ class Encoding:
         self.mu = cls.memory
         self.symmetry = symmetry
         self.pool = VarPool()
-        self.edges = EdgeTable.build(pomdp, pre.kept)
+        acc = pomdp.acceptance
+        if acc is not None and len(acc.sets) != 1:
+            raise ValueError("a generalized Büchi model must be degeneralized first (compiler.objective.degeneralize)")
+        if acc is not None and self.name not in OBJECTIVE_ENCODINGS[acc.kind]:
+            raise UsageError(f"--encoding {self.name} does not encode {acc.label()} objectives (use "
+                             + " or ".join(OBJECTIVE_ENCODINGS[acc.kind]) + ")")
+        #: Büchi: accepting states of W are encoded (they propagate reachability) but need no witness
+        self.recurrent = bool(pre.accepting)
+        self.edges = EdgeTable.build(pomdp, pre.kept, pre.accepting)
         self.obs_enabled = pomdp.obs_enabled()
         nz, na, mu = pomdp.num_obs, pomdp.num_actions, self.mu
         if cls.paper_controller:
@@ -206,11 +226,12 @@ class Encoding:
     def emit_initial(self, sink: ClauseSink) -> None:
         """Correction 3: every state of the initial support is reachable with memory m0."""
         sink.label = "C"
-        init = [s for s in self.pomdp.initial_support() if self.pre.kept[s]]
+        live = [k or a for k, a in zip(self.pre.kept, self.pre.accepting)] if self.recurrent else self.pre.kept
+        init = [s for s in self.pomdp.initial_support() if live[s]]
         if init:
             sink.block(cols(self.C.ids(np.array(init), 0)))
         # an initial state outside W: no strategy at all, so the instance must be UNSAT
-        lost = [s for s in self.pomdp.initial_support() if not self.pre.kept[s] and s not in self.pomdp.targets]
+        lost = [s for s in self.pomdp.initial_support() if not live[s] and s not in self.pomdp.targets]
         if lost:
             c = self.C.ids(np.array(lost[:1]), 0)
             sink.block(cols(c))

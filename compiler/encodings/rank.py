@@ -7,6 +7,12 @@ auxiliary "equal so far" variable per lower bit (3B clauses, B - 1 variables per
 Chosen witnesses then form an acyclic graph whose sinks are targets, so every reachable pair
 has a compatible path to a target. Conversely a winning strategy's distances to the target are
 valid ranks (at most N - 1), so UNSAT is always a complete "no strategy" answer, with no k.
+
+Büchi (docs/encodings.md "Objectives"): accepting pairs have rank 0 and choose no witness, but
+reachability propagates through them; every other reachable pair needs a witness of smaller
+rank or into an accepting pair. Co-Büchi FG a: a set W[s, m] of pairs inside a, closed under the
+strategy (W ∧ A ∧ M → W of the successor), and a witness of a reachable pair outside W goes into
+W or down in rank (the comparator's clauses get the literal W of the successor).
 """
 
 from __future__ import annotations
@@ -40,6 +46,9 @@ class RankEncoding(WitnessEncoding):
         self.n_comparisons = int(per_edge.sum())
         self.Q = self.pool.family("Q", (max(1, self.n_comparisons), max(1, b - 1)), ("comparison", "bit"),
                                   "comparator: ranks equal on all bits above this one")
+        if pre.inside:
+            self.W = self.pool.family("W", (pomdp.num_states, self.mu), ("state", "memory"),
+                                      "co-Büchi: the pair is in the closed set inside the objective's set")
 
     def complete(self) -> bool:
         return True
@@ -47,8 +56,34 @@ class RankEncoding(WitnessEncoding):
     def info_extra(self) -> dict[str, int]:
         return {"rank_bits": self.bits}
 
+    def emit_closure(self, sink: ClauseSink) -> None:
+        """Co-Büchi: W only inside the set, and closed along every played action and update."""
+        e, mu = self.edges, self.mu
+        W = self.W
+        assert W is not None
+        sink.label = "W"
+        inside = np.array(self.pre.inside, dtype=bool)
+        out = np.array([s for s in self.pre.kept_states() if not inside[s]], dtype=np.int64)
+        if len(out):
+            sink.block(cols(-W.ids(np.repeat(out, mu), np.tile(np.arange(mu), len(out)))))
+        sel = np.flatnonzero(inside[e.s])
+        m, m2 = (x.reshape(1, -1) for x in np.meshgrid(np.arange(mu), np.arange(mu), indexing="ij"))
+        step = max(1, 65536 // (mu * mu))
+        for lo in range(0, len(sel), step):
+            idx = sel[lo: lo + step]
+            s_, a_, t_, zs_, zt_ = (x[idx].reshape(-1, 1) for x in (e.s, e.a, e.t, e.zs, e.zt))
+            lits = [-W.ids(s_, m), -self.action_lit(s_, m, zs_, a_)]
+            if self.M is not None:
+                lits.append(-self.M.ids(m, zt_, a_, m2))
+            stays = np.repeat(inside[e.t[idx]], mu * mu)
+            full = cols(*lits, W.ids(t_, m2) + 0 * m)
+            sink.block(full[stays])
+            sink.block(full[~stays][:, :-1])
+
     def emit(self, sink: ClauseSink) -> None:
         self.emit_common(sink)
+        if self.W is not None:
+            self.emit_closure(sink)
         e, b = self.edges, self.bits
         sink.label = "R"
         next_cmp = 0
@@ -59,16 +94,17 @@ class RankEncoding(WitnessEncoding):
             idx = np.arange(next_cmp, next_cmp + len(eids))
             next_cmp += len(eids)
             g = -eids  # ¬g for the current "still undecided" literal, starting with ¬E
+            extra = () if self.W is None else (self.W.ids(t, m2),)  # co-Büchi: or into W
             for i in range(b - 1, -1, -1):
                 x = self.R.ids(t, m2, i)  # successor's bit
                 y = self.R.ids(s, m, i)  # own bit
-                sink.block(cols(g, -x, y))
+                sink.block(cols(g, *extra, -x, y))
                 if i > 0:
                     nxt = self.Q.ids(idx, i - 1)
-                    sink.block(cols(g, -x, nxt))
-                    sink.block(cols(g, y, nxt))
+                    sink.block(cols(g, *extra, -x, nxt))
+                    sink.block(cols(g, *extra, y, nxt))
                     g = -nxt
                 else:
-                    sink.block(cols(g, -x))
-                    sink.block(cols(g, y))
+                    sink.block(cols(g, *extra, -x))
+                    sink.block(cols(g, *extra, y))
         assert next_cmp == self.n_comparisons

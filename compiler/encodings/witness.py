@@ -42,9 +42,14 @@ class WitnessEncoding(Encoding):
                  symmetry: bool = True) -> None:
         super().__init__(pomdp, cls, pre, k, symmetry)
         e, mu = self.edges, self.mu
-        self.good = np.nonzero(e.kind != LOSING)[0]  # indices into the edge table, sorted by s
+        good = e.kind != LOSING
+        if self.recurrent:  # Büchi: an accepting pair has rank 0 and chooses no witness
+            good &= ~np.array(pre.accepting, dtype=bool)[e.s]
+        self.good = np.nonzero(good)[0]  # indices into the edge table, sorted by s
         self.E = self.pool.family("E", (len(self.good), mu, mu), ("edge", "memory", "memory_next"),
                                   "witness edge chosen at (s, m): edge table order over kept states")
+        #: co-Büchi (the rank encoding's): the closed set of pairs the play stays in
+        self.W = None
 
     def witness_chunks(self) -> Iterator[WitnessChunk]:
         e, mu = self.edges, self.mu
@@ -72,8 +77,11 @@ class WitnessEncoding(Encoding):
             offsets = np.r_[starts, len(owner)].astype(np.int64)
             pairs = owner[starts]
             covered[pairs] = True
-            # C_{s,m} → ∨ E over the witness combinations of (s, m)
-            for block in csr_blocks(ch.ids, offsets, -self.C.ids(pairs // mu, pairs % mu)):
+            # C_{s,m} → ∨ E over the witness combinations of (s, m) (co-Büchi: or W_{s,m})
+            head = -self.C.ids(pairs // mu, pairs % mu)
+            if self.W is not None:
+                head = np.stack([head, self.W.ids(pairs // mu, pairs % mu)], axis=1)
+            for block in csr_blocks(ch.ids, offsets, head):
                 sink.block(block)
             # E → A, E → M
             sink.block(cols(-ch.ids, self.a_ids(ch.m, e.zs[ch.edge], e.a[ch.edge])))
@@ -83,11 +91,14 @@ class WitnessEncoding(Encoding):
         kept = np.array(self.pre.kept_states(), dtype=np.int64)
         pairs = (kept[:, None] * mu + np.arange(mu)[None, :]).reshape(-1)
         bare = pairs[~covered[pairs]]
-        sink.block(cols(-self.C.ids(bare // mu, bare % mu)))
+        if self.W is not None:
+            sink.block(cols(-self.C.ids(bare // mu, bare % mu), self.W.ids(bare // mu, bare % mu)))
+        else:
+            sink.block(cols(-self.C.ids(bare // mu, bare % mu)))
 
     def emit_common(self, sink: ClauseSink) -> None:
         self.emit_strategy(sink)
         self.emit_initial(sink)
-        self.emit_reachability(sink)
+        self.emit_reachability(sink, into_targets=self.recurrent)
         self.emit_symmetry(sink)
         self.emit_witness(sink)

@@ -12,6 +12,13 @@ or that plays an action with a successor whose memory update is empty, is losing
 not defined there, and dropping the branch would hide a losing successor.
 
 Both searches are iterative and linear in the size of the reachable product.
+
+Infinite-play objectives (``pomdp.acceptance``, docs/semantics.md "Objectives") are decided on the
+same reachable product by the graph criteria of finite Markov chains: Büchi (each set visited
+infinitely often) wins iff from every reachable pair a pair of each set is reachable — every
+bottom SCC then meets each set; co-Büchi (eventually always in the set) wins iff every bottom SCC
+of the reachable product lies inside the set, found by Tarjan's algorithm. A reachable avoid pair
+or an undefined strategy loses, as for reachability.
 """
 
 from __future__ import annotations
@@ -177,6 +184,9 @@ def verify(pomdp: Pomdp, strategy: Strategy) -> Verdict:
                         seen[q] = 1
                         order.append(q)
 
+    if pomdp.acceptance is not None:
+        return _infinite_verdict(pomdp, strategy, order, rev, defect)
+
     # backward search from the target pairs on the reachable subgraph
     good = bytearray(n * mu)
     stack = target_pairs[:]
@@ -206,3 +216,104 @@ def verify(pomdp: Pomdp, strategy: Strategy) -> Verdict:
     else:
         reason = f"{where} cannot reach a target"
     return Verdict(False, reason, len(order), (sn[s], mn(m)))
+
+
+def _infinite_verdict(pomdp: Pomdp, strategy: Strategy, order: list[int], rev: dict[int, list[int]],
+                      defect: dict[int, str]) -> Verdict:
+    """Büchi or co-Büchi on the reachable product (``order``: its pairs, ``rev``: its edges reversed)."""
+    acc = pomdp.acceptance
+    assert acc is not None
+    mu = strategy.memory
+    sn, mn = pomdp.state_names, Strategy.memory_name
+    avoid = pomdp.avoid
+
+    def lose(p: int, why: str) -> Verdict:
+        s, m = divmod(p, mu)
+        return Verdict(False, f"pair ({sn[s]}, {mn(m)}) is reachable and {why}", len(order), (sn[s], mn(m)))
+
+    for p in order:
+        if p in defect:
+            return lose(p, defect[p])
+    for p in order:
+        if p // mu in avoid:
+            return lose(p, "is an avoid state")
+    if acc.kind == "buchi":
+        for i, accepting in enumerate(acc.sets):
+            good = set(p for p in order if p // mu in accepting)
+            stack = list(good)
+            while stack:
+                q = stack.pop()
+                for p in rev.get(q, ()):
+                    if p not in good:
+                        good.add(p)
+                        stack.append(p)
+            bad = next((p for p in order if p not in good), None)
+            if bad is not None:
+                which = "an accepting pair" if len(acc.sets) == 1 else f"a pair of Büchi set {i}"
+                return lose(bad, f"cannot reach {which} (visited finitely often)")
+        return Verdict(True, f"from all {len(order)} reachable (state, memory) pairs every Büchi set stays reachable",
+                       len(order))
+    inside = acc.sets[0]
+    succ: dict[int, list[int]] = {}
+    for q, preds in rev.items():
+        for p in preds:
+            succ.setdefault(p, []).append(q)
+    for comp in _bottom_sccs(order, succ):
+        out = next((p for p in comp if p // mu not in inside), None)
+        if out is not None:
+            return lose(out, "lies in a bottom SCC that leaves the co-Büchi set (visited infinitely often)")
+    return Verdict(True, f"every bottom SCC of the {len(order)} reachable pairs lies inside the co-Büchi set",
+                   len(order))
+
+
+def _bottom_sccs(nodes: list[int], succ: dict[int, list[int]]) -> list[list[int]]:
+    """The bottom strongly connected components of the graph (iterative Tarjan)."""
+    index: dict[int, int] = {}
+    low: dict[int, int] = {}
+    comp_of: dict[int, int] = {}
+    comps: list[list[int]] = []
+    stack: list[int] = []
+    on_stack: set[int] = set()
+    counter = 0
+    for root in nodes:
+        if root in index:
+            continue
+        work = [(root, 0)]
+        index[root] = low[root] = counter
+        counter += 1
+        stack.append(root)
+        on_stack.add(root)
+        while work:
+            v, i = work[-1]
+            out = succ.get(v, ())
+            if i < len(out):
+                work[-1] = (v, i + 1)
+                w = out[i]
+                if w not in index:
+                    index[w] = low[w] = counter
+                    counter += 1
+                    stack.append(w)
+                    on_stack.add(w)
+                    work.append((w, 0))
+                elif w in on_stack:
+                    low[v] = min(low[v], index[w])
+                continue
+            work.pop()
+            if work:
+                u = work[-1][0]
+                low[u] = min(low[u], low[v])
+            if low[v] == index[v]:
+                comp: list[int] = []
+                while True:
+                    w = stack.pop()
+                    on_stack.discard(w)
+                    comp_of[w] = len(comps)
+                    comp.append(w)
+                    if w == v:
+                        break
+                comps.append(comp)
+    bottom = []
+    for c, comp in enumerate(comps):
+        if all(comp_of[w] == c for v in comp for w in succ.get(v, ())):
+            bottom.append(comp)
+    return bottom

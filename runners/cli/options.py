@@ -113,11 +113,24 @@ def add_model_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--prop", default=None, metavar="PROPERTY",
                    help="PRISM: target and avoid states from a property, as Storm takes it: "
                         "'Pmax=? [!\"bad\" U \"goal\"]', 'P>=1 [F goal]' or 'F \"goal\"'")
+    p.add_argument("--objective", default=None, metavar="LTL",
+                   help="the objective instead of --target: 'F a', 'a U b', 'G !a', 'GF a', 'FG a', "
+                        "'GF a & GF b', each with '& G !b'; atoms are labels, observations, states "
+                        "(Cassandra atom N: pN), PRISM's 'Pmax=? [GF \"goal\"]' too")
+
+
+def encoding_of(args: argparse.Namespace, pomdp: Pomdp | None = None) -> str:
+    """``--encoding``, or its default: layered for reachability, rank (complete for every
+    class, and the only co-Büchi encoding) for an infinite-play objective."""
+    if getattr(args, "encoding", None):
+        return str(args.encoding)
+    return "rank" if pomdp is not None and pomdp.acceptance is not None else "layered"
 
 
 def model_from_args(args: argparse.Namespace) -> Pomdp:
     return load_model(args.model, targets=args.target or (), avoid=args.avoid or (),
-                      constants=getattr(args, "const", None), prop=getattr(args, "prop", None))
+                      constants=getattr(args, "const", None), prop=getattr(args, "prop", None),
+                      objective=getattr(args, "objective", None))
 
 
 def add_class_options(p: argparse.ArgumentParser, *, auto: str = "the smallest that wins",
@@ -142,8 +155,9 @@ def add_class_options(p: argparse.ArgumentParser, *, auto: str = "the smallest t
     p.add_argument("--deterministic", action="store_true", help="one action per key and one memory successor per update key")
     p.add_argument("--k", default="auto", metavar="N|auto", type=positive_int_or_auto,
                    help="path-length bound of the layered/paper encodings ('auto': deepen until SAT or complete)")
-    p.add_argument("--encoding", choices=tuple(ENCODINGS), default=None if strategy_auto else "layered",
-                   help="CNF encoding (default layered" + ("; --strategy auto picks its own)" if strategy_auto else ")"))
+    p.add_argument("--encoding", choices=tuple(ENCODINGS), default=None,
+                   help="CNF encoding (default layered, rank for --objective GF/FG/G"
+                        + ("; --strategy auto picks its own)" if strategy_auto else ")"))
     p.add_argument("--no-preprocess", dest="preprocess", action="store_false",
                    help="skip reachability / MDP-winning-region / distance preprocessing")
     p.add_argument("--no-symmetry", dest="symmetry", action="store_false",

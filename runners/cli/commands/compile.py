@@ -17,7 +17,7 @@ from pomsat.compiler.compile import preprocess_for
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.strategy.classes import StrategyClass
 from pomsat.runners.solve.attempt import attempt, fixed_k
-from pomsat.runners.cli.options import add_class_options, add_model_options, classes_from_args, k_from_args, model_from_args
+from pomsat.runners.cli.options import add_class_options, add_model_options, classes_from_args, encoding_of, k_from_args, model_from_args
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -65,8 +65,13 @@ def run(args: argparse.Namespace) -> int:
 
 def _compile_one(args: argparse.Namespace, pomdp: Pomdp, cls: StrategyClass, output: Path,
                  load_s: float) -> dict[str, Any]:
+    args.encoding = encoding_of(args, pomdp)
     pre = preprocess_for(pomdp, args.encoding, args.preprocess)
     k = fixed_k(k_from_args(args), args.encoding, pre, cls.memory)
+    if k is not None and k_from_args(args) in (None, "auto"):  # picked here: say so, it sets the size
+        print(f"pomsat: note: k = {k}, the completeness bound for {cls.memory} memory state(s) "
+              f"({sum(pre.kept)} non-target states kept x {cls.memory}), so that UNSAT is a proof; "
+              "--k N writes a smaller instance whose UNSAT proves nothing", file=sys.stderr)
     if pre.initial_losing:
         print("pomsat: note: an initial state is outside the MDP winning region; the CNF is unsatisfiable", file=sys.stderr)
     comp = attempt(pomdp, cls, args.encoding, k, output, pre=pre, symmetry=args.symmetry,

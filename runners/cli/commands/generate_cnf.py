@@ -25,7 +25,7 @@ from pomsat.compiler.families import family, parse_params
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.strategy.classes import StrategyClass
 from pomsat.runners.solve.attempt import attempt, fixed_k
-from pomsat.runners.cli.options import add_class_options, classes_from_args, k_from_args
+from pomsat.runners.cli.options import add_class_options, classes_from_args, encoding_of, k_from_args
 from pomsat.runners.experiments.generator import canonical_command, family_params
 
 
@@ -59,6 +59,7 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("generate-cnf writes one instance: give --memory N, not auto")
     cls = classes[0]
     pomdp = generate_model(args.spec, args.seed)
+    args.encoding = encoding_of(args, pomdp)
     pre = preprocess_for(pomdp, args.encoding, args.preprocess)
     k = fixed_k(k_from_args(args), args.encoding, pre, cls.memory)
     comp = attempt(pomdp, cls, args.encoding, k, Path(args.output), pre=pre, symmetry=args.symmetry,

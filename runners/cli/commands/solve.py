@@ -16,7 +16,7 @@ from pomsat.compiler.strategy.files import dump_strategy, write_strategy
 from pomsat.runners.report.draw import add_draw_options, check_draw_args, draw_from_args
 from pomsat.compiler.strategy.classes import Strategy, StrategyClass
 from pomsat.runners.cli.options import (add_class_options, add_model_options, auto_strategy, classes_from_args, k_from_args,
-                                    model_from_args, positive_int, positive_number, printable_name)
+                                    encoding_of, model_from_args, positive_int, positive_number, printable_name)
 from pomsat.runners.cli.exit_codes import DONE, add_exit_status_option, for_answer
 from pomsat.runners.solve.race import default_jobs
 from pomsat.runners.solve.facade import SolveRequest, answer
@@ -66,12 +66,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def request_from_args(args: argparse.Namespace) -> SolveRequest:
+def request_from_args(args: argparse.Namespace, pomdp: Pomdp | None = None) -> SolveRequest:
     classes = (StrategyClass(),) if auto_strategy(args) else classes_from_args(args)
     if args.time_limit is not None and args.time_limit <= 0:
         raise UsageError("--time-limit must be positive")
     return SolveRequest(
-        classes=classes, k=k_from_args(args), encoding=args.encoding or "layered", solver=args.solver, time_limit=args.time_limit,
+        classes=classes, k=k_from_args(args), encoding=encoding_of(args, pomdp), solver=args.solver, time_limit=args.time_limit,
         mem_limit_mb=args.mem_limit, preprocess=args.preprocess, symmetry=args.symmetry,
         workdir=_workdir(args.workdir), shrink=args.shrink,
         solvers_file=args.solvers, command_line=["pomsat", *sys.argv[1:]], certify=args.certify,
@@ -95,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
     check_chain_path(args.export_chain)
     pomdp = model_from_args(args)
     check_draw_args(args, pomdp)
-    req = request_from_args(args)
+    req = request_from_args(args, pomdp)
     progress = None if (args.quiet or args.json) else (lambda msg: print(f"pomsat: {msg}", file=sys.stderr))
     if auto_strategy(args):
         outcome = answer(pomdp, req, auto=True, max_memory=args.max_memory, started=started, progress=progress,

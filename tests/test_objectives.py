@@ -1,0 +1,175 @@
+"""--objective: the parser, the loading, the verifier's graph criteria against a brute-force
+oracle, and the SAT encodings of Büchi, co-Büchi and safety against the same oracle (issue 25)."""
+
+from __future__ import annotations
+
+import random
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from pomsat.compiler.errors import ModelError, UsageError
+from pomsat.compiler.load import load_model
+from pomsat.compiler.model import Acceptance
+from pomsat.compiler.objective import degeneralize, parse
+from pomsat.compiler.strategy.classes import StrategyClass
+from pomsat.compiler.strategy.verify import verify
+from oracle_objectives import OBJECTIVE_CLASSES, exists_winning_objective, random_objective_pomdp, strategies, wins
+from satcheck import winning_by_sat
+
+MODEL = """\
+states: [s, g, x]
+actions: [a, b]
+initial: s
+targets: [g]
+labels: {goal: [g], bad: [x]}
+transitions:
+  s: {a: {s: 1/2, g: 1/2}, b: {x: 1}}
+  g: {a: {s: 1}, b: {g: 1}}
+  x: {a: {x: 1}, b: {x: 1}}
+"""
+
+
+# -- the parser ---------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("text, canonical, kind", [
+    ("F goal", "F goal", "reach"),
+    ("a U b", "a U b", "reach"),
+    ("!bad U goal", "!bad U goal", "reach"),
+    ("F a & G !b", "F a & G !b", "reach"),
+    ("G !b & F a", "F a & G !b", "reach"),
+    ("G !a", "G !a", "safety"),
+    ("G(!a)", "G !a", "safety"),
+    ("GF a", "GF a", "buchi"),
+    ("G F a", "GF a", "buchi"),
+    ("GFp0 & G!p1", "GF p0 & G !p1", "buchi"),
+    ("GF a & GF b", "GF a & GF b", "buchi"),
+    ("FG a", "FG a", "cobuchi"),
+    ("FG a && G !b", "FG a & G !b", "cobuchi"),
+    ('Pmax=? [GF "goal"]', "GF goal", "buchi"),
+    ('P>=1 [F "goal"]', "F goal", "reach"),
+    ("GF obs:left", "GF obs:left", "buchi"),
+    ("(GF a) & (G !b)", "GF a & G !b", "buchi"),
+])
+def test_parse_canonical(text: str, canonical: str, kind: str) -> None:
+    obj = parse(text)
+    assert (obj.canonical(), obj.kind) == (canonical, kind)
+    assert parse(obj.canonical()) == replace(obj, text=obj.canonical())
+
+
+@pytest.mark.parametrize("text, position, words", [
+    ("GF a &", 7, "expected a formula"),
+    ("F a & F b", 7, "two reachability"),
+    ("GF a & FG b", 8, "Rabin or Streett"),
+    ("F a & GF b", 7, "reachability with GF"),
+    ("X a", 1, "operator X is not in the fragment"),
+    ("a", 1, "bare literal"),
+    ('GF "a', 4, "unterminated"),
+    ("GF a | b", 6, "unexpected"),
+    ("G F G a", 5, "not in the fragment"),
+])
+def test_parse_errors_name_option_and_position(text: str, position: int, words: str) -> None:
+    with pytest.raises(UsageError) as err:
+        parse(text)
+    msg = str(err.value)
+    assert msg.startswith(f"--objective {text!r}: at position {position}:"), msg
+    assert words in msg
+
+
+def test_known_names_keep_capitalised_atoms() -> None:
+    assert parse("GF Goal", known={"Goal"}).buchi[0].name == "Goal"
+    assert parse("GFGoal", known={"Goal"}).buchi[0].name == "Goal"
+
+
+# -- loading -----------------------------------------------------------------------------------
+
+def test_load_reach_objective_is_todays_targets(tmp_path: Path) -> None:
+    path = tmp_path / "m.yaml"
+    path.write_text(MODEL)
+    plain = load_model(str(path), targets=["label:goal"], avoid=["label:bad"])
+    via = load_model(str(path), objective="F goal & G !bad")
+    assert via == plain and via.fingerprint() == plain.fingerprint()
+    until = load_model(str(path), objective="!bad U goal")
+    assert until.targets == plain.targets and until.avoid == plain.avoid
+
+
+def test_load_buchi_keeps_accepting_rows(tmp_path: Path) -> None:
+    path = tmp_path / "m.yaml"
+    path.write_text(MODEL)
+    m = load_model(str(path), objective="GF goal & G !bad")
+    g = m.state_names.index("g")
+    assert m.targets == frozenset() and m.acceptance == Acceptance("buchi", (frozenset({g}),))
+    assert m.enabled(g)  # not absorbing
+    assert {m.state_names[s] for s in m.avoid} == {"x"}
+    safety = load_model(str(path), objective="G !bad")
+    assert safety.acceptance.sets[0] == frozenset(range(3)) and len(safety.avoid) == 1
+
+
+def test_load_errors(tmp_path: Path) -> None:
+    path = tmp_path / "m.yaml"
+    path.write_text(MODEL)
+    with pytest.raises(ModelError, match="unknown atomic proposition 'nope' at position 4"):
+        load_model(str(path), objective="GF nope")
+    with pytest.raises(UsageError, match="--objective and --target"):
+        load_model(str(path), targets=["label:goal"], objective="GF goal")
+
+
+def test_generalized_buchi_product() -> None:
+    m = load_model("corridor:5", objective="GF goal & GF init")
+    assert m.acceptance.kind == "buchi" and len(m.acceptance.sets) == 1
+    assert m.num_states > load_model("corridor:5").num_states
+
+
+# -- the verifier against the oracle --------------------------------------------------------------
+
+@pytest.mark.parametrize("kind, sets", [("buchi", 1), ("buchi", 2), ("cobuchi", 1)])
+def test_verifier_agrees_with_oracle_on_every_strategy(kind: str, sets: int) -> None:
+    rng = random.Random(f"verify-{kind}-{sets}")
+    checked = {True: 0, False: 0}
+    for i in range(40):
+        pomdp = random_objective_pomdp(rng, kind, max_states=4, sets=sets)
+        for cls in (StrategyClass("memoryless"), StrategyClass("fsc", 2, "obs", deterministic=True)):
+            for st in strategies(pomdp, cls):
+                truth = wins(pomdp, st)
+                assert verify(pomdp, st).ok == truth, (i, cls.label(), st, pomdp)
+                checked[truth] += 1
+    assert checked[True] > 50 and checked[False] > 50, checked
+
+
+def test_generalized_buchi_product_preserves_winning() -> None:
+    """A strategy wins GF F0 & GF F1 on the model iff it wins the product's one Büchi set."""
+    rng = random.Random("degeneralize")
+    for _ in range(30):
+        pomdp = random_objective_pomdp(rng, "buchi", max_states=4, sets=2)
+        product = degeneralize(pomdp)
+        for st in strategies(pomdp, StrategyClass("memoryless")):
+            assert verify(pomdp, st).ok == verify(product, st).ok == wins(pomdp, st)
+
+
+# -- SAT against the oracle ----------------------------------------------------------------------
+
+@pytest.mark.parametrize("cls", OBJECTIVE_CLASSES, ids=lambda c: c.label())
+@pytest.mark.parametrize("kind", ["buchi", "cobuchi", "safety"])
+def test_sat_agrees_with_oracle(kind: str, cls: StrategyClass, tmp_path: Path) -> None:
+    rng = random.Random(f"sat-{kind}-{cls.label()}")
+    seen = {True: 0, False: 0}
+    encodings = ("rank", "layered") if kind != "cobuchi" else ("rank",)
+    for i in range(30):
+        pomdp = random_objective_pomdp(rng, "cobuchi" if kind == "cobuchi" else "buchi",
+                                       avoid_rate=0.4 if kind == "safety" else 0.15)
+        if kind == "safety":
+            pomdp = replace(pomdp, acceptance=Acceptance("buchi", (frozenset(range(pomdp.num_states)),)))
+        truth = exists_winning_objective(pomdp, cls) is not None
+        seen[truth] += 1
+        for encoding in encodings:
+            for preprocess in (True, False):
+                got = winning_by_sat(pomdp, cls, encoding, tmp_path, preprocess=preprocess)
+                assert got == truth, (i, encoding, preprocess, pomdp)
+    assert seen[True] >= 5 and seen[False] >= 5, seen
+
+
+def test_paper_encoding_refuses_buchi(tmp_path: Path) -> None:
+    pomdp = random_objective_pomdp(random.Random(1), "buchi")
+    with pytest.raises(UsageError, match="--encoding paper does not encode GF"):
+        winning_by_sat(pomdp, StrategyClass("memoryless"), "paper", tmp_path)
