@@ -69,7 +69,7 @@ class ExactDecimal(Fraction):
         return super().__new__(cls, numerator, denominator)
 
     def __str__(self) -> str:
-        return _decimal_text(self.numerator, self.denominator)
+        return decimal_text(self.numerator, self.denominator)
 
     def __repr__(self) -> str:
         return f"ExactDecimal({str(self)!r})"
@@ -90,8 +90,13 @@ def _decimal_ratio(text: str) -> tuple[int, int]:
     return (-num if sign == "-" else num), den
 
 
-def _decimal_text(num: int, den: int) -> str:
-    """The value num/den (a finite decimal) in Python's float style: ``0.25``, ``1e-05``, ``1.0``."""
+def decimal_text(num: int, den: int) -> str:
+    """The value num/den (a finite decimal) with every digit, in Python's float style (so that
+    a decimal a float holds exactly reads as before): ``0.25``, ``1e-05``, ``1.0``, ``1e-400``.
+
+    >>> decimal_text(1, 4), decimal_text(1, 10**400), decimal_text(10**300 - 1, 10**300)[:6]
+    ('0.25', '1e-400', '0.9999')
+    """
     if num == 0:
         return "0.0"
     sign = "-" if num < 0 else ""

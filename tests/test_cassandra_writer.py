@@ -50,10 +50,16 @@ def assert_same_model(orig: Pomdp, back: Pomdp, text: str, answer: bool = True) 
             got = dict(back.trans[copy[s]][b])
             assert {copy[t] for t, _ in succ} == set(got)
             for t, p in succ:
-                assert abs(float(got[copy[t]]) - float(p)) < 1e-12
-    # the start copies carry the initial distribution
-    start = {back.state_names[s].rsplit("|", 1)[0]: float(p) for s, p in back.initial}
-    assert start == pytest.approx({s_ref[orig.state_names[s]]: float(p) for s, p in orig.initial})
+                assert got[copy[t]] == p  # exactly (issue 23), not within 1e-12
+    fresh = re.search(r"^# fresh initial state: (\S+) ", text, re.MULTILINE)
+    if fresh is None:  # one initial state, its observation its own: the start copy stands for it
+        start = {back.state_names[s].rsplit("|", 1)[0]: p for s, p in back.initial}
+        assert start == {s_ref[orig.state_names[s]]: p for s, p in orig.initial}
+    else:  # the fresh initial state leads to the initial distribution, whatever the action
+        (init,) = [s for s, _ in back.initial]
+        assert back.state_names[init] == f"{fresh.group(1)}|" + back.obs_names[back.obs[init]]
+        for b in range(back.num_actions):
+            assert dict(back.trans[init][b]) == {copy[s]: p for s, p in orig.initial}
     if answer:  # the belief-support algorithm is exponential: small models only
         assert explicit(back).winning == explicit(orig).winning
 

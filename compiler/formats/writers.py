@@ -5,8 +5,11 @@ They exist so that generated instances (``pomsat generate``) and converted model
 other tools and read back by :mod:`compiler.readers`. Both write line by line to a stream, so a
 model of 50k states costs memory for one state's row at a time.
 
+Every probability is written exactly, or the writer refuses (issue 23): read back, the file gives
+the same values (``1e-400`` stays 1/10^400, 1 - 10^-300 stays itself).
+
 Native (docs/interfaces.md): exact probabilities are written as integers or ``"p/q"`` strings, decimals
-as numbers; every state's observation is written; states with no row are absorbing (targets and
+as numbers, all their digits (``0.25``, ``1e-400``); every state's observation is written; states with no row are absorbing (targets and
 avoid states). Observation ids are assigned by the reader in order of first appearance over the
 states, so a model whose observation ids already follow that order (every generator's does) reads
 back with the same fingerprint.
@@ -29,21 +32,23 @@ DRN (Storm's explicit format, as ``tests/data/maze.drn``)::
   default ``start``) leading to the distribution. Read back, that model has one more state,
   observation and (unless ``init_action`` names an existing action) action, and every path one
   more step.
-* Probabilities: exact ones as ``p/q`` (pomsat reads them, and so does Storm's parser as far as we
-  know — not checked here, stormpy is not installed), or with ``exact=False`` as decimals (17
-  significant digits).
+* Probabilities: exact ones as ``p/q``, decimals with all their digits; with ``exact=False``
+  every probability that has a finite decimal expansion as that decimal, the others (``1/3``)
+  still as ``p/q`` — a decimal would round them. Storm reads both (``stormpy.build_model_from_drn``
+  takes ``1/3``; checked in tests/test_exact_io.py when stormpy is installed).
 """
 
 from __future__ import annotations
 
 import json
+import math
 import os
 from contextlib import contextmanager
 from fractions import Fraction
 from typing import IO, Any, Iterable, Iterator, Mapping
 
 from pomsat.compiler.errors import UsageError
-from pomsat.compiler.model import Pomdp, Prob
+from pomsat.compiler.model import ExactDecimal, Pomdp, Prob, decimal_text, finite_decimal
 from pomsat.compiler.text import one_line, token
 
 NATIVE_EXTENSIONS = (".yaml", ".yml", ".json")
@@ -53,16 +58,55 @@ Labels = Mapping[str, Iterable[int]]
 
 # -- probabilities ------------------------------------------------------------------------------
 def native_probability(p: Prob) -> int | float | str:
-    """1 → 1, 1/3 → "1/3", 0.25 (a float) → 0.25."""
+    """1 → 1, 1/3 → "1/3", a decimal → its exact text ("0.25", "1e-400"); a float (a model built
+    in code) → itself.
+
+    >>> native_probability(Fraction(1, 3)), native_probability(ExactDecimal("1e-400"))
+    ('1/3', '1e-400')
+    """
+    if isinstance(p, ExactDecimal):
+        return str(p)
     if isinstance(p, Fraction):
         return p.numerator if p.denominator == 1 else f"{p.numerator}/{p.denominator}"
     return float(p)
 
 
-def _drn_probability(p: Prob, exact: bool) -> str:
-    if isinstance(p, Fraction) and exact:
+def number_literal(p: Prob) -> str:
+    """A probability as it stands in a file, exactly: ``1``, ``1/3``, ``0.25``, ``1e-400``.
+
+    A decimal with all its digits (Python's float style: the shortest text of the exact value); a
+    float (a model built in code without the builder) by its ``repr``, which reads back as the
+    same decimal.
+
+    >>> number_literal(Fraction(1)), number_literal(Fraction(2, 6)), number_literal(ExactDecimal("2.5E-3"))
+    ('1', '1/3', '0.0025')
+    """
+    if isinstance(p, ExactDecimal):
+        return str(p)
+    if isinstance(p, Fraction):
         return str(p.numerator) if p.denominator == 1 else f"{p.numerator}/{p.denominator}"
-    return repr(float(p)) if not float(p).is_integer() else str(int(p))
+    f = float(p)
+    return str(int(f)) if f.is_integer() else repr(f)
+
+
+def decimal_literal(p: Prob) -> str | None:
+    """``p`` as a decimal with every digit (``1/4`` → ``0.25``, 1/10^400 → ``1e-400``), or None
+    when it has no finite decimal expansion (``1/3``).
+
+    >>> decimal_literal(Fraction(1, 4)), decimal_literal(Fraction(1, 3)), decimal_literal(Fraction(1))
+    ('0.25', None, '1')
+    """
+    if isinstance(p, Fraction) and not isinstance(p, ExactDecimal):
+        if p.denominator == 1:
+            return str(p.numerator)
+        return decimal_text(p.numerator, p.denominator) if finite_decimal(p) else None
+    return number_literal(p)
+
+
+def _drn_probability(p: Prob, exact: bool) -> str:
+    if exact:
+        return number_literal(p)
+    return decimal_literal(p) or number_literal(p)  # no finite decimal: p/q, which Storm reads
 
 
 # -- native -------------------------------------------------------------------------------------
@@ -110,8 +154,30 @@ def _q(text: str) -> str:
 
 
 def _flow(value: Any) -> str:
-    """A JSON rendering (also YAML flow style) of a row: names and "p/q" strings quoted."""
+    """A JSON rendering (also YAML flow style) of a list of names."""
     return json.dumps(value, ensure_ascii=False, separators=(", ", ": "))
+
+
+def _flow_number(p: Prob) -> str:
+    """A probability in a JSON/YAML flow row: an integer or a decimal as a number (every digit:
+    the readers take a decimal from its text, exactly), ``"p/q"`` quoted."""
+    text = number_literal(p)
+    return _q(text) if "/" in text else text
+
+
+def _flow_dist(pairs: Iterable[tuple[int, Prob]], names: tuple[str, ...]) -> str:
+    return "{" + ", ".join(f"{_q(names[t])}: {_flow_number(p)}" for t, p in pairs) + "}"
+
+
+def _flow_initial(pomdp: Pomdp) -> str:
+    if len(pomdp.initial) == 1:
+        return _q(pomdp.state_names[pomdp.initial[0][0]])
+    return _flow_dist(pomdp.initial, pomdp.state_names)
+
+
+def _flow_row(pomdp: Pomdp, s: int) -> str:
+    an, sn = pomdp.action_names, pomdp.state_names
+    return "{" + ", ".join(f"{_q(an[a])}: {_flow_dist(succ, sn)}" for a, succ in sorted(pomdp.trans[s].items())) + "}"
 
 
 def _stream_yaml(pomdp: Pomdp, out: IO[str], labels: Labels | None) -> None:
@@ -121,7 +187,7 @@ def _stream_yaml(pomdp: Pomdp, out: IO[str], labels: Labels | None) -> None:
     for name in sn:
         out.write(f"- {_q(name)}\n")
     out.write(f"actions: {_flow(list(pomdp.action_names))}\n")
-    out.write(f"initial: {_flow(_native_initial(pomdp))}\n")
+    out.write(f"initial: {_flow_initial(pomdp)}\n")
     out.write(f"targets: {_flow([sn[s] for s in sorted(pomdp.targets)])}\n")
     out.write(f"avoid: {_flow([sn[s] for s in sorted(pomdp.avoid)])}\n")
     out.write("observations:\n")
@@ -134,7 +200,7 @@ def _stream_yaml(pomdp: Pomdp, out: IO[str], labels: Labels | None) -> None:
     out.write("transitions:\n")
     for s in range(pomdp.num_states):
         if pomdp.trans[s]:
-            out.write(f"  {_q(sn[s])}: {_flow(_native_row(pomdp, s))}\n")
+            out.write(f"  {_q(sn[s])}: {_flow_row(pomdp, s)}\n")
 
 
 def _stream_json(pomdp: Pomdp, out: IO[str], labels: Labels | None) -> None:
@@ -143,7 +209,7 @@ def _stream_json(pomdp: Pomdp, out: IO[str], labels: Labels | None) -> None:
     out.write(f'"name": {_q(pomdp.name)},\n')
     out.write('"states": [\n' + ",\n".join(_q(n) for n in sn) + "\n],\n")
     out.write(f'"actions": {_flow(list(pomdp.action_names))},\n')
-    out.write(f'"initial": {_flow(_native_initial(pomdp))},\n')
+    out.write(f'"initial": {_flow_initial(pomdp)},\n')
     out.write(f'"targets": {_flow([sn[s] for s in sorted(pomdp.targets)])},\n')
     out.write(f'"avoid": {_flow([sn[s] for s in sorted(pomdp.avoid)])},\n')
     out.write('"observations": {\n')
@@ -156,7 +222,7 @@ def _stream_json(pomdp: Pomdp, out: IO[str], labels: Labels | None) -> None:
     first = True
     for s in range(pomdp.num_states):
         if pomdp.trans[s]:
-            out.write(("" if first else ",\n") + f"{_q(sn[s])}: {_flow(_native_row(pomdp, s))}")
+            out.write(("" if first else ",\n") + f"{_q(sn[s])}: {_flow_row(pomdp, s)}")
             first = False
     out.write("\n}\n}\n")
 
@@ -249,6 +315,42 @@ def _cassandra_names(names: tuple[str, ...]) -> list[str] | None:
     return list(names) if ok and len(set(names)) == len(names) else None
 
 
+def cassandra_row(values: list[Prob]) -> list[str]:
+    """A distribution as Cassandra decimals that pomsat's reader turns back into exactly ``values``.
+
+    Finite decimals are written with all their digits. A row with a value that has none (``1/3``)
+    is written as ``c * n_i`` for ``values = n_i / D`` and ``c = floor(10^k / D) / 10^k``: finite
+    decimals that sum to within ``10^-20`` of 1, and the reader, which divides a decimal row by its
+    sum (it is within the tolerance), gets ``n_i / D`` back — exactly.
+
+    >>> cassandra_row([Fraction(1, 4), Fraction(3, 4)])
+    ['0.25', '0.75']
+    >>> from pomsat.compiler.formats.cassandra import _normalizer
+    >>> row = cassandra_row([Fraction(1, 3), Fraction(2, 3)])
+    >>> read = [ExactDecimal(x) for x in row]
+    >>> [x * _normalizer(dict(enumerate(read))) for x in read] == [Fraction(1, 3), Fraction(2, 3)]
+    True
+    """
+    exact = [decimal_literal(p) for p in values]
+    if all(x is not None for x in exact):
+        return exact  # type: ignore[return-value]
+    fracs = [Fraction(p) for p in values]
+    den = 1
+    for f in fracs:
+        den = den * f.denominator // math.gcd(den, f.denominator)
+    k = len(str(den)) + 20
+    unit = 10 ** k // den
+    return [decimal_text(f.numerator * (den // f.denominator) * unit, 10 ** k) if f else "0" for f in fracs]
+
+
+def _fresh_name(taken: Iterable[str], stem: str) -> str:
+    names = set(taken)
+    name, i = stem, 1
+    while name in names or name in _CASSANDRA_RESERVED:
+        name, i = f"{stem}{i}", i + 1
+    return name
+
+
 def write_cassandra(pomdp: Pomdp, path_or_stream: str | os.PathLike[str] | IO[str]) -> None:
     """Write ``pomdp`` in Cassandra's ``.pomdp`` format (pomdp-solve's grammar), streaming.
 
@@ -258,7 +360,18 @@ def write_cassandra(pomdp: Pomdp, path_or_stream: str | os.PathLike[str] | IO[st
     strategy never needs them), and the target and avoid states are listed in comments; read the
     file back with ``--target states:...`` as the header says. Names that the grammar does not take
     (``x=1&y=2``, ``(s, m)``) are replaced by numbers, with the original names in comments.
-    Probabilities are decimals (the format has no fractions), 17 significant digits.
+
+    **The start.** pomdp-solve's agent starts before any observation (pomsat's Cassandra reader
+    gives the start states the observation ``start``), pomsat's sees its initial state's
+    observation. So unless the model starts in one state whose observation no other state has, the
+    file gets a **fresh initial state** (``init``, or the next number) from which every action leads
+    to the initial distribution: the agent's first move is forced to mean nothing, then it observes
+    as pomsat's agent does, and every almost-sure answer stays (see docs/interfaces.md).
+
+    **Probabilities** are decimals (the format has no fractions), exact: every digit of a
+    finite decimal; a row with a value like ``1/3`` is scaled (:func:`cassandra_row`) so that the
+    reader gets the exact value back. A row that sums to 1 only within the decimal tolerance is
+    refused (the reader would divide it by its sum: other values).
 
     >>> import io
     >>> from pomsat.compiler.load import load_model
@@ -272,9 +385,29 @@ def write_cassandra(pomdp: Pomdp, path_or_stream: str | os.PathLike[str] | IO[st
     s_ref = states or [str(i) for i in range(n)]
     a_ref = actions or [str(i) for i in range(len(an))]
     z_ref = observations or [str(i) for i in range(len(zn))]
+    first = pomdp.initial[0][0]
+    fresh = len(pomdp.initial) > 1 or sum(1 for z in pomdp.obs if z == pomdp.obs[first]) > 1
+    fresh_ref = (_fresh_name(sn, "init") if states else str(n)) if fresh else None
 
-    def decimal(p: Prob) -> str:
-        return str(int(p)) if float(p).is_integer() else repr(float(p))
+    def check_sum(pairs: Iterable[tuple[int, Prob]], what: str) -> None:
+        values = [p for _, p in pairs]
+        if all(type(p) is Fraction for p in values):
+            return  # exact: the builder checked that they sum to exactly 1
+        total = sum(map(Fraction, values), Fraction(0))
+        if total != 1:
+            raise UsageError(f"{what} sums to {float(total)!r}, not exactly 1 (decimals within the tolerance); "
+                             "pomsat's Cassandra reader would divide it by its sum (other probabilities): "
+                             "write the model as .yaml, .json or .drn instead")
+
+    for s in range(n):  # before the file is opened
+        for a, succ in pomdp.trans[s].items():
+            check_sum(succ, f"the distribution of state {one_line(sn[s])!r}, action {one_line(an[a])!r}")
+    if fresh:
+        check_sum(pomdp.initial, "the initial distribution")
+
+    def row_text(pairs: Iterable[tuple[int, Prob]]) -> list[tuple[int, str]]:
+        pairs = list(pairs)
+        return list(zip((t for t, _ in pairs), cassandra_row([p for _, p in pairs])))
 
     with _opened(path_or_stream) as out:
         out.write("# Exported by pomsat (Cassandra .pomdp, observations deterministic)\n")
@@ -287,22 +420,27 @@ def write_cassandra(pomdp: Pomdp, path_or_stream: str | os.PathLike[str] | IO[st
             if ok is None:
                 for i, name in enumerate(table):
                     out.write(f"# {kind} {i} = {one_line(name)}\n")
+        if fresh_ref is not None:
+            out.write(f"# fresh initial state: {fresh_ref} (every action leads to the initial distribution, "
+                      "so the first observation is the initial state's, as in the model)\n")
         out.write("discount: 1.0\nvalues: reward\n")
-        out.write(f"states: {' '.join(states) if states else n}\n")
+        all_states = s_ref + ([fresh_ref] if fresh_ref is not None else [])
+        out.write(f"states: {' '.join(all_states) if states else len(all_states)}\n")
         out.write(f"actions: {' '.join(actions) if actions else len(an)}\n")
         out.write(f"observations: {' '.join(observations) if observations else len(zn)}\n")
-        if len(pomdp.initial) == 1:
-            out.write(f"start: {s_ref[pomdp.initial[0][0]]}\n")
-        else:
-            dist = dict(pomdp.initial)
-            out.write("start: " + " ".join(decimal(dist.get(s, 0)) for s in range(n)) + "\n")
+        out.write(f"start: {fresh_ref if fresh_ref is not None else s_ref[first]}\n")
         for s in range(n):
             row = pomdp.trans[s]
             for a in range(len(an)):
                 if a in row:
-                    for t, p in row[a]:
-                        out.write(f"T: {a_ref[a]} : {s_ref[s]} : {s_ref[t]} {decimal(p)}\n")
+                    for t, text in row_text(row[a]):
+                        out.write(f"T: {a_ref[a]} : {s_ref[s]} : {s_ref[t]} {text}\n")
                 else:
                     out.write(f"T: {a_ref[a]} : {s_ref[s]} : {s_ref[s]} 1\n")
+        if fresh_ref is not None:
+            for t, text in row_text(pomdp.initial):
+                out.write(f"T: * : {fresh_ref} : {s_ref[t]} {text}\n")
         for s in range(n):
             out.write(f"O: * : {s_ref[s]} : {z_ref[pomdp.obs[s]]} 1\n")
+        if fresh_ref is not None:  # never entered; pomdp-solve wants every state's O row
+            out.write(f"O: * : {fresh_ref} : {z_ref[pomdp.obs[first]]} 1\n")
