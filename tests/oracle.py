@@ -1,7 +1,7 @@
 """Test oracles: random small POMDPs and a brute-force search over all strategies of a class.
 
-Not a test file. Tests (and the lead's encoder checks) import it as ``from tests.oracle import ...``
-or, with ``tests/`` on ``sys.path``, ``from oracle import ...``.
+Not a test file. Tests import it as ``from oracle import ...`` (``tests/conftest.py`` puts
+``tests/`` on ``sys.path``), as they import every helper module of ``tests/``.
 
 * :func:`random_pomdp` builds a small random valid POMDP from any integer source: a
   ``random.Random`` or a hypothesis ``draw``; :func:`pomdps` is the hypothesis strategy.

@@ -22,7 +22,7 @@ from pomsat.runners.solve.auto import solve_auto
 from pomsat.runners.process.executor import Cancel
 from pomsat.runners.solve.search import SolveRequest, SolveResult, solve
 from oracle import memory_needed
-from tests.fakes import fake_entry, new_marker, survivors, wait_for, write_registry
+from fakes import fake_entry, new_marker, survivors, wait_for, write_registry
 
 ROOT = Path(__file__).resolve().parent.parent
 MU2 = StrategyClass("fsc", 2, "obs", False)

@@ -27,7 +27,7 @@ from pomsat.runners.solvers.registry import load_registry
 from pomsat.runners.solve.search import SolveRequest, solve
 from pomsat.runners.solvers.run import SolverResult, run_solver
 from oracle import exists_winning, pomdps, random_pomdp
-from tests.fakes import bench_records
+from fakes import bench_records
 
 pytest.importorskip("pysat")
 

@@ -103,3 +103,47 @@ def test_compiler_importing_runners_is_reported() -> None:
     finally:
         module.unlink()
     assert found and "compiler imports" in found[0]
+
+
+#: the modules that may start a process (docs/architecture.md "Who may start a process"): the
+#: process layer's doors, and two named exceptions that run a tool of their own with a timeout
+STARTS_PROCESSES = frozenset({
+    "runners/process/executor.py", "runners/process/supervisor.py", "runners/process/child.py",
+    "runners/process/forked.py", "runners/process/pool.py",
+    "runners/report/draw.py",  # graphviz's dot, for a controller picture
+    "runners/experiments/slurm/io.py",  # sbatch, squeue, scontrol
+})
+_SPAWNING_MODULES = ("subprocess", "multiprocessing", "pty")
+_SPAWNING_CALLS = ("fork", "forkpty", "system", "popen", "spawnv", "spawnve", "spawnl", "posix_spawn",
+                   "posix_spawnp", "execv", "execve", "execvp", "execvpe", "execl", "execle", "execlp", "execlpe")
+
+
+def starters(paths: list[Path], root: Path = ROOT) -> dict[str, list[str]]:
+    """Per module: the lines where it imports a process-starting module or calls ``os.fork`` & co."""
+    found: dict[str, list[str]] = {}
+    for path in paths:
+        tree = ast.parse(path.read_text(), str(path))
+        for node in ast.walk(tree):
+            what = None
+            if isinstance(node, ast.Import):
+                what = next((a.name for a in node.names if a.name.split(".")[0] in _SPAWNING_MODULES), None)
+            elif isinstance(node, ast.ImportFrom) and node.module and node.module.split(".")[0] in _SPAWNING_MODULES:
+                what = node.module
+            elif (isinstance(node, ast.Attribute) and node.attr in _SPAWNING_CALLS
+                  and isinstance(node.value, ast.Name) and node.value.id == "os"):
+                what = f"os.{node.attr}"
+            if what is not None:
+                found.setdefault(path.relative_to(root).as_posix(), []).append(f"{node.lineno}: {what}")
+    return found
+
+
+def test_only_the_named_modules_start_processes() -> None:
+    found = starters(_sources("compiler") + _sources("runners") + _sources("src"))
+    assert {m: lines for m, lines in found.items() if m not in STARTS_PROCESSES} == {}
+
+
+def test_the_process_check_sees_a_fork(tmp_path: Path) -> None:
+    (tmp_path / "forks.py").write_text("import os\n\ndef f():\n    return os.fork()\n")
+    (tmp_path / "runs.py").write_text("def f():\n    from subprocess import run\n    return run\n")
+    (tmp_path / "pure.py").write_text("import os\n\ndef f():\n    return os.getpid()\n")
+    assert sorted(starters(sorted(tmp_path.glob("*.py")), tmp_path)) == ["forks.py", "runs.py"]

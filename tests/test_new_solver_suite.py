@@ -7,7 +7,7 @@ import shutil
 from pathlib import Path
 
 import pytest
-from tests.fakes import bench_records
+from fakes import bench_records
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from pomsat.runners.solvers.registry import load_registry
-from tests.fakes import bench_records
+from fakes import bench_records
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -14,7 +14,7 @@ from pomsat.compiler.load import load_model
 from pomsat.compiler.strategy.classes import StrategyClass
 from pomsat.compiler.strategy.verify import verify
 from pomsat.runners.solve.search import SolveRequest, SolveResult, solve
-from tests.fakes import fake_entry, new_marker, survivors, write_registry
+from fakes import fake_entry, new_marker, survivors, write_registry
 
 REPO = Path(__file__).resolve().parents[1]
 PAPER2 = StrategyClass(kind="fsc", memory=2, controller="paper")
