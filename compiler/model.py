@@ -409,12 +409,6 @@ class PomdpBuilder:
             self._actions[n] = len(self._actions)
         self.strict_actions = True
 
-    def declare_observations(self, names: Sequence[str], line: int | None = None) -> None:
-        for n in names:
-            if n in self._obs:
-                raise self.error(f"observation {n!r} is declared twice", line)
-            self._obs[n] = len(self._obs)
-
     def state(self, name: str, line: int | None = None) -> int:
         name = str(name)
         if name not in self._states:

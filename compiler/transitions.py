@@ -175,10 +175,6 @@ class Transitions(Sequence):
         lo, hi = self.choice_ptr[c], self.choice_ptr[c + 1]
         return tuple(zip(self.succ[lo:hi], map(self.prob_values.__getitem__, self.prob_id[lo:hi])))
 
-    def num_enabled(self, s: int) -> int:
-        """How many actions state ``s`` enables."""
-        return self.state_ptr[s + 1] - self.state_ptr[s]
-
     def edges(self) -> tuple[Any, Any, Any]:
         """Numpy arrays (state, action, successor) of every transition, in row order.
 

@@ -52,11 +52,6 @@ def size_field(name: str) -> str:
     return str(family(name).SIZE)
 
 
-def preset_names(name: str) -> list[str]:
-    """The paper's instance names of family ``name``, in order."""
-    return list(family(name).PRESETS)
-
-
 def params_for(name: str, preset: str) -> Any:
     """The parameters of ``preset`` (``Escape5`` or ``5``; case-insensitive)."""
     module = family(name)

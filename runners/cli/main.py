@@ -42,13 +42,7 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"pomsat {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in COMMANDS if only not in COMMANDS else (only,):
-        try:
-            module = importlib.import_module(f"pomsat.runners.cli.commands.{name.replace('-', '_')}")
-        except ModuleNotFoundError as exc:
-            if exc.name != f"pomsat.runners.cli.commands.{name.replace('-', '_')}":
-                raise
-            continue  # a command not written yet
-        module.register(sub)
+        importlib.import_module(f"pomsat.runners.cli.commands.{name.replace('-', '_')}").register(sub)
     return parser
 
 
