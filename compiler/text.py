@@ -83,3 +83,27 @@ def tex_escape(text: object) -> str:
 def md_escape(text: object) -> str:
     """Markdown-table-safe text on one line: no cell separator, no raw HTML."""
     return one_line(text).replace("|", "\\|").replace("<", "&lt;")
+
+
+#: the longest stem pomsat gives a work file made from a user's name (file systems allow 255 bytes,
+#: and the stem gets suffixes such as ``-fsc-obs-mu2-layered-k123.incremental.jsonl``)
+STEM_MAX = 100
+
+
+def file_stem(name: str, limit: int = STEM_MAX) -> str:
+    """``name`` as a file name's stem: characters other than letters, digits, ``-_.`` become ``_``,
+    and a stem longer than ``limit`` keeps its start and gets a hash of the whole name (so two
+    long names stay apart). Records keep the full name; only work files are named by this.
+
+    >>> file_stem("escape:3 mu=2")
+    'escape_3_mu_2'
+    >>> stem = file_stem("m" * 230); len(stem), stem[:3], stem == file_stem("m" * 229 + "n")
+    (100, 'mmm', False)
+    """
+    safe = "".join(c if c.isascii() and (c.isalnum() or c in "-_.") else "_" for c in name)
+    if len(safe) <= limit:
+        return safe
+    import hashlib  # noqa: PLC0415 - only for a long name
+
+    digest = hashlib.sha256(name.encode("utf-8", "surrogatepass")).hexdigest()[:12]
+    return f"{safe[:limit - len(digest) - 1]}-{digest}"

@@ -79,7 +79,7 @@ def solve(model: Pomdp | str | os.PathLike[str], strategy: str | None = None, me
     classes = (StrategyClass(),) if auto else StrategyClass.from_options(
         strategy, memory, controller, deterministic, max_memory=4 if max_memory is None else max_memory)
     request = SolveRequest(classes=classes, k=k, encoding=encoding, solver=solver, time_limit=time_limit,
-                           mem_limit_mb=mem_limit_mb, preprocess=preprocess, symmetry=symmetry,
+                           mem_limit_mb=mem_limit_mb, preprocess=preprocess and not certify, symmetry=symmetry,
                            workdir=Path(workdir) if workdir is not None else None, shrink=shrink,
                            solvers_file=solvers_file, command_line=["pomsat.solve"], certify=certify,
                            prepass=prepass)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 import time
 from pathlib import Path
@@ -17,7 +18,8 @@ from pomsat.runners.report.draw import add_draw_options, check_draw_args, draw_f
 from pomsat.compiler.strategy.classes import Strategy, StrategyClass
 from pomsat.runners.cli.options import (add_class_options, add_model_options, auto_strategy, classes_from_args, k_from_args,
                                     encoding_of, model_from_args, positive_int, positive_number, printable_name)
-from pomsat.runners.cli.exit_codes import DONE, add_exit_status_option, for_answer
+from pomsat.runners.cli.exit_codes import DONE, WRITE_FAILED, add_exit_status_option, for_answer
+from pomsat.runners.cli.outputs import check_output_file, output_folder, write_after
 from pomsat.runners.solve.race import default_jobs
 from pomsat.runners.solve.facade import SolveRequest, answer
 
@@ -72,7 +74,9 @@ def request_from_args(args: argparse.Namespace, pomdp: Pomdp | None = None) -> S
         raise UsageError("--time-limit must be positive")
     return SolveRequest(
         classes=classes, k=k_from_args(args), encoding=encoding_of(args, pomdp), solver=args.solver, time_limit=args.time_limit,
-        mem_limit_mb=args.mem_limit, preprocess=args.preprocess, symmetry=args.symmetry,
+        # --certify: no preprocessing, so each DRAT proof is of a CNF that states the whole question
+        # (the MDP-region cut is sound, but no proof covers it: issue 23, the paper's M2)
+        mem_limit_mb=args.mem_limit, preprocess=args.preprocess and not args.certify, symmetry=args.symmetry,
         workdir=_workdir(args.workdir), shrink=args.shrink,
         solvers_file=args.solvers, command_line=["pomsat", *sys.argv[1:]], certify=args.certify,
         jobs=default_jobs() if args.jobs is None else args.jobs, portfolio_solver=args.portfolio, prepass=args.prepass,
@@ -80,19 +84,20 @@ def request_from_args(args: argparse.Namespace, pomdp: Pomdp | None = None) -> S
 
 
 def _workdir(text: str | None) -> Path | None:
-    """``--workdir``, created now: a folder that cannot be made is a usage error, not a traceback."""
-    if not text:
-        return None
-    try:
-        Path(text).mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise UsageError(f"{text}: cannot create the work folder: {exc.strerror or exc}") from None
-    return Path(text)
+    """``--workdir``, created now: a folder that cannot be made or written is a usage error, not a traceback."""
+    return output_folder("--workdir", text) if text else None
+
+
+def check_outputs(args: argparse.Namespace) -> None:
+    """Every file the command may write, checked before any work (one line, exit 2)."""
+    check_chain_path(args.export_chain)
+    for option in ("export_chain", "strategy_out", "draw", "draw_grid"):
+        check_output_file("--" + option.replace("_", "-"), getattr(args, option, None))
 
 
 def run(args: argparse.Namespace) -> int:
     started = time.monotonic()  # --time-limit with --strategy auto is the command's wall budget
-    check_chain_path(args.export_chain)
+    check_outputs(args)
     pomdp = model_from_args(args)
     check_draw_args(args, pomdp)
     req = request_from_args(args, pomdp)
@@ -105,18 +110,39 @@ def run(args: argparse.Namespace) -> int:
             raise UsageError("--minimize and --minimize-time are for --strategy auto (--memory auto already "
                              "reports the smallest memory size)")
         outcome = answer(pomdp, req, progress=progress)
+    if req.time_limit is not None and outcome.reason:
+        outcome.reason = name_time_limit(outcome.reason, req.time_limit)
     result = outcome.as_dict()
-    if args.strategy_out and result.get("strategy"):
-        write_strategy(args.strategy_out, result["strategy"], pomdp)
-    for line in draw_from_args(args, pomdp, outcome.strategy):
-        print(f"pomsat: {line}", file=sys.stderr)
-    if args.export_chain:
-        export_chain(pomdp, outcome.strategy, args.export_chain)
-    if args.json:
-        print(outcome.to_json())
+    if args.json:  # the answer first: a file that cannot be written after all does not lose it
+        print(outcome.to_json(), flush=True)
     else:
-        print(render_text(result))
+        print(render_text(result), flush=True)
+    written = True
+    if args.strategy_out and result.get("strategy"):
+        written &= write_after(f"--strategy-out {args.strategy_out}",
+                               lambda: write_strategy(args.strategy_out, result["strategy"], pomdp))
+    written &= write_after("--draw", lambda: [print(f"pomsat: {line}", file=sys.stderr)
+                                              for line in draw_from_args(args, pomdp, outcome.strategy)])
+    if args.export_chain:
+        written &= write_after(f"--export-chain {args.export_chain}",
+                               lambda: export_chain(pomdp, outcome.strategy, args.export_chain))
+    if not written:
+        return WRITE_FAILED
     return for_answer(outcome.answer) if args.exit_status else DONE
+
+
+def name_time_limit(reason: str, time_limit: float) -> str:
+    """A solver run's limit message in terms of ``--time-limit``: the run got what was left of it.
+
+    >>> name_time_limit("solver status TIMEOUT: wall-clock limit 5.49 s (ran 5.50 s)", 20)
+    'solver status TIMEOUT: --time-limit 20 s reached (the solver run had the 5.49 s left of it; ran 5.50 s)'
+    """
+    def sub(m: re.Match[str]) -> str:
+        if abs(float(m.group(2)) - time_limit) < 1e-9:
+            return m.group(0)
+        return (f"--time-limit {time_limit:g} s reached (the solver run had the {m.group(2)} s left of it; "
+                f"{m.group(3)})")
+    return re.sub(r"(wall-clock|CPU-time) limit ([0-9.]+) s \(((?:ran|used) [0-9.]+ s)\)", sub, reason)
 
 
 def check_chain_path(path: str | None) -> None:

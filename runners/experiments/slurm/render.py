@@ -282,7 +282,12 @@ def parse_sbatch_arg(text: str) -> tuple[str, str | None]:
 
     Refused (UsageError): control characters, anything that is not exactly one long option
     (short forms, spaces in the name, several options in one string, an empty value) and the
-    options pomsat sets itself.
+    options pomsat sets itself, written out or abbreviated (sbatch reads ``--arr`` as ``--array``).
+
+    >>> parse_sbatch_arg("--outp=x.log")
+    Traceback (most recent call last):
+    ...
+    pomsat.compiler.errors.UsageError: --sbatch-arg '--outp=x.log': sbatch reads --outp as an abbreviation of --output, which pomsat sets itself (logs go to RUN_DIR/logs/)
 
     >>> parse_sbatch_arg("--qos=long")
     ('qos', 'long')
@@ -298,6 +303,12 @@ def parse_sbatch_arg(text: str) -> tuple[str, str | None]:
     if name in RESERVED_OPTIONS:
         raise UsageError(f"--sbatch-arg {text!r}: pomsat sets --{name} itself "
                          f"({RESERVED_OPTIONS[name]})")
+    # sbatch (getopt_long) takes an unambiguous prefix for the whole name: --arr is --array
+    meant = [option for option in RESERVED_OPTIONS if option.startswith(name)]
+    if meant:
+        raise UsageError(f"--sbatch-arg {text!r}: sbatch reads --{name} as an abbreviation of "
+                         f"{' or '.join('--' + m for m in meant)}, which pomsat sets itself "
+                         f"({RESERVED_OPTIONS[meant[0]]})")
     return name, value
 
 
