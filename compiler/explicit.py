@@ -37,6 +37,16 @@ How it is made fast, without changing any answer:
 * the fixpoint is computed per round with worklists (support-level safety, pair-level
   reachability as per-support bitmasks), and a round stops as soon as an initial support is lost.
 
+Büchi objectives (``pomdp.acceptance``, one set; safety is Büchi with every state accepting) use
+the same fixpoint with the accepting states *not* absorbing: they seed Y like targets, but they
+stay live (their support needs an allowed action, and their successors count). The final W is
+closed under allowed actions and every pair of it reaches an accepting pair, so the witness (all
+allowed actions, remembering the support) visits accepting pairs infinitely often almost surely;
+conversely a strategy winning from a support never plays an action that may reach a lost
+support, and from each of its pairs it reaches an accepting pair, so no winning support is
+dropped: belief-support strategies suffice for almost-sure Büchi, and the answer is exact.
+Co-Büchi (FG) is refused: almost-sure co-Büchi is undecidable for general strategies.
+
 The witness's memory is a quotient of the supports: supports of different observations share a
 memory state unless they would need different updates on the same (successor observation,
 action) key, so its size is at most the largest number of supports of one observation; then
@@ -49,7 +59,7 @@ from collections import deque
 from dataclasses import dataclass, field
 from typing import Callable
 
-from pomsat.compiler.errors import Stopped
+from pomsat.compiler.errors import Stopped, UsageError
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.strategy.shrink import merge_equivalent_memory
 from pomsat.compiler.strategy.classes import Strategy, StrategyClass
@@ -107,6 +117,20 @@ class _Model:
     closeness: list[dict[int, int]]  # state -> action -> min distance of a successor to a target
 
 
+def _accepting(pomdp: Pomdp) -> frozenset[int]:
+    """The Büchi states (visited infinitely often: not absorbing, but winning like targets)."""
+    acc = pomdp.acceptance
+    if acc is None:
+        return frozenset()
+    if acc.kind != "buchi":
+        raise UsageError("the belief-support algorithm decides reachability and Büchi objectives (GF, G); "
+                         "FG (co-Büchi) is undecidable for general strategies: use --strategy memoryless or "
+                         "fsc --memory N (SAT, complete for each class)")
+    if len(acc.sets) != 1:
+        raise ValueError("a generalized Büchi model must be degeneralized first (pomsat.compiler.objective.degeneralize)")
+    return acc.sets[0]
+
+
 def _prepare(pomdp: Pomdp, prune: bool = True) -> _Model:
     n = pomdp.num_states
     obs, trans = pomdp.obs, pomdp.trans
@@ -117,6 +141,7 @@ def _prepare(pomdp: Pomdp, prune: bool = True) -> _Model:
         loc[s] = len(cls_states[obs[s]])
         cls_states[obs[s]].append(s)
     absorbing = [s in targets or s in avoid for s in range(n)]
+    accepting = _accepting(pomdp)
 
     # perfect-information almost-sure winning region: keep the states that reach a target using
     # only actions whose whole support stays in the current set, until stable (without ``prune``:
@@ -132,7 +157,10 @@ def _prepare(pomdp: Pomdp, prune: bool = True) -> _Model:
                             preds[t].append(s)
         reach = [False] * n
         dist = [n + 1] * n
-        queue = deque(t for t in targets if win[t])
+        # Büchi: an accepting state counts only with an action that stays in the region
+        queue = deque([t for t in targets if win[t]]
+                      + [t for t in sorted(accepting) if win[t] and any(all(win[u] for u, _ in row)
+                                                                         for row in trans[t].values())])
         for t in queue:
             reach[t] = True
             dist[t] = 0
@@ -184,6 +212,7 @@ class _Search:
         self.pomdp = pomdp
         self.stop = stop
         self.polls = 0
+        self.accepting = _accepting(pomdp)
         self.m = _prepare(pomdp, prune)
         self.ids: dict[tuple[int, int], int] = {}
         self.sups: list[_Support] = []
@@ -208,6 +237,7 @@ class _Search:
             return bi
         m = self.m
         targets, avoid = self.pomdp.targets, self.pomdp.avoid
+        accepting = self.accepting
         states = m.cls_states[z]
         live: list[tuple[int, int]] = []
         tmask = 0
@@ -220,6 +250,8 @@ class _Search:
                 dead = True
             else:
                 live.append((s, 1 << i))
+                if s in accepting:  # Büchi: in Y from the start, yet it plays on
+                    tmask |= 1 << i
         candidates: list[int] = []
         if live and not dead:
             common = set(m.safe[live[0][0]])

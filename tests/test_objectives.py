@@ -173,3 +173,73 @@ def test_paper_encoding_refuses_buchi(tmp_path: Path) -> None:
     pomdp = random_objective_pomdp(random.Random(1), "buchi")
     with pytest.raises(UsageError, match="--encoding paper does not encode GF"):
         winning_by_sat(pomdp, StrategyClass("memoryless"), "paper", tmp_path)
+
+
+# -- the belief-support algorithm ----------------------------------------------------------------
+
+def test_explicit_buchi_against_oracle_and_verifier() -> None:
+    """Exact for general strategies: a winning answer's witness passes the verifier, and a model
+    on which some small strategy wins (brute force) is never called losing; with and without the
+    MDP-region pruning the answers agree."""
+    from pomsat.compiler.explicit import explicit
+
+    rng = random.Random("explicit-buchi")
+    seen = {True: 0, False: 0}
+    for i in range(120):
+        pomdp = random_objective_pomdp(rng, "buchi", sets=1 + (i % 3 == 0))
+        product = degeneralize(pomdp)
+        result = explicit(product)
+        assert explicit(product, prune=False).winning == result.winning, i
+        seen[result.winning] += 1
+        if result.winning:
+            assert result.strategy is not None and verify(product, result.strategy).ok, i
+            assert verify(pomdp, result.strategy).ok, i  # the product's strategy wins on the model
+        else:
+            for cls in (StrategyClass("memoryless"), StrategyClass("fsc", 2, "obs", deterministic=True)):
+                assert exists_winning_objective(pomdp, cls) is None, (i, cls.label())
+    assert seen[True] >= 10 and seen[False] >= 10, seen
+
+
+def test_explicit_refuses_cobuchi() -> None:
+    from pomsat.compiler.explicit import explicit
+
+    pomdp = random_objective_pomdp(random.Random(3), "cobuchi")
+    with pytest.raises(UsageError, match="co-Büchi"):
+        explicit(pomdp)
+
+
+# -- the command line ----------------------------------------------------------------------------
+
+def _cli(*argv: str) -> tuple[int, str, str]:
+    import subprocess
+    import sys
+
+    proc = subprocess.run([sys.executable, "-m", "pomsat", *argv], capture_output=True, text=True, timeout=300)
+    return proc.returncode, proc.stdout, proc.stderr
+
+
+@pytest.mark.parametrize("objective, answer", [
+    ("GF goal", "winning"), ("FG goal", "winning"), ("G !bad", "winning"), ("F goal & G !bad", "winning"),
+    ("GF goal & G !goal", "no-strategy"), ("GF bad & GF goal", "no-strategy"),
+])
+def test_solve_objective_without_flags(tmp_path: Path, objective: str, answer: str) -> None:
+    import json
+
+    path = tmp_path / "m.yaml"
+    path.write_text(MODEL)
+    rc, out, err = _cli("solve", str(path), "--objective", objective, "--json", "--time-limit", "60")
+    assert rc == 0, err
+    result = json.loads(out)
+    assert result["answer"] == answer, result
+    if answer == "winning":
+        assert result["verified"] is True
+
+
+@pytest.mark.parametrize("command", ["solve", "explicit", "compile", "verify"])
+def test_bad_objective_exits_2(tmp_path: Path, command: str) -> None:
+    path = tmp_path / "m.yaml"
+    path.write_text(MODEL)
+    extra = {"compile": ["-o", str(tmp_path / "x.cnf")], "verify": [str(tmp_path / "none.yaml")]}.get(command, [])
+    rc, out, err = _cli(command, str(path), *extra, "--objective", "GF goal & FG goal")
+    assert rc == 2 and err.count("\n") == 1 and "--objective" in err and "position" in err, err
+    assert "Traceback" not in err

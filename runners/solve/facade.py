@@ -43,6 +43,11 @@ def answer(pomdp: Pomdp, req: SolveRequest, *, auto: bool = False, max_memory: i
     ``auto`` those three must be left as they are and ``req.classes`` are searched in order;
     ``cancel`` (another thread's token) stops that search.
     """
+    if auto and pomdp.acceptance is not None:  # Büchi, co-Büchi, safety: their own fixed schedule
+        from pomsat.runners.solve.objective import solve_objective
+
+        return solve_objective(pomdp, req, max_memory=AUTO_MAX_MEMORY if max_memory is None else max_memory,
+                               started=started, progress=progress)
     if auto:
         return solve_auto(pomdp, req, max_memory=AUTO_MAX_MEMORY if max_memory is None else max_memory,
                           registry=registry, progress=progress, minimize=minimize, started=started)
