@@ -1,7 +1,7 @@
 """A solver's model back into a strategy, by arithmetic on the symbol map's families.
 
 Reads only the A and M families; all other variables are the encoding's business. The result is
-checked afterwards by :mod:`compiler.verify`, which shares no code with the encoders.
+checked afterwards by :mod:`pomsat.compiler.strategy.verify`, which shares no code with the encoders.
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 This is the ground truth the SAT encodings are checked against, so it shares no code with the
 encoders or their preprocessing; a winning answer comes with a witness controller that the
-independent verifier (:mod:`compiler.verify`) checks like every other strategy.
+independent verifier (:mod:`pomsat.compiler.strategy.verify`) checks like every other strategy.
 
 Construction. A *support* B is a nonempty set of states of one observation (the states the
 controller cannot tell apart). From B, an action a enabled in B leads to the successor supports
@@ -50,7 +50,7 @@ Co-Büchi (FG) is refused: almost-sure co-Büchi is undecidable for general stra
 The witness's memory is a quotient of the supports: supports of different observations share a
 memory state unless they would need different updates on the same (successor observation,
 action) key, so its size is at most the largest number of supports of one observation; then
-memory states that behave alike are merged (:func:`compiler.shrink.merge_equivalent_memory`).
+memory states that behave alike are merged (:func:`pomsat.compiler.strategy.shrink.merge_equivalent_memory`).
 """
 
 from __future__ import annotations

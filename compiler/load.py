@@ -1,7 +1,7 @@
 """One entry point from a file name or family spec to a validated :class:`Pomdp`.
 
 Readers are chosen by extension; ``FAMILY:PRESET`` strings go to the generators in
-:mod:`compiler.families`. ``targets``/``avoid`` are state specs (see :mod:`compiler.targets`).
+:mod:`pomsat.compiler.families`. ``targets``/``avoid`` are state specs (see :mod:`pomsat.compiler.targets`).
 """
 
 from __future__ import annotations

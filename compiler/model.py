@@ -7,7 +7,7 @@ same checks and the same messages (file, line, what was expected).
 States, actions and observations are dense integer ids with name tables; probabilities are kept
 exactly as written (``Fraction``; :class:`ExactDecimal` for decimals, never a float) because writers
 need them, but the
-algorithms use only supports. The transitions are flat arrays (:mod:`compiler.transitions`): whole
+algorithms use only supports. The transitions are flat arrays (:mod:`pomsat.compiler.transitions`): whole
 rows given at once (:meth:`PomdpBuilder.try_add_row`) go straight into arrays, so a big model holds no
 Python object per transition.
 """

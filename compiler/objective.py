@@ -361,7 +361,7 @@ def apply(
     """Resolve the objective ``text`` on the model being read and give ``builder`` its targets
     and avoid states (reachability) or avoid states and acceptance sets (safety, Büchi,
     co-Büchi). ``avoid_names`` are the ``--avoid`` states, added to the avoid set. Returns the
-    (target, avoid) names, as :func:`compiler.targets.apply_specs` does."""
+    (target, avoid) names, as :func:`pomsat.compiler.targets.apply_specs` does."""
     names = builder.state_names()
     obj = parse(text, known=known_atoms(labels, obs_of, names, aliases))
 

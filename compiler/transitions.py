@@ -21,7 +21,7 @@ from array import array
 from collections.abc import Mapping
 from typing import Any, Iterable, Iterator, Sequence
 
-Prob = Any  # Fraction | float; compiler.model defines the alias (this module must not import it)
+Prob = Any  # Fraction | float; pomsat.compiler.model defines the alias (this module must not import it)
 
 _INDEX = "q"  # pointers
 _ID = "i"  # state, action and probability ids

@@ -141,7 +141,7 @@ class Encoding:
         self.pool = VarPool()
         acc = pomdp.acceptance
         if acc is not None and len(acc.sets) != 1:
-            raise ValueError("a generalized Büchi model must be degeneralized first (compiler.objective.degeneralize)")
+            raise ValueError("a generalized Büchi model must be degeneralized first (pomsat.compiler.objective.degeneralize)")
         if acc is not None and self.name not in OBJECTIVE_ENCODINGS[acc.kind]:
             raise UsageError(f"--encoding {self.name} does not encode {acc.label()} objectives (use "
                              + " or ".join(OBJECTIVE_ENCODINGS[acc.kind]) + ")")

@@ -1,7 +1,7 @@
 """What every family generator shares: finishing a builder with the family's own or the user's
 targets, and the bookkeeping (labels, observation names) that ``--target`` specs select by.
 
-Generators feed :class:`compiler.model.PomdpBuilder` so that a generated model gets exactly the
+Generators feed :class:`pomsat.compiler.model.PomdpBuilder` so that a generated model gets exactly the
 checks a model read from a file gets (probabilities, observation consistency, absorbing targets).
 """
 

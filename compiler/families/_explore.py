@@ -1,6 +1,6 @@
 """Families described as a step function over tuples, expanded by reachability.
 
-Storm's gridworlds (:mod:`~compiler.families.gridworlds`) are guarded-command programs: a state is
+Storm's gridworlds (:mod:`~pomsat.compiler.families._explore`) are guarded-command programs: a state is
 a valuation of a few variables, each action is enabled under a guard and yields a distribution over
 valuations. Writing each family as such a step function and exploring from the initial valuation
 gives exactly the reachable states, with no hand-counted product. Exploration stops at goal and

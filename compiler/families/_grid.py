@@ -1,5 +1,5 @@
-"""The grid robot both Hallway readings share (:mod:`~compiler.families.hallway`,
-:mod:`~compiler.families.comb`): (cell, heading) states, forward / turn-left / turn-right that fail
+"""The grid robot both Hallway readings share (:mod:`~pomsat.compiler.families.hallway`,
+:mod:`~pomsat.compiler.families.comb`): (cell, heading) states, forward / turn-left / turn-right that fail
 with probability 1/10, walls observed relative to the heading, traps that look like open floor and
 lead to one absorbing ``destroyed`` state.
 

@@ -2,7 +2,7 @@
 the walls around it must turn at the right places to reach a goal to the south, past trap shafts it
 cannot tell from the right one (paper §5).
 
-This was the ``hallway`` family until the layout of :mod:`compiler.families.hallway` replaced it:
+This was the ``hallway`` family until the layout of :mod:`pomsat.compiler.families.hallway` replaced it:
 these comb layouts have the paper's state counts but need witness paths far longer than the
 paper's k (HW1: 29 against 14), and with the paper's controller μ = 2 was not found winning. Kept as
 a harder, differently shaped family with the same parameters.

@@ -34,9 +34,9 @@ Our reading
 * Targets: ``goal``; avoid: ``caught`` and the same-cell pairs.
 
 What this reading implies (checked in ``tests/test_families.py``): general strategies win
-(``compiler.explicit``), and so does a *memoryless* deterministic observation strategy — stay on
+(``pomsat.compiler.explicit``), and so does a *memoryless* deterministic observation strategy — stay on
 the border, bump into a wall while the agent is unseen, flee along the border when it is adjacent
-— verified with ``compiler.verify``; ``pomsat solve escape:3 --k 2`` finds one with k = 2.
+— verified with ``pomsat.compiler.strategy.verify``; ``pomsat solve escape:3 --k 2`` finds one with k = 2.
 
 **Disagreement with the paper.** The paper reports μ = 4 UNSAT and μ = 5 SAT with its controller
 (actions chosen by the memory state alone). Here four memory states that each play one direction,

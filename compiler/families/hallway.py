@@ -15,7 +15,7 @@ Our reading
   trap): 4X + 1. The four states of the goal cell are the targets.
 * Actions ``forward``, ``turn-left``, ``turn-right``, each with its effect with probability 9/10 and
   otherwise leaving the state unchanged; forward into a barrier leaves the state unchanged.
-* Observations relative to the heading (:func:`compiler.families._grid.observation_of`):
+* Observations relative to the heading (:func:`pomsat.compiler.families._grid.observation_of`):
   ``walls-`` and F/L/R/B for a wall ahead/left/right/behind, ``.`` for an open side (a trap looks
   like open floor), e.g. ``walls-.LR.``.
 
@@ -38,7 +38,7 @@ Memory (``--controller paper``)
   wall (from every start cell but the east end), one playing only turns never moves, and any mix of
   forward and a turn reaches every cell of the stairs with positive probability, trap niches
   included.
-* μ = 2 wins (:func:`follower`, checked by the tests with :func:`compiler.verify.verify`): m0 plays
+* μ = 2 wins (:func:`follower`, checked by the tests with :func:`pomsat.compiler.strategy.verify.verify`): m0 plays
   forward and switches to m1 on seeing a wall ahead; m1 plays turn-left and switches back to m0 on
   ``walls-.LR.`` (the start hallway, heading east), ``walls-..RB`` (a left corner's exit) or
   ``walls-.L..`` (a right corner's exit, past its niche). Three left turns make a right turn; the

@@ -19,7 +19,7 @@ It exists because Storm is the common source of benchmark POMDPs. The format, as
 A reward vector ``[..]`` may stand before or after the observation. States are named by their
 number, actions by their label, observations by the number in braces; the states labelled
 ``init`` form the initial support (uniform). DRN carries no targets: they come from
-``--target label:goal`` and friends (:mod:`compiler.targets`). ``@type: MDP`` is read as a fully
+``--target label:goal`` and friends (:mod:`pomsat.compiler.targets`). ``@type: MDP`` is read as a fully
 observable POMDP (every state its own observation).
 
 Parsing is line by line with string methods only (no regular expressions), so that files of tens

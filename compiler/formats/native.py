@@ -20,7 +20,7 @@ The format::
     transitions:                  # state -> action -> successor -> probability (number or "p/q")
       s0: {a: {V: 1}, b: {U: 1}}
 
-``--target``/``--avoid`` specs replace ``targets``/``avoid`` (see :mod:`compiler.targets`).
+``--target``/``--avoid`` specs replace ``targets``/``avoid`` (see :mod:`pomsat.compiler.targets`).
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 Cassandra's ``.pomdp`` (see :func:`write_cassandra`).
 
 They exist so that generated instances (``pomsat generate``) and converted models can be handed to
-other tools and read back by :mod:`compiler.readers`. Both write line by line to a stream, so a
+other tools and read back by :mod:`pomsat.compiler.formats`. Both write line by line to a stream, so a
 model of 50k states costs memory for one state's row at a time.
 
 Every probability is written exactly, or the writer refuses (issue 23): read back, the file gives

@@ -1,6 +1,6 @@
 """The Markov chain a strategy induces on a model, for other tools to check (``--export-chain``).
 
-pomsat's verifier (:mod:`compiler.verify`) is independent of the encoders; this module gives a
+pomsat's verifier (:mod:`pomsat.compiler.strategy.verify`) is independent of the encoders; this module gives a
 third, independent check to the field's anchor tool: the product of the POMDP and the
 finite-state controller, written as a DTMC in Storm's DRN, on which Storm computes
 ``P=? [F "goal"]`` itself. The strategy is in support form, so the chain plays the actions of

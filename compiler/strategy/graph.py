@@ -8,8 +8,8 @@ so a picture of a large model stays about the controller, not about keys nobody 
 
 This module is pure: it builds :class:`ControllerGraph` and writes DOT text
 (:func:`controller_dot`); rendering it (graphviz's ``dot`` or matplotlib) is
-:mod:`runners.draw`'s job. Names are the model's own; they pass through
-:func:`compiler.text.one_line` and DOT string escaping, so no name can end a DOT line or a label.
+:mod:`pomsat.runners.report.draw`'s job. Names are the model's own; they pass through
+:func:`pomsat.compiler.text.one_line` and DOT string escaping, so no name can end a DOT line or a label.
 """
 
 from __future__ import annotations

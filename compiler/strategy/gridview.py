@@ -3,8 +3,8 @@
 The grid families (``hallway``/``comb``, ``escape``, ``rocksample``, ``corridor``) name their
 states after cells, so a strategy can be shown where the robot is: ``pomsat solve … --draw-grid
 FILE.png`` draws the cells, walls, targets and traps, and in each cell the actions the strategy
-plays there as arrows (:mod:`runners.draw` does the drawing). This module reads the layout back
-from the state names and transitions of any :class:`~compiler.model.Pomdp` (so it works on a
+plays there as arrows (:mod:`pomsat.runners.report.draw` does the drawing). This module reads the layout back
+from the state names and transitions of any :class:`~pomsat.compiler.model.Pomdp` (so it works on a
 generated model and on one loaded from a file the generator wrote), and lists one
 :class:`Glyph` per (memory state, context, cell, slot) that the strategy can reach:
 

@@ -1,8 +1,8 @@
-"""The ``pomsat`` command line: one subcommand per module in :mod:`runners.commands`.
+"""The ``pomsat`` command line: one subcommand per module in :mod:`pomsat.runners.cli.commands`.
 
 Each command module exposes ``register(subparsers)``, which adds its parser and sets ``func``.
-Errors a user can fix (:class:`compiler.errors.PomsatError`) and usage mistakes print one line and
-exit 2 (a result that cannot be written, :class:`~compiler.errors.StorageError`, exits 1); Ctrl-C
+Errors a user can fix (:class:`pomsat.compiler.errors.PomsatError`) and usage mistakes print one line and
+exit 2 (a result that cannot be written, :class:`~pomsat.compiler.errors.StorageError`, exits 1); Ctrl-C
 exits 130 after the command's own clean-up; anything else is an internal error (exit 1). Every
 code is in :mod:`pomsat.runners.cli.exit_codes`.
 """

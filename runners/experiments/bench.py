@@ -1,16 +1,16 @@
 """``pomsat bench``: run a suite's tasks in a local process pool, resumably.
 
-Each pool worker runs one task at a time (:func:`runners.tasks.run_task`, the same code path as a
+Each pool worker runs one task at a time (:func:`pomsat.runners.experiments.tasks.run_task`, the same code path as a
 SLURM array element) and writes its record itself, atomically, as soon as the task ends, so a
 record exists exactly for each finished task. A task is one solver process at a time, so ``jobs``
 workers never use more than ``jobs`` cores; ``jobs`` is capped at the cores this process may use
 and at what the memory limit allows.
 
-Claims. A worker runs a task only under its claim (:func:`runners.records.claim`), and only if it
+Claims. A worker runs a task only under its claim (:func:`pomsat.runners.experiments.records.claim`), and only if it
 still has no record then, so two benches on one results folder share the work: each task runs
 once, the second bench runs what the first has not claimed and counts the rest as done elsewhere.
 
-A dead worker. The pool (:mod:`runners.pool`) notices a worker that dies (SIGKILL, the OOM
+A dead worker. The pool (:mod:`pomsat.runners.process.pool`) notices a worker that dies (SIGKILL, the OOM
 killer): its task gets an ERROR record saying so, its run is killed by the run's supervisor
 (which dies with its worker), a new worker takes its place and the other tasks go on.
 
@@ -135,7 +135,7 @@ def hard_wall_s(job: tuple[Task, str, bool]) -> float | None:
 def _stop_worker(signum: int, frame: object) -> None:
     """SIGTERM in a worker (the pool is terminated, or the parent died): unwind the task.
 
-    :class:`~runners.executor.Terminated` propagates through the task, so the executor stops its
+    :class:`~pomsat.runners.process.executor.Terminated` propagates through the task, so the executor stops its
     run's supervisor (which kills the whole run) and the task's temporary folders are removed;
     the pool then ends the worker, after :func:`kill_descendants` as a safety net. Further stop
     signals are ignored, and an alarm ends the worker if the clean-up hangs.
@@ -216,7 +216,7 @@ def bench(suite: Suite, results_root: str | os.PathLike[str] = "results", jobs: 
     """Run the suite's tasks that have no record yet; see the module docstring.
 
     Raises nothing on Ctrl-C: the summary says ``interrupted`` (the command exits 130). Raises
-    :class:`~compiler.errors.StorageError` if a record cannot be written (after stopping the pool).
+    :class:`~pomsat.compiler.errors.StorageError` if a record cannot be written (after stopping the pool).
     """
     results = Path(results_root)
     suite_dir = results / suite.name

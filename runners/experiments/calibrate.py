@@ -21,13 +21,13 @@ sizes: the family is clearly outside it there), or after ``max_points`` candidat
 
 Calibration is a suite run. Every round writes the candidates the walks ask for next as a suite
 file (``DIR/calibration/round-NNN.yaml``, all rounds under one suite name, so all records go to
-``RESULTS/<suite>-calibration/records/``) and runs it with :func:`runners.bench.bench`: parallel
+``RESULTS/<suite>-calibration/records/``) and runs it with :func:`pomsat.runners.experiments.bench.bench`: parallel
 (``jobs``), one record per candidate and solver, so a second run skips every candidate already
 solved. With ``slurm`` the round file is written and not run: ``pomsat array ROUND`` runs it on
 the cluster, ``pomsat collect RUN_DIR --results RESULTS`` merges its records, and the same
 calibrate command plans the next round from them. When no walk asks for more, the kept
 candidates (balanced between SAT and UNSAT per family, :func:`select`) are written by
-:func:`runners.instances.write_instances` (``--certify`` applies), their CSV rows with the
+:func:`pomsat.runners.experiments.instances.write_instances` (``--certify`` applies), their CSV rows with the
 reference times (``reference_s``) and the window.
 """
 

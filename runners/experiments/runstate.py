@@ -65,7 +65,7 @@ def _read(path: Path) -> str | None:
 
 def classify(run_dir: RunDir, tasks: Sequence[Task],
              queue: Mapping[tuple[str, int], str] | None) -> list[TaskState]:
-    """The state of every manifest task; ``queue`` from :func:`runners.slurm_io.queue_states`."""
+    """The state of every manifest task; ``queue`` from :func:`pomsat.runners.experiments.slurm.io.queue_states`."""
     attempts = run_dir.attempts()
     states: list[TaskState] = []
     for index, task in enumerate(tasks):

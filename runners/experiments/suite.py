@@ -23,7 +23,7 @@ data with a stable id and a lossless ``as_dict`` / ``from_dict``::
       - {name: explicit, explicit: true}
 
 Configuration keys and defaults mean what the command-line class options mean
-(:mod:`runners.options`): ``solver`` kissat, ``encoding`` layered, ``controller`` obs,
+(:mod:`pomsat.runners.cli.options`): ``solver`` kissat, ``encoding`` layered, ``controller`` obs,
 ``strategy`` memoryless (fsc when ``memory`` is given), ``memory`` 1 (or ``auto``), ``max_memory``
 4, ``k`` auto, ``deterministic``/``preprocess``/``symmetry`` as the flags; ``prepass: true``
 runs ``pomsat solve``'s memoryless pass first (off in suites, so a configuration is its encoding).

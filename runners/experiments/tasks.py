@@ -1,4 +1,4 @@
-"""The one code path from a :class:`~runners.suite.Task` to its run record (docs/records.md).
+"""The one code path from a :class:`~pomsat.runners.experiments.suite.Task` to its run record (docs/records.md).
 
 ``pomsat bench`` (in pool workers) and ``pomsat task`` (in SLURM array elements) both call
 :func:`run_task` and then :func:`write_record`, so a record means the same wherever it was made.
@@ -9,7 +9,7 @@ PREPROCESS / TRIVIAL when no solver was needed, or EXPLICIT when the belief-supp
 finished; ``verdict`` compares the answer with the suite's ``expected``: right, wrong,
 unverified (nothing expected) or unknown (no answer). A task that cannot even load its model gets
 status ERROR and the message; the suite goes on. Loading runs under the task's memory limit
-(:func:`runners.inprocess.memory_ceiling`): a model that needs more is a MEMOUT record.
+(:func:`pomsat.runners.process.inprocess.memory_ceiling`): a model that needs more is a MEMOUT record.
 """
 
 from __future__ import annotations

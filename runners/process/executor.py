@@ -2,7 +2,7 @@
 
 Every solver run (and every version query) goes through :func:`execute`, so limits, measurements
 and clean-up are implemented, tested and trusted once. The work is done by a per-run supervisor
-process (:mod:`runners.supervisor`), which pomsat starts and waits for:
+process (:mod:`pomsat.runners.process.supervisor`), which pomsat starts and waits for:
 
 * argv lists only, never a shell (paths with spaces or quotes are safe);
 * the child leads a new session and process group, so a terminal's Ctrl-C reaches pomsat only;
@@ -357,7 +357,7 @@ def _spec(args: list[str], limits: Limits, soft_signal: int, stdout_path: Path, 
 
 
 class _Supervisor:
-    """One supervisor process and its two pipes; see :mod:`runners.supervisor`."""
+    """One supervisor process and its two pipes; see :mod:`pomsat.runners.process.supervisor`."""
 
     def __init__(self) -> None:
         self.owner = os.getpid()

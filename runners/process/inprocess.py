@@ -1,6 +1,6 @@
 """Limits for work pomsat does in its own process (loading a task's model), not in a child.
 
-A solver run is limited by its supervisor (:mod:`runners.supervisor`); loading the model of a
+A solver run is limited by its supervisor (:mod:`pomsat.runners.process.supervisor`); loading the model of a
 ``pomsat bench`` / ``pomsat task`` task happens in pomsat itself, before any solver starts, and a
 pathological file must not take the host's memory with it. :func:`memory_ceiling` lowers the
 process's soft address-space limit (``RLIMIT_AS``) to what is mapped now plus the task's memory

@@ -1,8 +1,8 @@
 """Pictures of a strategy: the controller graph (``--draw``) and the strategy on a grid
 (``--draw-grid``), written as DOT, PNG or SVG.
 
-The data comes from the pure modules :mod:`compiler.strategy_graph` (the controller and its DOT
-text) and :mod:`compiler.gridview` (cells and glyphs); this module writes files. A ``.dot`` file
+The data comes from the pure modules :mod:`pomsat.compiler.strategy.graph` (the controller and its DOT
+text) and :mod:`pomsat.compiler.strategy.gridview` (cells and glyphs); this module writes files. A ``.dot`` file
 is the DOT text itself. For ``.png`` / ``.svg`` the controller is laid out by graphviz's ``dot``
 when it is installed and works, and by matplotlib otherwise (a circle of memory states, updates as
 curved arrows), so no graphviz binary is required. Grid pictures are always matplotlib's.

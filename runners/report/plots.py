@@ -1,6 +1,6 @@
 """The report's PNG plots (matplotlib, Agg backend: no display needed).
 
-Kept apart from :mod:`runners.report` because matplotlib is an optional extra: importing this
+Kept apart from :mod:`pomsat.runners.report.summary` because matplotlib is an optional extra: importing this
 module fails without it, and the report then renders its tables alone.
 """
 

@@ -21,7 +21,7 @@ Outputs in ``out``: ``report.md``, ``report.tex`` (a table fragment needing book
 ``results.csv`` (one row per record) and, when matplotlib is installed, ``cactus.png`` (instances
 solved against time, one line per configuration) and ``scatter.png`` (two configurations against
 each other, log axes, unsolved runs at the time limit). ``layout="paper"`` adds ``paper.md``, the
-paper's tables beside the measurements (:mod:`runners.report_paper`).
+paper's tables beside the measurements (:mod:`pomsat.runners.report.paper`).
 """
 
 from __future__ import annotations

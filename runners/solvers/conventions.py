@@ -17,7 +17,7 @@ non-ASCII digits, which Python's ``int`` would take), and with ``max_var`` (the 
 variable count) a literal beyond it is an error naming the line.
 
 A negative return code (killed by a signal) is never a contradiction here: the executor and
-:mod:`runners.solver_run` decide what a signal means.
+:mod:`pomsat.runners.solvers.run` decide what a signal means.
 
 stdout may be given as its lines, read as they stream from the file (:func:`file_lines`), never
 whole: a line longer than :data:`LINE_CAP` is an error, and with ``max_var`` a model with more

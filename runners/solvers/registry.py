@@ -9,7 +9,7 @@ overrides single keys of an entry with the same name. File format::
       NAME:
         binary: [kissat, {package: sage_wheels, file: bin/kissat}]  # alternatives, in order
         args: ["-q", "{cnf}"]              # required; must use {cnf}; may use {model_file}
-        convention: competition            # a key of runners.conventions.PARSERS
+        convention: competition            # a key of pomsat.runners.solvers.conventions.PARSERS
         time_limit_args: ["--time={time_limit}"]   # optional parts, added only when the value
         seed_args: ["--seed={seed}"]               #   is given, right after the binary
         sat_args: ["--sat"]                # optional: added for a run expected to be SAT (the

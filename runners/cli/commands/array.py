@@ -1,12 +1,12 @@
 """``pomsat array``: a suite as SLURM job arrays, and resubmission of what did not finish.
 
 ``pomsat array SUITE [--out RUN_DIR]`` expands the suite into exactly the tasks of ``pomsat bench``,
-writes the run folder (:mod:`runners.rundir`) with one sbatch script per array (several when the
+writes the run folder (:mod:`pomsat.runners.experiments.rundir`) with one sbatch script per array (several when the
 suite exceeds the cluster's MaxArraySize) and submits them. ``pomsat array RUN_DIR --resubmit``
 submits only the tasks that have no record and are not queued or running.
 
 Instances are not compiled up front: every element compiles its own instance, exactly as a local
-task does, so the cluster runs the one code path :func:`runners.tasks.run_task`.
+task does, so the cluster runs the one code path :func:`pomsat.runners.experiments.tasks.run_task`.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""``pomsat bench SUITE``: run a suite locally, one record per task, resumable (runners.bench)."""
+"""``pomsat bench SUITE``: run a suite locally, one record per task, resumable (pomsat.runners.experiments.bench)."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """``pomsat collect RUN_DIR``: where a SLURM run stands, and its records merged into results/.
 
-Each manifest task is done, running, pending, failed or missing (:mod:`runners.runstate`, with
+Each manifest task is done, running, pending, failed or missing (:mod:`pomsat.runners.experiments.runstate`, with
 squeue's view where squeue answers). The records of the done tasks are copied into
 ``RESULTS/<suite>/records/<task id>.json``, the layout of ``pomsat bench``, so ``pomsat report`` reads
 both alike. A record already there is left alone: identical ones count as merged before, different

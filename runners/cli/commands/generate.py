@@ -1,6 +1,6 @@
 """``pomsat generate FAMILY:PRESET -o OUT.yaml|.json|.drn|.pomdp``: write a benchmark instance to a file.
 
-The families are :mod:`compiler.families` (``escape:5``, ``rocksample:RS4``, ``hallway:HW3``); any
+The families are :mod:`pomsat.compiler.families` (``escape:5``, ``rocksample:RS4``, ``hallway:HW3``); any
 other model source (a file) is converted the same way. The output format follows OUT's extension.
 """
 

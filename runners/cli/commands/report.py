@@ -1,4 +1,4 @@
-"""``pomsat report RESULTS_DIR``: tables, CSV and plots from run records alone (runners.report)."""
+"""``pomsat report RESULTS_DIR``: tables, CSV and plots from run records alone (pomsat.runners.report.summary)."""
 
 from __future__ import annotations
 

@@ -1,7 +1,7 @@
 """``pomsat task RUN_DIR INDEX``: what one SLURM array element runs.
 
 It runs manifest line INDEX (or, in a packed array element, each line of a list such as
-``3,7-9`` in turn, every one under its own limits) through :func:`runners.tasks.run_task`, the
+``3,7-9`` in turn, every one under its own limits) through :func:`pomsat.runners.experiments.tasks.run_task`, the
 code path of a local ``pomsat bench`` task, and writes each record atomically to
 ``RUN_DIR/records/<task id>.json``.
 The exit status speaks only about pomsat itself: 0 whatever the solver answered (a solver's exit

@@ -1,6 +1,6 @@
 """Talking to SLURM: the only module that runs ``scontrol``, ``sbatch`` and ``squeue``.
 
-Kept apart from :mod:`runners.slurm` (pure rendering and parsing) so that everything that can be
+Kept apart from :mod:`pomsat.runners.experiments.slurm.render` (pure rendering and parsing) so that everything that can be
 tested without a scheduler is. Each function runs one client command with an argv list (never a
 shell) in the caller's environment, which must carry ``SLURM_CONF`` when the cluster needs it.
 """

@@ -4,7 +4,7 @@ pomsat does not schedule anything on a cluster; it writes ordinary job arrays wh
 run ``python -P -m pomsat task RUN_DIR INDEX``. Everything here is pure (apart from reading the
 template that ships with the package), so the rendering has a golden-file test and the parsing
 of ``scontrol``/``squeue``/``sbatch`` output is tested on strings. Running those programs is
-:mod:`runners.slurm_io`'s job.
+:mod:`pomsat.runners.experiments.slurm.io`'s job.
 
 Headroom rule (a job must outlive the limits pomsat enforces on its solver, so that pomsat, not
 SLURM, reports TIMEOUT/MEMOUT and writes the record):
