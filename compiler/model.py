@@ -42,6 +42,16 @@ DECIMAL_TOLERANCE = 1e-4
 #: only on request (the fingerprint needs them as text)
 MAX_DIGITS = 4000
 
+class TooLongToHold(ValueError):
+    """A number whose exact value needs more than :data:`MAX_DIGITS` digits (readers say so)."""
+
+
+def why_not(exc: Exception) -> str:
+    """What a reader adds to "expected a probability ..., got X" for ``exc``: the reason when it is
+    more than a syntax error (too long to hold exactly), else nothing."""
+    return f" ({exc})" if isinstance(exc, TooLongToHold) else ""
+
+
 _DECIMAL = re.compile(r"\s*([+-]?)(\d*)(?:\.(\d*))?(?:[eE]([+-]?\d+))?\s*")
 
 
@@ -84,7 +94,8 @@ def _decimal_ratio(text: str) -> tuple[int, int]:
     digits = (whole + frac).lstrip("0") or "0"
     shift = int(exp) if exp else 0
     if len(exp or "") > 9 or len(digits) > MAX_DIGITS or abs(shift - len(frac)) > MAX_DIGITS:
-        raise ValueError(f"{text.strip()[:40]!r} needs more than {MAX_DIGITS} digits to be held exactly")
+        raise TooLongToHold(f"{text.strip()[:40]} needs more than {MAX_DIGITS} digits to be held exactly; "
+                            "pomsat never rounds a probability")
     num, scale = int(digits), shift - len(frac)
     num, den = (num * 10 ** scale, 1) if scale >= 0 else (num, 10 ** -scale)
     return (-num if sign == "-" else num), den

@@ -40,7 +40,7 @@ from fractions import Fraction
 from typing import Any, Callable, Iterable, Sequence
 
 from pomsat.compiler.errors import ModelError
-from pomsat.compiler.model import Pomdp, PomdpBuilder, Prob, parse_probability, sums_to_one
+from pomsat.compiler.model import Pomdp, PomdpBuilder, Prob, parse_probability, sums_to_one, why_not
 from pomsat.compiler.targets import apply_specs
 
 #: the observation of the start copies, and its spelling when the file itself has an observation "start"
@@ -86,6 +86,8 @@ class _Tables:
         self.O: list[dict[int, Row]] = []  # O[a][s'] -> {z: p}
         self.T_line: dict[tuple[int, int], int] = {}
         self.O_line: dict[tuple[int, int], int] = {}
+        #: ``atom N: obs ...`` (pomdps-reveal's extension): proposition pN holds at those observations
+        self.atoms: dict[int, set[int]] = {}
 
 
 class _Parser:
@@ -148,6 +150,8 @@ class _Parser:
             return True
         if tok in KEYWORDS and self.peek(k + 1) == ":":
             return True
+        if tok == "atom" and (self.peek(k + 1) or "").isdigit() and self.peek(k + 2) == ":":
+            return True  # atom N: observations (pomdps-reveal)
         return tok == "start" and self.peek(k + 1) in ("include", "exclude") and self.peek(k + 2) == ":"
 
     def prob(self, what: str) -> Prob:
@@ -158,8 +162,9 @@ class _Parser:
         if value is None:
             try:
                 value = parse_probability(tok)
-            except (ValueError, ZeroDivisionError):
-                raise self.err(f"expected a probability in [0, 1] ({what}), got {tok!r}", self.pos - 1) from None
+            except (ValueError, ZeroDivisionError) as exc:
+                raise self.err(f"expected a probability in [0, 1] ({what}), got {tok[:60]!r}{why_not(exc)}",
+                               self.pos - 1) from None
             self.probs[tok] = value
         return value
 
@@ -214,6 +219,8 @@ class _Parser:
             self.pos += 1
             if tok == "start":
                 self.start()
+            elif tok == "atom" and self.peek() != ":":
+                self.atom()
             else:
                 self.pos += 1  # the ':'
                 getattr(self, "stmt_" + tok)(start_pos)
@@ -272,6 +279,20 @@ class _Parser:
 
     def stmt_observations(self, _: int) -> None:
         self.names_or_count("observation", self.t.obs)
+
+    def atom(self) -> None:
+        """``atom N: obs ...``: the atomic proposition pN holds at those observations (--objective
+        names it pN; pomdps-reveal's extension of the format)."""
+        n = int(self.next("an atom number"))
+        self.expect_colon(f"atom {n}")
+        if n in self.t.atoms:
+            raise self.err(f"atom {n} is given twice", self.pos - 2)
+        if self.at_statement():
+            raise self.err(f"expected observations after `atom {n}:`")
+        chosen: set[int] = set()
+        while not self.at_statement():
+            chosen.update(self.refs("observation"))
+        self.t.atoms[n] = chosen
 
     def start(self) -> None:
         t = self.t
@@ -513,7 +534,11 @@ def _split(t: _Tables, path: str | None, targets: Sequence[str], avoid: Sequence
             "the target set is empty: Cassandra files carry no targets; use --target states:NAME or --target obs:NAME",
             path,
         )
-    chosen_t, chosen_a = apply_specs(b, targets, avoid, None, obs_of, path, aliases=aliases)
+    labels = None  # atom N holds at the copies observed as its observations (not at the start copies)
+    if t.atoms:
+        at = {f"p{n}": {t.obs[z] for z in zs} for n, zs in sorted(t.atoms.items())}
+        labels = {p: {c for row in copies for c, z in row if z in names} for p, names in at.items()}
+    chosen_t, chosen_a = apply_specs(b, targets, avoid, labels, obs_of, path, aliases=aliases)
     absorbing = chosen_t | chosen_a
 
     # before any transition is built: every live state has a row per action, and the split model

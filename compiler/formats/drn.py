@@ -33,7 +33,7 @@ from fractions import Fraction
 from typing import Iterable, Sequence
 
 from pomsat.compiler.errors import ModelError
-from pomsat.compiler.model import Pomdp, PomdpBuilder, parse_probability
+from pomsat.compiler.model import Pomdp, PomdpBuilder, parse_probability, why_not
 from pomsat.compiler.targets import apply_specs
 
 TYPES = ("POMDP", "MDP")
@@ -359,8 +359,9 @@ class _DrnParser:
     def probability(self, text: str, lineno: int) -> Fraction | float:
         try:
             return parse_probability(text)
-        except (ValueError, ZeroDivisionError):
-            raise self.err(f"expected a probability (a decimal or p/q in [0, 1]), got {text!r}", lineno) from None
+        except (ValueError, ZeroDivisionError) as exc:
+            raise self.err(f"expected a probability (a decimal or p/q in [0, 1]), got {text[:60]!r}{why_not(exc)}",
+                           lineno) from None
 
     def action_name(self, rest: str) -> str:
         rest = rest.strip()

@@ -35,7 +35,7 @@ import yaml
 
 from pomsat.compiler.formats.yaml_limits import check_depth, check_expansion
 from pomsat.compiler.errors import ModelError
-from pomsat.compiler.model import ExactDecimal, Pomdp, PomdpBuilder, Prob, parse_probability
+from pomsat.compiler.model import ExactDecimal, Pomdp, PomdpBuilder, Prob, parse_probability, why_not
 from pomsat.compiler.targets import apply_specs, replaces
 
 #: Lines of a composed document: a mapping becomes {key: (line, sub-tree)}, a sequence
@@ -696,8 +696,10 @@ class _NativeBuilder:
     def probability(self, value: Any, line: int | None) -> Prob:
         try:
             return parse_probability(value)
-        except (ValueError, ZeroDivisionError, TypeError):
-            raise self.err(f"expected a probability (a number or p/q in [0, 1]), got {value!r}", line) from None
+        except (ValueError, ZeroDivisionError, TypeError) as exc:
+            shown = repr(value) if len(str(value)) <= 60 else repr(str(value)[:60] + "...")
+            raise self.err(f"expected a probability (a number or p/q in [0, 1]), got {shown}{why_not(exc)}",
+                           line) from None
 
     def labels(self, b: PomdpBuilder, value: Any) -> dict[str, set[str]] | None:
         if value is None:

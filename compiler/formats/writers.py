@@ -395,7 +395,9 @@ def write_cassandra(pomdp: Pomdp, path_or_stream: str | os.PathLike[str] | IO[st
             return  # exact: the builder checked that they sum to exactly 1
         total = sum(map(Fraction, values), Fraction(0))
         if total != 1:
-            raise UsageError(f"{what} sums to {float(total)!r}, not exactly 1 (decimals within the tolerance); "
+            off = total - 1
+            raise UsageError(f"{what} sums to 1 {'+' if off > 0 else '-'} {float(abs(off)):.3g}, not exactly 1 "
+                             "(decimals within the tolerance); "
                              "pomsat's Cassandra reader would divide it by its sum (other probabilities): "
                              "write the model as .yaml, .json or .drn instead")
 
