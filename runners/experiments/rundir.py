@@ -111,9 +111,14 @@ class RunDir:
                 raise UsageError(f"{self.manifest}:{number}: expected the task with index "
                                  f"{len(tasks)}")
             try:
-                tasks.append(Task.from_dict({k: v for k, v in data.items() if k != "index"}))
+                task = Task.from_dict({k: v for k, v in data.items() if k != "index"})
             except UsageError as exc:
                 raise UsageError(f"{self.manifest}:{number}: {exc}") from None
+            for key, value in (("id", task.id), ("suite", task.suite)):  # both name files: records/<id>.json
+                if not _plain_name(str(value)):
+                    raise UsageError(f"{self.manifest}:{number}: task {key} {value!r} is not a plain file name "
+                                     "(no '/', no leading '.'): pomsat writes nothing outside the run folder")
+            tasks.append(task)
         return tasks
 
     # -- submissions ---------------------------------------------------------------------------
@@ -162,3 +167,12 @@ class RunDir:
             for index in job.get("indices", []):
                 latest[int(index)] = (str(job["job_id"]), int(index) - offset)
         return latest
+
+
+def _plain_name(name: str) -> bool:
+    """A name that is one file name inside a folder: no separator, no ``..``, no NUL, not empty.
+
+    >>> _plain_name("m3__kissat__r1"), _plain_name("../../x"), _plain_name(".hidden"), _plain_name("")
+    (True, False, False, False)
+    """
+    return bool(name) and not name.startswith(".") and "/" not in name and "\\" not in name and "\0" not in name
