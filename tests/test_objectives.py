@@ -243,3 +243,52 @@ def test_bad_objective_exits_2(tmp_path: Path, command: str) -> None:
     rc, out, err = _cli(command, str(path), *extra, "--objective", "GF goal & FG goal")
     assert rc == 2 and err.count("\n") == 1 and "--objective" in err and "position" in err, err
     assert "Traceback" not in err
+
+
+# -- pomdps-reveal's examples (tests/data/README.md) ---------------------------------------------
+
+DATA = Path(__file__).parent / "data"
+
+
+@pytest.mark.parametrize("name, objective", [
+    ("revealing_ltl-tiger.pomdp", "GFp0 & G!p1"),
+    ("revealing_ltl-tiger-repeating-fixed.pomdp", "GFp0 & G!p1"),
+    ("revealing_ltl-corridor-easy.pomdp", "GFp0 & GFp1"),
+])
+def test_pomdps_reveal_regression_cases_win(name: str, objective: str, tmp_path: Path) -> None:
+    """The initial support wins, as pomdps-reveal's own regression tests expect: by the
+    belief-support algorithm (witness verified) and by SAT (a memoryless strategy, verified)."""
+    from pomsat.compiler.explicit import explicit
+
+    pomdp = load_model(str(DATA / name), objective=objective)
+    result = explicit(pomdp)
+    assert result.winning and verify(pomdp, result.strategy).ok
+    assert winning_by_sat(pomdp, StrategyClass("memoryless"), "rank", tmp_path)
+
+
+def test_cassandra_atoms_are_labels() -> None:
+    pomdp = load_model(str(DATA / "revealing_ltl-tiger.pomdp"), objective="F p0")
+    assert {pomdp.obs_names[pomdp.obs[s]] for s in pomdp.targets} == {"done-obs"}
+    with pytest.raises(ModelError, match="unknown atomic proposition 'p2'"):
+        load_model(str(DATA / "revealing_ltl-tiger.pomdp"), objective="GF p2")
+    # atoms also work as --target specs
+    same = load_model(str(DATA / "revealing_ltl-tiger.pomdp"), targets=["label:p0"])
+    assert same.targets == pomdp.targets
+
+
+def test_malformed_pomdps_reveal_file_is_refused() -> None:
+    with pytest.raises(ModelError) as err:
+        load_model(str(DATA / "revealing_ltl-tiger-repeating.pomdp"), objective="GFp0 & G!p1")
+    assert ":53:" in str(err.value) and "sum to 1.01" in str(err.value)
+
+
+@pytest.mark.parametrize("text, words", [
+    ("states: 2\nactions: 1\nobservations: o p\natom 0 : q\nstart: 0\nT: * identity\nO: * : * : o 1\n", "unknown observation"),
+    ("states: 2\nactions: 1\nobservations: o p\natom 0 :\nstart: 0\nT: * identity\nO: * : * : o 1\n", "expected observations"),
+    ("states: 2\nactions: 1\nobservations: o p\natom 0 : o\natom 0 : p\nstart: 0\nT: * identity\nO: * : * : o 1\n", "given twice"),
+])
+def test_bad_atom_lines(tmp_path: Path, text: str, words: str) -> None:
+    path = tmp_path / "m.pomdp"
+    path.write_text(text)
+    with pytest.raises(ModelError, match=words):
+        load_model(str(path), objective="GF p0")
