@@ -292,21 +292,24 @@ def _hold_suite(work: Path, name: str, marker: str, tasks: int = 1) -> tuple[Pat
 
 
 def two_tasks_at_once(work: Path, cnf: Path) -> dict[str, object]:
-    """Two ``pomsat task RUN 0`` at once (a 2 s TIMEOUT task): solver processes started."""
+    """Two ``pomsat task RUN 0`` at once (a 2 s TIMEOUT task; one task's search runs the fake
+    2-3 times): how many elements ran it, solver processes started, records."""
     marker = f"fig-{uuid.uuid4().hex[:10]}"
     suite, registry = _hold_suite(work, f"twice{uuid.uuid4().hex[:6]}", marker)
     env = {**os.environ, "POMSAT_SOLVERS": str(registry)}
     run_dir = work / f"run-{marker}"
     subprocess.run([PY, "-m", "pomsat", "array", str(suite), "--out", str(run_dir), "--dry-run"], env=env,
                    capture_output=True, check=True, timeout=120)
-    procs = [subprocess.Popen([PY, "-m", "pomsat", "task", str(run_dir), "0"], env=env, stdout=subprocess.DEVNULL,
-                              stderr=subprocess.DEVNULL) for _ in range(2)]
+    procs = [subprocess.Popen([PY, "-m", "pomsat", "task", str(run_dir), "0"], env=env, stdout=subprocess.PIPE,
+                              stderr=subprocess.DEVNULL, text=True) for _ in range(2)]
     seen: set[int] = set()
     while any(p.poll() is None for p in procs):
         seen.update(p.pid for p in alive(marker))
         time.sleep(0.02)
+    said = [p.stdout.read() if p.stdout else "" for p in procs]
+    ran = sum("nothing to do" not in text for text in said)
     records = list((run_dir / "records").glob("*.json"))
-    return {"solver_runs": len(seen), "records": len(records)}
+    return {"elements_that_ran_it": ran, "solver_processes": len(seen), "records": len(records)}
 
 
 def bad_record(work: Path, cnf: Path) -> dict[str, object]:

@@ -214,14 +214,22 @@ def record_files(results_dir: str | os.PathLike[str]) -> list[Path]:
 
 
 def load_records(results_dir: str | os.PathLike[str],
-                 warn: Callable[[str], None] | None = None) -> list[dict[str, Any]]:
+                 warn: Callable[[str], None] | None = None, skip_unreadable: bool = False) -> list[dict[str, Any]]:
     """All records under ``results_dir`` (a suite's folder, a folder of suites, or a run folder),
     sorted by suite and task id. A JSON file that is not a record is reported to ``warn``
     (default: a warning on stderr) and left out, except a run folder's own files (``jobs.json``,
-    ``array.json``); a file that is not JSON at all is an error."""
+    ``array.json``); a file that is not JSON at all (truncated, not UTF-8) is an error, or with
+    ``skip_unreadable`` reported to ``warn`` and left out too (a bench, whose task of that file
+    runs again)."""
     chosen: dict[tuple[str, str, str], tuple[bool, dict[str, Any]]] = {}
     for path in record_files(results_dir):
-        data = _read_json(path)
+        try:
+            data = _read_json(path)
+        except UsageError as exc:
+            if not skip_unreadable or path.is_symlink():
+                raise
+            (warn or _warn_stderr)(f"{exc}; left out")
+            continue
         if not _is_record(data):
             if path.name not in NOT_RECORDS:
                 (warn or _warn_stderr)(f"{path}: not a pomsat run record (no task id); left out")
@@ -237,8 +245,8 @@ def load_records(results_dir: str | os.PathLike[str],
 
 def regenerate_jsonl(suite_dir: Path, warn: Callable[[str], None] | None = None) -> int:
     """Rewrite ``records.jsonl`` from the per-task files, atomically (never truncated in place,
-    never written through a link)."""
-    records = load_records(suite_dir, warn) if suite_dir.is_dir() else []
+    never written through a link); a file that is no readable record is left out (``warn``)."""
+    records = load_records(suite_dir, warn, skip_unreadable=True) if suite_dir.is_dir() else []
     text = "".join(json.dumps(r, separators=(",", ":")) + "\n" for r in records)
     write_atomic(suite_dir / JSONL_NAME, text, force=True)
     return len(records)

@@ -17,7 +17,7 @@ import os
 import sys
 
 from pomsat.compiler.errors import UsageError
-from pomsat.runners.experiments.records import has_record
+from pomsat.runners.experiments.records import claim, has_record
 from pomsat.runners.experiments.rundir import RunDir
 from pomsat.runners.experiments.slurm.render import parse_index_list
 from pomsat.runners.experiments.suite import Task
@@ -51,17 +51,23 @@ def run(args: argparse.Namespace) -> int:
 
 def _run_one(run_dir: RunDir, index: int, task: Task) -> None:
     path = run_dir.record(task)
-    if has_record(path, task.id):
-        print(f"pomsat task {index} ({task.id}): record exists already, nothing to do", flush=True)
-        return
-    replace = os.path.lexists(path)  # a file there that is not this task's record (warned about)
-    record = run_task(task)
-    try:
-        write_record(path, record, force=replace)
-    except RecordExists:
-        print(f"pomsat task {index} ({task.id}): another element wrote the record first; "
-              "keeping that one", flush=True)
-        return
+    # the same per-task claim as bench: two elements given the same task run its solver once
+    with claim(path) as mine:
+        if not mine:
+            print(f"pomsat task {index} ({task.id}): another process holds the task's claim (it is "
+                  "running it), nothing to do", flush=True)
+            return
+        if has_record(path, task.id):
+            print(f"pomsat task {index} ({task.id}): record exists already, nothing to do", flush=True)
+            return
+        replace = os.path.lexists(path)  # a file there that is not this task's record (warned about)
+        record = run_task(task)
+        try:
+            write_record(path, record, force=replace)
+        except RecordExists:
+            print(f"pomsat task {index} ({task.id}): another element wrote the record first; "
+                  "keeping that one", flush=True)
+            return
     print(f"pomsat task {index} ({task.id}): {record.get('status')} {record.get('answer')} "
           f"verdict={record.get('verdict')} in {record.get('times', {}).get('total_s', 0):.2f} s")
     if record.get("reason"):
