@@ -104,7 +104,7 @@ class RaceRecord:
     winner_solver: str | None = None
 
     def as_dict(self) -> dict[str, Any]:
-        out = {"bounds": list(self.bounds), "winner": self.winner, "killed": [dict(k) for k in self.killed],
+        out: dict[str, Any] = {"bounds": list(self.bounds), "winner": self.winner, "killed": [dict(k) for k in self.killed],
                "wall_s": round(self.wall_s, 4)}
         if self.overridden:
             out["overridden"] = [dict(o) for o in self.overridden]
