@@ -166,6 +166,10 @@ class Chain:
                 break
             entry = int(nodes[np.argmin(rank[nodes])])
             path = self.path_literals(entry)
+            if kind == LOSING_STATE and mu > 1 and path:
+                # the last update need not be kept: after the last action the play reaches the
+                # losing state with whichever memory state the (nonempty) update picks
+                path = path[:-1]
             escape = self.escape_literals(nodes) if kind == CLOSED else []
             clause = sorted(set(escape) | set(path), key=abs)
             key = tuple(clause)
@@ -377,6 +381,46 @@ class TrapProblem:
         if self._u_list is None and self.u_id is not None:
             self._u_list = self.u_id.tolist()
         return self._u_list
+
+    def guided_phases(self) -> list[int]:
+        """A first guess for the solver (search order only, never a clause): at each observation of
+        the obs controller, the action that is *safe* (no successor outside W) at all of the
+        observation's live states and gets closest to the targets, true; the others false.
+
+        Distances are graph distances to the targets inside W (:func:`pomsat.compiler.preprocess.distances`).
+        The paper controller's memory-only keys get no guess (empty list)."""
+        if self.cls.paper_controller or not len(self.e_s):
+            return []
+        from pomsat.compiler.preprocess import distances  # noqa: PLC0415
+
+        win = (~self.losing_state) & np.isin(np.arange(self.num_states), np.unique(np.concatenate(
+            [self.e_s, self.e_t])))
+        dist = np.array(distances(self.pomdp, (win | self.is_target).tolist()), dtype=np.float64)
+        dist[self.losing_state] = np.inf
+        nz, na = self.pomdp.num_obs, self.pomdp.num_actions
+        # per choice (state, action): unsafe if a successor is losing, else its best successor's distance
+        key = self.e_s * na + self.e_a
+        worst = np.zeros(self.num_states * na, dtype=bool)
+        np.logical_or.at(worst, key, self.losing_state[self.e_t])
+        best = np.full(self.num_states * na, np.inf)
+        np.minimum.at(best, key, dist[self.e_t])
+        score = np.where(worst, np.inf, best)
+        obs = np.array(self.pomdp.obs, dtype=np.int64)
+        # per (observation, action): unsafe anywhere = inf, else the mean best distance over its states
+        choice_s, choice_a = np.unique(key) // na, np.unique(key) % na
+        zkey = obs[choice_s] * na + choice_a
+        sc = score[np.unique(key)]
+        total = np.zeros(nz * na)
+        np.add.at(total, zkey, np.where(np.isinf(sc), 1e9, sc))
+        count = np.bincount(zkey, minlength=nz * na)
+        table = np.where(count > 0, total / np.maximum(count, 1), np.inf).reshape(nz, na)
+        phases: list[int] = []
+        for m, z, ids in self.action_keys:
+            assert z is not None
+            acts = [int(np.argwhere(self.x_full[m, z] == v)[0][0]) for v in ids]
+            pick = min(acts, key=lambda a: table[z, a])
+            phases.extend(v if a == pick else -v for v, a in zip(ids, acts))
+        return phases
 
     # -- from a model --------------------------------------------------------------------------
     def assignment(self, literals: Iterable[int]) -> np.ndarray:

@@ -55,6 +55,8 @@ DEFAULT_SOLVER = "cadical153"
 #: traps learned per refuted strategy at most (nearest to the initial pairs first)
 DEFAULT_MAX_TRAPS = 16
 ENGINE = "traps"
+#: the solver's first guess for each strategy variable (see :func:`traps_search`)
+DEFAULT_PHASE = "guided-first"
 
 if TYPE_CHECKING:
     from pomsat.runners.solve.search import SolveRequest, SolveResult
@@ -134,8 +136,14 @@ def _new_solver(name: str) -> Any:
 
 def traps_search(pomdp: Pomdp, cls: StrategyClass, *, deadline: float | None = None,
                  stop: Callable[[], bool] | None = None, solver: str = DEFAULT_SOLVER, symmetry: bool = True,
-                 max_traps: int = DEFAULT_MAX_TRAPS, export: str | Path | None = None) -> TrapsOutcome:
+                 max_traps: int = DEFAULT_MAX_TRAPS, export: str | Path | None = None,
+                 phase: str = DEFAULT_PHASE) -> TrapsOutcome:
     """Decide "is there a winning strategy of class ``cls``" on ``pomdp`` (in this process).
+
+    ``phase``: the solver's first guess (search order only): ``guided``
+    (:meth:`~pomsat.compiler.traps.TrapProblem.guided_phases`: per observation the safe action
+    closest to the targets), ``few`` (every strategy variable false: few actions and memory moves),
+    ``solver`` (its own default).
 
     ``export``: write the final CNF there (base and learned clauses, DIMACS) when the answer is
     ``no-strategy``, so that a DRAT proof of its unsatisfiability can be made and checked.
@@ -170,6 +178,12 @@ def traps_search(pomdp: Pomdp, cls: StrategyClass, *, deadline: float | None = N
     try:
         for c in clauses:
             sat.add_clause(c)
+        if phase == "few":
+            sat.set_phases([-v for v in range(1, problem.num_strategy_vars + 1)])
+        elif phase in ("guided", "guided-first"):
+            guess = problem.guided_phases()
+            if guess:
+                sat.set_phases(guess)
         while True:
             if halted():
                 return finish(ANSWER_UNKNOWN, TIMEOUT, f"stopped after {out.iterations} iterations")
@@ -182,7 +196,10 @@ def traps_search(pomdp: Pomdp, cls: StrategyClass, *, deadline: float | None = N
             if not found:
                 return finish(NO_STRATEGY, UNSAT, f"no strategy of class {cls.label()}: UNSAT after "
                                                   f"{out.iterations} iterations, {out.clauses} learned trap clauses")
-            value = problem.assignment(sat.get_model() or [])
+            model = sat.get_model() or []
+            value = problem.assignment(model)
+            if phase == "guided-first":  # from here on, the last model's choices first (as phase saving)
+                sat.set_phases(model[:problem.num_strategy_vars])
             t = time.perf_counter()
             chain = problem.chain(value)
             if chain.wins:
