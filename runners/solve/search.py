@@ -100,6 +100,10 @@ def solve(pomdp: Pomdp, req: SolveRequest, registry: Registry | None = None,
     running solver's tree killed), recorded ``"cancelled": true``. (The incremental and portfolio
     lanes heed the time limit through their solvers' limits only.)
     """
+    if req.encoding == "traps":  # a search over strategies, no CNF to compile (runners/solve/traps.py)
+        from pomsat.runners.solve.traps import solve_traps  # noqa: PLC0415 - numpy, scipy, python-sat
+
+        return solve_traps(pomdp, req, registry, progress, cancel)
     return Search(pomdp, req, registry, progress, cancel).run()
 
 
