@@ -53,8 +53,9 @@ def main() -> int:
     p.add_argument("--reps", type=int, default=3)
     p.add_argument("--instances", default="HW1:14,HW2:16,HW5:30", help="NAME:PAPER_K,...")
     p.add_argument("--solvers", default="pysat-cadical-inc,pysat-glucose-inc")
-    p.add_argument("--partners", default="pysat-glucose-inc", help="portfolio solvers to measure (pomsat solve --portfolio; passed by its older name --partner, "
-                   "which every --ref revision takes)")
+    p.add_argument("--partners", default="pysat-glucose-inc",
+                   help="portfolio solvers to measure (pomsat solve --portfolio; passed by its older name "
+                        "--partner, which every --ref revision takes)")
     p.add_argument("--ref", default=None, help="measure this git revision's code (default: the installed one)")
     p.add_argument("--out", default="results/speed/incremental")
     p.add_argument("--skip-paper", action="store_true", help="without the minisat-nopre paper configuration")

@@ -1,10 +1,11 @@
 """The paper's benchmark families as generators: ``escape:5``, ``rocksample:RS4``, ``hallway:HW3``.
 
 Each family is one module with a parameter dataclass, ``PRESETS`` (the paper's instance names),
-``SIZE`` (the parameter that grows an instance) and ``generate(params, targets=(), avoid=())``. :func:`generate_spec` is what ``FAMILY:PRESET`` model
-sources resolve to (:func:`pomsat.compiler.load.load_model`); ``targets``/``avoid`` are state specs
-(:mod:`pomsat.compiler.targets`) that replace the family's own goal / losing states, selecting by the
-labels ``goal``, ``avoid``, ``init`` (and family ones such as ``caught``, ``trap``), by
+``SIZE`` (the parameter that grows an instance) and ``generate(params, targets=(), avoid=())``.
+:func:`generate_spec` is what ``FAMILY:PRESET`` model sources resolve to
+(:func:`pomsat.compiler.load.load_model`); ``targets``/``avoid`` are state specs
+(:mod:`pomsat.compiler.targets`) that replace the family's own goal / losing states, selecting by
+the labels ``goal``, ``avoid``, ``init`` (and family ones such as ``caught``, ``trap``), by
 observation name, or by state name.
 """
 

@@ -59,8 +59,8 @@ def call_in_child(function: Callable[..., Any], kwargs: Mapping[str, Any], limit
 
     ``cancel``: a token another thread may use to kill the child (the executor's ``Cancelled``).
     """
-    from pomsat.runners.process.executor import execute
-    from pomsat.runners.process.pycommand import python_argv  # -P: never the current folder's modules
+    from pomsat.runners.process.executor import execute  # noqa: PLC0415 - the standard library alone at the top
+    from pomsat.runners.process.pycommand import python_argv  # noqa: PLC0415 - -P: never the current folder's modules
 
     workdir.mkdir(parents=True, exist_ok=True)
     call_file, value_file = workdir / f"{name}-call.json", workdir / f"{name}-value.json"
@@ -97,7 +97,7 @@ def _write(path: str, data: Mapping[str, Any]) -> None:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """The child's side: ``python -m pomsat.runners.process.child CALL.json``."""
-    from pomsat.compiler.errors import PomsatError
+    from pomsat.compiler.errors import PomsatError  # noqa: PLC0415 - the standard library alone at the top
 
     args = list(sys.argv[1:] if argv is None else argv)
     if len(args) != 1:

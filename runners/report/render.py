@@ -73,7 +73,7 @@ def render_report(results_dir: str | Path, out_dir: str | Path | None = None, ba
         "versions": sorted({str(r.get("pomsat_version")) for r in records}),
     }
     try:  # before the text: report.md names the plots only when they are drawn
-        from pomsat.runners.report import plots
+        from pomsat.runners.report import plots  # noqa: PLC0415 - matplotlib, an optional extra
     except ImportError as exc:  # matplotlib is an optional extra
         plots, no_plots = None, exc
     context["plots"] = plots is not None
@@ -84,13 +84,13 @@ def render_report(results_dir: str | Path, out_dir: str | Path | None = None, ba
     write_csv(records, files.csv)
     paper_pair = None
     if layout == "paper":
-        from pomsat.runners.report import paper as report_paper
+        from pomsat.runners.report import paper as report_paper  # noqa: PLC0415 - for this layout only
 
         paper_pair = Comparison("paper configuration", "pomsat's best")
         files.paper = report_paper.render(records, table, out / "paper.md", [load_records(a) for a in also],
                                           paper_tables, paper_pair)
     if layout == "speed":
-        from pomsat.runners.report import speed as report_speed
+        from pomsat.runners.report import speed as report_speed  # noqa: PLC0415 - for this layout only
 
         more = [r for folder in also for r in load_records(folder)]
         files.speed = report_speed.render([*records, *more], out / "speed.md", fast, table.configs)
