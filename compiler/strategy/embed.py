@@ -16,7 +16,7 @@ asked class, or says it does not fit (None):
   action (the strategy shrunk after a memoryless solve often is).
 
 The product chain of the embedding is the memoryless chain with each state paired with one memory
-state, so the embedding wins iff σ does; callers still verify it (:func:`compiler.verify.verify`)
+state, so the embedding wins iff σ does; callers still verify it (:func:`pomsat.compiler.strategy.verify.verify`)
 before they report it. Pure: no process, no clock.
 """
 
