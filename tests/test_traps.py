@@ -204,3 +204,23 @@ def test_solve_command_line(tmp_path):
     data = json.loads(proc.stdout)
     assert data["answer"] == WINNING and data["verified"] and data["encoding"] == "traps"
     assert data["attempts"][-1]["engine"] == "traps" and data["attempts"][-1]["iterations"] >= 1
+
+
+def test_certify_checks_a_drat_proof_of_the_final_cnf():
+    pytest.importorskip("dratify")
+    from pomsat.runners.solvers.registry import load_registry
+
+    entry = load_registry().get("kissat")
+    if entry.resolve() is None:
+        pytest.skip("kissat is not installed")
+    proc = subprocess.run([sys.executable, "-m", "pomsat", "solve", "refuel:6-8", "--strategy", "memoryless",
+                           "--encoding", "traps", "--certify", "--json"], capture_output=True, text=True, timeout=300)
+    data = json.loads(proc.stdout)
+    assert data["answer"] == NO_STRATEGY and data["certified"], data.get("certificate")
+    assert data["attempts"][-1]["proof_check"]["status"] == "VERIFIED"
+
+
+def test_compile_refuses_traps():
+    proc = subprocess.run([sys.executable, "-m", "pomsat", "compile", str(ROOT / "examples" / "paper-m1.yaml"),
+                           "--encoding", "traps", "-o", "/dev/null"], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2 and "search over strategies" in proc.stderr and "Traceback" not in proc.stderr
