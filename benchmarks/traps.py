@@ -9,7 +9,10 @@ traps search's iterations and learned clauses. A configuration whose first run r
 limit is not repeated (its median would be the limit).
 
     python benchmarks/traps.py [--reps 3] [--time-limit 30] [--only hallway,escape,rocksample,grid] \\
-        [--out results/traps]
+        [--out results/traps] [--code REV]
+
+``--code REV``: measure git revision REV, checked out into a temporary worktree and put first on
+the children's ``PYTHONPATH`` (so that editing the working tree during a long run changes nothing).
 
 Writes OUT/records.jsonl (one line per run, appended as it goes) and OUT/table.md.
 """
@@ -49,11 +52,29 @@ CONFIGS: dict[str, list[str]] = {
 }
 
 
+ROOT = Path(__file__).resolve().parent.parent
+ENV: dict[str, str] = dict(os.environ)
+
+
+def frozen_code(rev: str, dest: Path) -> None:
+    """Make the children import revision ``rev``: a worktree, and ``pomsat/`` laid out as installed."""
+    tree = dest / "tree"
+    subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(tree), rev], check=True,
+                   capture_output=True)
+    pkg = dest / "path" / "pomsat"
+    pkg.mkdir(parents=True)
+    for part in ("compiler", "runners"):
+        (pkg / part).symlink_to(tree / part)
+    for item in (tree / "src" / "pomsat").iterdir():
+        (pkg / item.name).symlink_to(item)
+    ENV["PYTHONPATH"] = str(dest / "path")
+
+
 def one_run(spec: str, flags: list[str], config: list[str], time_limit: float) -> dict:
     argv = [sys.executable, "-m", "pomsat", "solve", spec, *flags, *config, "--json", "--time-limit", str(time_limit)]
     start = time.perf_counter()
     with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:
-        proc = subprocess.Popen(argv, stdout=out, stderr=err)
+        proc = subprocess.Popen(argv, stdout=out, stderr=err, env=ENV, cwd=tempfile.gettempdir())
         _, status, usage = os.wait4(proc.pid, 0)
         wall = time.perf_counter() - start
         out.seek(0)
@@ -78,7 +99,12 @@ def main() -> int:
     ap.add_argument("--configs", default=",".join(CONFIGS))
     ap.add_argument("--skip", default="", help="comma-separated specs to leave out")
     ap.add_argument("--out", default="results/traps")
+    ap.add_argument("--code", default=None, help="git revision to measure (default: the installed code)")
     args = ap.parse_args()
+    if args.code:
+        frozen = Path(tempfile.mkdtemp(prefix="traps-bench-"))
+        frozen_code(args.code, frozen)
+        print(f"measuring {args.code} from {frozen}", flush=True)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     records = out / "records.jsonl"
