@@ -13,12 +13,17 @@ process (:mod:`pomsat.runners.process.supervisor`), which pomsat starts and wait
   ``prctl`` is unavailable);
 * wall-clock and CPU-time limits: the entry's soft signal to the solver's group first (SIGINT
   makes minisat print its result, SIGTERM otherwise), SIGKILL to everything after a grace period;
-* a memory limit on the whole tree: summed RSS and each process's high-water RSS are sampled
-  (the solver alone at 0, 1, 2 and 4 ms, the whole tree from 5 ms on, then every 50 ms) and
-  everything is killed at once past the limit; an address-space rlimit (a generous multiple of
-  the limit) in the solver backs the sampling up;
+* a memory limit on the whole tree: the run's memory as the kernel counts it (proportional set
+  sizes plus the shared memory the run holds in memfds, tmpfs files and System V segments;
+  ``memory_source`` "pss", or "rss" where ``smaps_rollup`` is unreadable) and each process's
+  high-water RSS are sampled (the solver alone at 0, 1, 2 and 4 ms, the whole tree from 5 ms on,
+  then every 50 ms) and everything is killed at once past the limit; an address-space rlimit (a
+  generous multiple of the limit) in the solver backs the sampling up;
 * an output limit (``max_output_mb``, default 64 MB, stdout and stderr together): the output goes
-  to files in the run folder and a solver printing more is killed (limit "output");
+  to files in the run folder and a solver printing more is killed (limit "output"); every file
+  the solver writes is capped by ``RLIMIT_FSIZE`` at that limit (or at the proof limit,
+  ``max_proof_mb``, when it is larger and a proof is asked), and proof files count against the
+  proof limit;
 * CPU time counts every process of the run, the reaped orphans too (they are the supervisor's
   children); peak RSS is the largest of the sampled tree sum, the sampled high-water marks,
   orphans' ``ru_maxrss`` and the solver's (the latter only above the supervisor's RSS at the
@@ -27,7 +32,11 @@ process (:mod:`pomsat.runners.process.supervisor`), which pomsat starts and wait
 * it dies with pomsat: the supervisor leads its own session, has ``PR_SET_PDEATHSIG`` and watches
   a pipe from pomsat, so pomsat killed by any signal (SIGKILL of its process group included)
   takes the whole run with it within milliseconds. If pomsat is interrupted (Ctrl-C, or SIGTERM /
-  SIGHUP while in the main thread) the run is killed and reaped before the exception propagates.
+  SIGHUP while in the main thread) the run is killed and reaped before the exception propagates;
+* the supervisor cannot be taken out from below: the solver has ``PR_SET_PDEATHSIG(SIGKILL)``
+  (a dead supervisor means a dead solver), and pomsat watches the supervisor's heartbeat: one that
+  died, was stopped (0.5 s) or fell silent (5 s) is killed with the run's whole tree
+  (:func:`kill_run_tree`), and the outcome says so (``supervisor_error``); the run is not retried.
 
 The executor owns limit outcomes: a run whose measured wall time, CPU time, peak memory or output
 exceeds its limit reports that limit, even if the process exited by itself.
@@ -375,7 +384,11 @@ class _Supervisor:
             signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)
 
     def usable(self) -> bool:
-        return self.owner == os.getpid() and self.proc.poll() is None
+        """Alive, this process's own, and not stopped (a stopped idle supervisor is replaced)."""
+        if self.owner != os.getpid() or self.proc.poll() is not None:
+            return False
+        fields = _proc_stat(self.proc.pid)
+        return fields is not None and fields[0] not in (b"T", b"t")
 
     def run(self, spec: dict[str, Any]) -> dict[str, Any]:
         """One run: send the spec, wait for the figures while watching the supervisor.

@@ -12,19 +12,26 @@ delegated cgroup v2 subtree, which most users do not have; the subreaper needs n
 It dies with pomsat. It leads its own session (a SIGKILL of pomsat's process group does not reach
 it), asks for ``PR_SET_PDEATHSIG`` (SIGTERM when pomsat dies, by any signal), and also watches
 its stdin, a pipe from pomsat whose end closes when pomsat dies. On SIGTERM, SIGHUP, SIGINT or
-end of stdin it SIGKILLs every process of the run, reaps them and exits. (If the supervisor
-itself is SIGKILLed, the run is left to its fate: the solver is started by ``posix_spawn``, which
-cannot set a death signal for it, for speed.)
+end of stdin it SIGKILLs every process of the run, reaps them and exits.
+
+It cannot be taken out from below unnoticed. The solver is forked and exec'ed with
+``PR_SET_PDEATHSIG(SIGKILL)``, so a dead supervisor (whoever killed it, the solver included)
+means a dead solver at once. While a run is under way the supervisor writes a line to pomsat at
+least every 0.2 s, and names the solver and the run's other members as they change; pomsat kills
+a supervisor that died, is stopped or falls silent, finds what is left of the run by the
+solver's session and process group and by those names, and kills it (``executor.kill_run_tree``).
 
 One supervisor serves the runs of one pomsat process one after the other (a new Python process
 per run would cost its start-up, ~20 ms, on every run). What it does for one run (the spec is
 one JSON line on stdin, the figures one JSON line on stdout):
 
-* starts the solver in a new session with RLIMIT_CORE 0 and RLIMIT_AS (when a memory limit is
-  set), stdin from /dev/null and stdout / stderr to the given files (created without following
+* starts the solver in a new session with its death signal, RLIMIT_CORE 0, RLIMIT_AS (when a
+  memory limit is set) and RLIMIT_FSIZE (every file it writes stops at the output limit, or the
+  proof limit when that is larger and a proof is asked), stdin from /dev/null and stdout / stderr to the given files (created without following
   a symbolic link);
 * samples the whole run (the solver at first, then every process whose parent chain reaches the
-  supervisor): summed RSS, each process's high-water RSS, CPU time of live processes plus that of
+  supervisor): memory as proportional set size plus the shared memory the run holds (memfds,
+  tmpfs files, System V segments; see :meth:`Run.deep`), each process's high-water RSS, CPU time of live processes plus that of
   the reaped ones (``RUSAGE_CHILDREN`` of the supervisor, which every orphan ends up in), and
   the size of the output files. New processes are found at every sample by :class:`Tree`, which
   lists ``/proc`` and reads only the processes it has not placed yet; the time to the next
