@@ -19,7 +19,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import statistics
 import subprocess
 import sys
@@ -28,6 +27,7 @@ import time
 from pathlib import Path
 
 import checkouts  # benchmarks/checkouts.py, beside this script
+from _common import provenance, write_outputs
 
 DEFAULT = "rocksample:RS7:2,rocksample:RS9:2,escape:Escape6:5,hallway:HW2:2"
 
@@ -71,22 +71,17 @@ def main() -> int:
         tmp = Path(tmpdir)
         with checkouts.versions(tmp, args.baseline) as codes:
             for spec, mem in instances:
-                runs = checkouts.interleaved(codes, args.reps, lambda env: one_run(spec, mem, env, extra),
+                runs = checkouts.interleaved(codes, args.reps, lambda env, spec=spec, mem=mem: one_run(spec, mem, env, extra),
                                              f"{spec} {mem}")
                 for label, _ in codes:
                     rs = runs[label]
-                    med = lambda key: statistics.median(r[key] for r in rs)  # noqa: E731
+                    med = lambda key, rs=rs: statistics.median(r[key] for r in rs)  # noqa: E731
                     rows.append({"instance": spec, "memory": mem, "code": label,
                                  "answers": sorted({r["answer"] for r in rs}),
                                  "task_cpu_s": med("task_cpu_s"), "solver_cpu_s": med("solver_cpu_s"),
                                  "solver_share": med("solver_share"), "wall_s": med("wall_s"),
                                  "attempts": rs[0]["attempts"], "runs": rs})
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    meta = {"command": "python benchmarks/answer_path.py " + " ".join(sys.argv[1:]),
-            "machine": f"{platform.node()} {platform.machine()} {os.cpu_count()} cores, Python {platform.python_version()}",
-            "date": time.strftime("%Y-%m-%d %H:%M:%S"), "load_average": os.getloadavg()}
-    Path(str(out) + ".json").write_text(json.dumps({"meta": meta, "rows": rows}, indent=1))
+    meta = provenance("answer_path.py")
     lines = ["# Where a solve task's time goes\n", f"Command: `{meta['command']}`  ",
              f"Machine: {meta['machine']}, {meta['date']}, load average {meta['load_average'][0]:.1f} "
              "(shared with other jobs: wall times are noisy, CPU times less so)  ",
@@ -97,8 +92,7 @@ def main() -> int:
     for r in rows:
         lines.append(f"| {r['instance']} | {r['memory']} | {r['code']} | {', '.join(r['answers'])} | {r['attempts']} | "
                      f"{r['task_cpu_s']:.2f} | {r['solver_cpu_s']:.2f} | {r['solver_share']:.0%} | {r['wall_s']:.1f} |")
-    Path(str(out) + ".md").write_text("\n".join(lines) + "\n")
-    print(f"wrote {out}.md and {out}.json")
+    write_outputs(args.out, {"meta": meta, "rows": rows}, lines)
     return 0
 
 

@@ -22,6 +22,8 @@ import sys
 import time
 from pathlib import Path
 
+from _common import command_line, write_outputs  # benchmarks/_common.py, beside this script
+
 ROOT = Path(__file__).resolve().parent.parent
 
 
@@ -63,10 +65,7 @@ def main(argv: list[str] | None = None) -> int:
             print(model, name, row[name]["answers"], row[name]["classes"], f"{row[name]['median_wall_s']:.2f}",
                   file=sys.stderr, flush=True)
         rows.append(row)
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    command = "python benchmarks/auto_path.py " + " ".join(shlex.quote(a) for a in (sys.argv[1:] if argv is None else argv))
-    out.with_suffix(".json").write_text(json.dumps({"command": command, "rows": rows}, indent=2))
+    command = command_line("auto_path.py", argv)
     lines = [f"`{command}` (medians of {args.runs} runs, wall time of the whole command; shared, loaded 2-core machine)",
              "", "| model | before: answer | before: class | before: s | after: answer | after: class | "
              "after: minimal | after: s |", "|---|---|---|---|---|---|---|---|"]
@@ -75,7 +74,7 @@ def main(argv: list[str] | None = None) -> int:
         lines.append(f"| {row['model']} | {'/'.join(b['answers'])} | {'/'.join(b['classes'])} | "
                      f"{b['median_wall_s']:.2f} | {'/'.join(a['answers'])} | {'/'.join(a['classes'])} | "
                      f"{'/'.join(a['minimal'])} | {a['median_wall_s']:.2f} |")
-    out.with_suffix(".md").write_text("\n".join(lines) + "\n")
+    write_outputs(args.out, {"command": command, "rows": rows}, lines, quiet=True)
     print("\n".join(lines))
     return 0
 

@@ -12,13 +12,14 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+from _common import provenance, write_outputs  # benchmarks/_common.py, beside this script
 
 #: (model spec, class options, k for the k-dependent encodings): the largest instance of each
 #: family at the paper's parameters
@@ -64,7 +65,7 @@ def main() -> int:
                 continue
             for enc in encodings:
                 runs = [one_run(spec, opts, enc, k, Path(tmp)) for _ in range(args.reps)]
-                med = lambda key: statistics.median(r[key] for r in runs)  # noqa: E731
+                med = lambda key, runs=runs: statistics.median(r[key] for r in runs)  # noqa: E731
                 row = {"instance": spec, "class": " ".join(opts), "encoding": enc, "k": None if enc == "rank" else k,
                        "variables": runs[0]["variables"], "clauses": runs[0]["clauses"],
                        "compile_s": med("compile_s"), "wall_s": med("wall_s"), "load_s": med("load_s"),
@@ -75,13 +76,8 @@ def main() -> int:
     for row in rows:
         base = next(r for r in rows if r["instance"] == row["instance"] and r["encoding"] == "paper")
         row["clauses_vs_paper"] = row["clauses"] / base["clauses"]
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    meta = {"command": "python benchmarks/compile_throughput.py " + " ".join(sys.argv[1:]),
-            "machine": f"{platform.node()} {platform.machine()} {os.cpu_count()} cores, Python {platform.python_version()}",
-            "date": time.strftime("%Y-%m-%d %H:%M:%S")}
-    Path(str(out) + ".json").write_text(json.dumps({"meta": meta, "rows": rows}, indent=1))
-    lines = [f"# Compile throughput\n", f"Command: `{meta['command']}`  ", f"Machine: {meta['machine']}, {meta['date']}  ",
+    meta = provenance("compile_throughput.py")
+    lines = ["# Compile throughput\n", f"Command: `{meta['command']}`  ", f"Machine: {meta['machine']}, {meta['date']}  ",
              f"Medians of {args.reps} runs, each compile in a fresh process; peak RSS from wait4.\n",
              "| instance | encoding | k | variables | clauses | clauses / paper | compile s | clauses/s | peak RSS MB | CNF MB |",
              "|---|---|---|---:|---:|---:|---:|---:|---:|---:|"]
@@ -89,8 +85,7 @@ def main() -> int:
         lines.append(f"| {r['instance']} | {r['encoding']} | {r['k'] if r['k'] is not None else '-'} | {r['variables']:,} | "
                      f"{r['clauses']:,} | {r['clauses_vs_paper']:.2f} | {r['compile_s']:.2f} | {r['clauses_per_s']:,.0f} | "
                      f"{r['peak_rss_mb']:.0f} | {r['cnf_mb']:.0f} |")
-    Path(str(out) + ".md").write_text("\n".join(lines) + "\n")
-    print(f"wrote {out}.md and {out}.json")
+    write_outputs(args.out, {"meta": meta, "rows": rows}, lines)
     return 0
 
 

@@ -22,6 +22,8 @@ import sys
 import time
 from pathlib import Path
 
+from _common import command_line, median_or_none, write_outputs  # benchmarks/_common.py, beside this script
+
 ROOT = Path(__file__).resolve().parent.parent
 
 _BEFORE = """
@@ -54,11 +56,6 @@ def one_run(argv: list[str], limit: float) -> dict:
             "verified": data.get("verified")}
 
 
-def median(values: list[float | None]) -> float | None:
-    vals = [v for v in values if v is not None]
-    return statistics.median(vals) if len(vals) == len(values) and vals else None
-
-
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("specs", nargs="+", help="model specs or files")
@@ -76,16 +73,13 @@ def main(argv: list[str] | None = None) -> int:
                                 ("before", before_argv, args.before_runs or args.runs)):
             results = [one_run(cmd, args.limit) for _ in range(runs)]
             row[name] = {"runs": results, "answers": sorted({r["answer"] for r in results}),
-                         "median_time_s": median([r["time_s"] for r in results]),
+                         "median_time_s": median_or_none(r["time_s"] for r in results),
                          "median_wall_s": statistics.median(r["wall_s"] for r in results),
                          "timeouts": sum(r["answer"] == "timeout" for r in results)}
             print(spec, name, row[name]["answers"], row[name]["median_time_s"], row[name]["median_wall_s"],
                   file=sys.stderr, flush=True)
         rows.append(row)
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    command = "python benchmarks/explicit_speed.py " + " ".join(sys.argv[1:] if argv is None else argv)
-    out.with_suffix(".json").write_text(json.dumps({"command": command, "limit_s": args.limit, "rows": rows}, indent=2))
+    command = command_line("explicit_speed.py", argv)
     lines = [f"`{command}` (wall limit {args.limit:g} s per run; shared, loaded 2-core machine)", "",
              "| instance | before: answer | before: algorithm s | before: command s | after: answer | "
              "after: algorithm s | after: command s | witness memory | speed-up (algorithm) |",
@@ -109,7 +103,7 @@ def main(argv: list[str] | None = None) -> int:
         lines.append(f"| {row['spec']} | {'/'.join(b['answers'])} | {fmt(b, 'median_time_s')} | "
                      f"{fmt(b, 'median_wall_s')} | {'/'.join(a['answers'])} | {fmt(a, 'median_time_s')} | "
                      f"{fmt(a, 'median_wall_s')} | {', '.join(map(str, mem)) or '-'} | {ratio} |")
-    out.with_suffix(".md").write_text("\n".join(lines) + "\n")
+    write_outputs(args.out, {"command": command, "limit_s": args.limit, "rows": rows}, lines, quiet=True)
     print("\n".join(lines))
     return 0
 

@@ -26,8 +26,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
 import statistics
 import subprocess
 import sys
@@ -36,6 +34,7 @@ import time
 from pathlib import Path
 
 import checkouts  # benchmarks/checkouts.py, beside this script
+from _common import provenance, write_outputs
 
 DEFAULT = "hallway:HW2:2,rocksample:RS7:2,escape:Escape6:5"
 
@@ -145,7 +144,7 @@ def main() -> int:
         with checkouts.versions(tmp, args.baseline) as codes:
             baseline_sha = checkouts.short_sha(args.baseline) if args.baseline else None
             for spec, mem in instances:
-                runs = checkouts.interleaved(codes, args.reps, lambda env: one_run(spec, mem, env, tmp),
+                runs = checkouts.interleaved(codes, args.reps, lambda env, spec=spec, mem=mem: one_run(spec, mem, env, tmp),
                                              f"{spec} {mem}")
                 for label, _ in codes:
                     rs = runs[label]
@@ -153,12 +152,7 @@ def main() -> int:
                     rows.append({"instance": spec, "memory": mem, "code": label,
                                  "answers": sorted({r["answer"] for r in rs}), "attempts": rs[0]["attempts"],
                                  "wall_s": statistics.median(r["wall_s"] for r in rs), **med, "runs": rs})
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    meta = {"command": "python benchmarks/task_phases.py " + " ".join(sys.argv[1:]), "baseline": baseline_sha,
-            "machine": f"{platform.node()} {platform.machine()} {os.cpu_count()} cores, Python {platform.python_version()}",
-            "date": time.strftime("%Y-%m-%d %H:%M:%S"), "load_average": os.getloadavg()}
-    Path(str(out) + ".json").write_text(json.dumps({"meta": meta, "rows": rows}, indent=1))
+    meta = provenance("task_phases.py", baseline=baseline_sha)
     head = ["instance", "μ", "code", "answer", "task CPU s", "solver s", "solver share", "race partner s",
             "share with partner", "start+imports",
             *[name for _, _, name in PHASES], "other (main)", "supervisors", "wall s"]
@@ -175,8 +169,7 @@ def main() -> int:
                  *[f"{r[name]:.2f}" for _, _, name in PHASES], f"{r['other_s']:.2f}", f"{r['supervisors_s']:.2f}",
                  f"{r['wall_s']:.1f}"]
         lines.append("| " + " | ".join(cells) + " |")
-    Path(str(out) + ".md").write_text("\n".join(lines) + "\n")
-    print(f"wrote {out}.md and {out}.json")
+    write_outputs(args.out, {"meta": meta, "rows": rows}, lines)
     return 0
 
 
