@@ -31,7 +31,7 @@ from fractions import Fraction
 from typing import Any, Iterator, Sequence
 
 from pomsat.compiler.errors import ModelError, UsageError
-from pomsat.compiler.model import Pomdp, PomdpBuilder
+from pomsat.compiler.model import Pomdp, PomdpBuilder, parse_probability
 from pomsat.compiler.targets import apply_specs, replaces
 
 _WHERE = re.compile(r"at (\d+):(\d+)")  # Storm's parse errors say "Parsing error at LINE:COL"
@@ -129,12 +129,13 @@ def _observation_names(model: Any, named: Sequence[tuple[str, set[int]]] = ()) -
     return [f"obs{z}" for z in range(count)]
 
 
-def _probability(value: Any) -> Fraction | float:
+def _probability(value: Any) -> Fraction:
+    """Storm's exact (rational) value, exactly: ``1/3``, or a decimal text read as one (never a float)."""
     text = str(value)
     try:
         return Fraction(text)
     except (ValueError, ZeroDivisionError):
-        return float(text)
+        return parse_probability(text)
 
 
 class _PrismRead:
