@@ -20,7 +20,7 @@ from pomsat.compiler.model import Pomdp
 from pomsat.compiler.result import EXPLICIT, NO_STRATEGY, WINNING
 from pomsat.compiler.strategy.classes import Strategy
 from pomsat.compiler.strategy.verify import verify
-from pomsat.runners.solve.auto import auto_class, solve_auto
+from pomsat.runners.solve.auto import NARROW_FLOOR_S, auto_class, narrow_window, solve_auto
 from pomsat.runners.solve.search import SolveRequest, SolveResult
 from oracle import exists_winning, memory_needed, random_pomdp
 
@@ -95,21 +95,22 @@ def test_memory_needed_wins_with_two_memory_states_proven_minimal() -> None:
     assert exists_winning(p, auto_class(1)) is None
 
 
-def test_the_default_answers_with_the_first_verified_strategy_and_narrows_little() -> None:
-    """Without --minimize the belief-support witness is the answer as soon as it is verified; the
-    narrowing gets at most twice what that answer took (here: too little to start a SAT size), and
-    the result says so: not proven minimal, the time to the first answer, why it stopped."""
+def test_the_default_answers_with_the_first_verified_strategy_and_narrows_within_its_floor() -> None:
+    """Without --minimize the belief-support witness is the first answer; the narrowing window has
+    a floor (NARROW_FLOOR_S, a share of the budget) instead of twice that answer's milliseconds, so
+    the SAT route, running from the start, proves memoryless insufficient and the answer minimal."""
     p = memory_needed()
     r = auto(p)
     s = check_winning(p, r)
-    assert s.memory == 2 and r.memory_minimal is False
+    assert s.memory == 2 and r.memory_minimal is True, (s.memory, r.attempts)
     sched = r.as_dict()["schedule"]
-    assert sched["first_answer_by"] == "explicit" and sched["minimize"] is False
+    assert sched["first_answer_by"] in ("explicit", "sat") and sched["minimize"] is False
     assert r.first_answer_s is not None and r.as_dict()["first_answer_s"] == sched["first_answer_s"]
-    assert sched["narrow_budget_s"] == pytest.approx(2 * r.first_answer_s, abs=1e-3)
-    assert sched["stopped"] in ("narrowing budget", "nothing left to try")
-    assert [a["encoding"] for a in r.attempts] == ["explicit"]
-    assert "smaller sizes not proven insufficient" in r.reason
+    assert sched["narrow_budget_s"] == pytest.approx(narrow_window(r.first_answer_s, False, 60), abs=1e-3)
+    assert sched["narrow_budget_s"] >= NARROW_FLOOR_S
+    assert sched["stopped"] == "minimal"
+    assert "not proven insufficient" not in r.reason
+    assert exists_winning(p, auto_class(1)) is None
 
 
 def test_without_sat_sizes_the_explicit_witness_is_the_answer() -> None:

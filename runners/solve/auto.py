@@ -9,16 +9,21 @@ The schedule (docs/semantics.md, "The default answer path"), under one wall-cloc
    "losing" is the answer ``no-strategy`` (no strategy of any kind, complete); "winning" gives a
    verified witness controller — usually within milliseconds — and an upper bound on the memory
    worth searching;
-2. if it has not answered after :data:`SAT_DELAY_S`, the SAT route runs beside it, two memory
-   sizes at a time (one per core): memoryless, then doubling μ = 2, 4, 8, … below the witness,
+   beside it, in a second forked child, the memoryless abstraction refinement
+   (:mod:`pomsat.compiler.quotient`) decides memoryless without SAT (often in a second where the
+   complete encodings take minutes to refute it), for at most :data:`QUOTIENT_SHARE` of the budget;
+2. the SAT route runs from the start (after :data:`SAT_DELAY_S`), one memory size at a time while
+   a forked child still computes, two at once afterwards (one per core): memoryless, then doubling
+   μ = 2, 4, 8, … below the witness,
    then the sizes in between; a SAT size is tried with the layered encoding and deepening k first
    (SAT often comes at a small k), then with the complete ``rank`` encoding (its UNSAT is a proof,
    and proves every smaller size insufficient too); once the time limit stops a size's compile,
    no larger size is started (its slice, a share of what is left, could only be smaller);
 3. the first verified answer fixes ``first_answer_s``; from then on the narrowing (smaller sizes,
-   between the largest μ proven insufficient and the smallest found) may take at most
-   :data:`NARROW_FACTOR` times ``first_answer_s`` more, unless asked for more (``minimize``:
-   ``True`` for the whole budget, a number of seconds for that much);
+   between the largest μ proven insufficient and the smallest found) may take the largest of
+   :data:`NARROW_FACTOR` times ``first_answer_s``, :data:`NARROW_FLOOR_S` and
+   :data:`NARROW_SHARE` of the budget more (:func:`narrow_window`), unless asked for more
+   (``minimize``: ``True`` for the whole budget, a number of seconds for that much);
 4. when that window, the budget, or the question is over (proven minimal, or nothing left to try),
    every attempt still running is cancelled: a compile stops at its next clause block, a solver's
    whole process tree is killed (the race's cancel token), the belief-support algorithm stops at
@@ -46,6 +51,7 @@ from typing import Any, Callable
 from pomsat.compiler import __version__
 from pomsat.compiler.explicit import ExplicitResult, ExplicitStopped, explicit
 from pomsat.compiler.model import Pomdp
+from pomsat.compiler.quotient import QuotientResult, QuotientStopped, memoryless_quotient
 from pomsat.compiler.result import (ANSWER_UNKNOWN, ERROR, EXPLICIT, NO_STRATEGY, PREPROCESS, TIMEOUT, TRIVIAL, WINNING,
                                     explicit_answer)
 from pomsat.compiler.strategy.shrink import drop_unused_memory, merge_equivalent_memory
@@ -60,14 +66,26 @@ from pomsat.runners.solve.search import SolveRequest, SolveResult, solve
 AUTO_BUDGET_S = 120.0
 #: the largest memory size the doubling tries (unless --max-memory says otherwise)
 AUTO_MAX_MEMORY = 32
-#: after the first verified answer, narrowing takes at most this many times what that answer took
+#: after the first verified answer, narrowing takes at most this many times what that answer took,
 NARROW_FACTOR = 2.0
-#: the SAT route starts when the belief-support algorithm has not answered after this long, seconds
-SAT_DELAY_S = 1.0
+#: ... but never less than this many seconds ...
+NARROW_FLOOR_S = 2.0
+#: ... nor less than this share of the budget (the witness comes in milliseconds: twice that
+#: closed the window before a SAT size had compiled)
+NARROW_SHARE = 0.1
+#: the SAT route starts this long after the command (0: at once, beside the belief-support child)
+SAT_DELAY_S = 0.0
+#: the memoryless abstraction refinement may take this share of the budget
+QUOTIENT_SHARE = 0.0
 #: SAT sizes tried at once (one per core)
 _JOBS = 2
 #: shares of what is left of the current phase given to one size: memoryless, doubling, narrowing
 _SLICE = {"memoryless": 0.25, "double": 0.35, "narrow": 0.5}
+#: share of a size's slice the traps engine gets first (results/vs-storm/README.md: it refutes small
+#: memory where the encodings stall, and finds small strategies at once)
+_TRAPS_PART = 0.8
+#: a size whose attempt ran out of its slice runs again when this many times that slice is left
+_RETRY_FACTOR = 2.0
 #: no attempt is started with less than this many seconds left
 _MIN_SLICE_S = 0.5
 #: how long the answer waits for cancelled attempts to finish stopping, seconds
@@ -114,19 +132,22 @@ def narrowing(lo: int, hi: int, failed: set[int]) -> list[int]:
     return picks
 
 
-def narrow_window(first_answer_s: float, minimize: bool | float = False) -> float:
+def narrow_window(first_answer_s: float, minimize: bool | float = False, budget: float = AUTO_BUDGET_S) -> float:
     """Seconds the narrowing may take after the first verified answer came at ``first_answer_s``.
 
-    By default :data:`NARROW_FACTOR` times what the answer cost; ``minimize=True``: no bound but
+    By default the largest of :data:`NARROW_FACTOR` times what the answer cost,
+    :data:`NARROW_FLOOR_S` and :data:`NARROW_SHARE` of ``budget``; ``minimize=True``: no bound but
     the budget; a number: that many seconds.
 
-    >>> narrow_window(0.5), narrow_window(0.5, True), narrow_window(0.5, 30)
-    (1.0, inf, 30.0)
+    >>> narrow_window(0.5), narrow_window(0.5, budget=10), narrow_window(30, budget=10)
+    (12.0, 2.0, 60.0)
+    >>> narrow_window(0.5, True), narrow_window(0.5, 30)
+    (inf, 30.0)
     """
     if minimize is True:
         return math.inf
     if minimize is False:
-        return NARROW_FACTOR * max(0.0, first_answer_s)
+        return max(NARROW_FACTOR * max(0.0, first_answer_s), NARROW_FLOOR_S, NARROW_SHARE * max(0.0, budget))
     return float(minimize)
 
 
@@ -143,6 +164,12 @@ class _State:
         default_factory=lambda: {"compile_s": 0.0, "solve_s": 0.0, "verify_s": 0.0, "explicit_s": 0.0})
     explicit: ExplicitResult | None = None
     explicit_timed_out: bool = False
+    #: sizes the narrowing (after the first answer) started, in order
+    narrowed: list[int] = dataclasses.field(default_factory=list)
+    #: every size a SAT attempt was started for
+    launched: set[int] = dataclasses.field(default_factory=set)
+    #: seconds given to each size's last attempt
+    given: dict[int, float] = dataclasses.field(default_factory=dict)
     #: the smallest size whose compile the time limit stopped: larger ones, with no more time (slices
     #: are shares of what is left), would only be stopped too
     compile_wall: int | None = None
@@ -170,13 +197,14 @@ class _Schedule:
                  max_memory: int, started: float, budget: float, minimize: bool | float) -> None:
         self.pomdp, self.req, self.registry, self.say = pomdp, req, registry, say
         self.max_memory, self.minimize = max_memory, minimize
-        self.started, self.deadline = started, started + budget
+        self.started, self.deadline, self.budget = started, started + budget, budget
         self.sat_from = time.monotonic() + SAT_DELAY_S
         self.st = _State()
         self.events: queue.Queue[tuple[Any, ...]] = queue.Queue()
         self.halt = threading.Event()  # stops the belief-support algorithm
         self.running: dict[int, _Run] = {}
         self.explicit_done = False
+        self.quotient_done = False
         self.direct: SolveResult | None = None  # decided without a solver (PREPROCESS, TRIVIAL)
         self.first_at: float | None = None
         self.first_by: str | None = None
@@ -187,12 +215,19 @@ class _Schedule:
     def run(self) -> SolveResult:
         self.say(f"auto: belief-support algorithm, up to {max(0.0, self.deadline - time.monotonic()):.1f} s")
         child = forked.start(_explicit_until, (self.pomdp, self.deadline))  # before any thread starts
+        q_deadline = min(self.deadline, self.started + QUOTIENT_SHARE * self.budget)
+        q_child = forked.start(_quotient_until, (self.pomdp, q_deadline)) if QUOTIENT_SHARE > 0 else None
+        self.quotient_done = QUOTIENT_SHARE <= 0
         if child is not None:
             explicit_thread = threading.Thread(target=self._explicit_watch, args=(child, time.perf_counter()),
                                                name="auto-explicit", daemon=True)
         else:
             explicit_thread = threading.Thread(target=self._explicit, name="auto-explicit", daemon=True)
+        quotient_thread = threading.Thread(target=self._quotient, args=(q_child, q_deadline, time.perf_counter()),
+                                           name="auto-quotient", daemon=True)
         explicit_thread.start()
+        if not self.quotient_done:
+            quotient_thread.start()
         stopped = "time limit"
         try:
             while True:
@@ -207,7 +242,7 @@ class _Schedule:
                     break
                 if now >= self.sat_from:
                     self._launch(until)
-                    if not self.running and self.explicit_done:
+                    if not self.running and self.explicit_done and self.quotient_done:
                         # sizes left that only lack time (a smaller one's compile was stopped) are the budget's
                         stopped = ("nothing left to try" if self._next_size(ignore_wall=True) is None
                                    else "time limit" if until >= self.deadline else "narrowing budget")
@@ -221,11 +256,14 @@ class _Schedule:
                 self._cancel_useless()
         finally:
             self.halt.set()
-            if child is not None:
-                child.kill()
+            for forked_child in (child, q_child):
+                if forked_child is not None:
+                    forked_child.kill()
             for run in list(self.running.values()):
                 self._cancel(run, stopped)
             explicit_thread.join()
+            if quotient_thread.is_alive() or q_child is not None:
+                quotient_thread.join()
             grace_end = time.monotonic() + _JOIN_GRACE_S
             for run in list(self.running.values()):  # a compile stops at its next block of clauses
                 run.thread.join(max(0.0, grace_end - time.monotonic()))
@@ -236,7 +274,8 @@ class _Schedule:
         if self.direct is not None:
             return self.direct
         out = _finish(self.pomdp, self.st, self.registry.get(self.req.solver).name, self.req.certify)
-        window = narrow_window(self.first_at - self.started, self.minimize) if self.first_at is not None else None
+        window = (narrow_window(self.first_at - self.started, self.minimize, self.budget)
+                  if self.first_at is not None else None)
         out.first_answer_s = self.first_at - self.started if self.first_at is not None else None
         out.schedule = {
             "first_answer_s": round(out.first_answer_s, 4) if out.first_answer_s is not None else None,
@@ -250,15 +289,33 @@ class _Schedule:
             "still_stopping": sorted(self.running),
             "wall_s": round(time.monotonic() - self.started, 4),
         }
-        if out.answer == WINNING and not out.memory_minimal and stopped in ("narrowing budget", "time limit"):
-            out.reason += (f"; smaller sizes not proven insufficient: the {stopped} ran out"
-                           + (" (--minimize narrows with the whole time limit)" if self.minimize is False else ""))
+        if out.answer == WINNING and not out.memory_minimal and out.strategy is not None:
+            out.reason += "; " + self._open_sizes(out.strategy.memory, stopped, window)
         return out
+
+    def _open_sizes(self, memory: int, stopped: str, window: float | None) -> str:
+        """What really left the sizes below ``memory`` open: which were tried, which never ran."""
+        st = self.st
+        open_ = list(range(st.lo, memory))
+        tried = sorted(st.launched & set(open_))
+        untried = [mu for mu in open_ if mu not in tried]
+        span = f"memory {open_[0]}" if len(open_) == 1 else f"memory {open_[0]}-{open_[-1]}"
+        why = {"narrowing budget": f"the narrowing window ({window:.1f} s after the first answer) closed"
+                                   if window is not None else "the narrowing window closed",
+               "time limit": "the time limit ran out",
+               "nothing left to try": "every size left had run out of its time slice"}.get(stopped, stopped)
+        parts = [f"{span} not proven insufficient: {why}"]
+        if tried:
+            parts.append("tried without a proof: " + ", ".join(map(str, tried)))
+        if untried:
+            parts.append("never started: " + ", ".join(map(str, untried)))
+        hint = " (--minimize narrows with the whole time limit)" if self.minimize is False else ""
+        return "; ".join(parts) + hint
 
     def _phase_end(self) -> float:
         if self.first_at is None:
             return self.deadline
-        return min(self.deadline, self.first_at + narrow_window(self.first_at - self.started, self.minimize))
+        return min(self.deadline, self.first_at + narrow_window(self.first_at - self.started, self.minimize, self.budget))
 
     def _settled(self) -> str | None:
         """Why the question is over, or None."""
@@ -274,7 +331,23 @@ class _Schedule:
             self.first_at, self.first_by = time.monotonic(), by
             self.sat_from = min(self.sat_from, self.first_at)  # narrowing need not wait
 
-    def _next_size(self, ignore_wall: bool = False) -> int | None:
+    def _next_size(self, ignore_wall: bool = False, left: float | None = None) -> int | None:
+        """The next size to start; with ``left`` (seconds of the phase), also a size that ran out
+        of its slice before, when at least :data:`_RETRY_FACTOR` times that slice is now there."""
+        mu = self._fresh_size(ignore_wall)
+        if mu is not None or left is None:
+            return mu
+        st = self.st
+        hi = st.hi
+        cap = self.max_memory if hi is None else min(self.max_memory, hi - 1)
+        share = _SLICE["narrow" if self.first_at is not None else "double"]
+        for mu in sorted(st.failed):
+            if st.lo <= mu <= cap and mu not in self.running and share * left >= _RETRY_FACTOR * st.given.get(mu, 0.0):
+                st.failed.discard(mu)
+                return mu
+        return None
+
+    def _fresh_size(self, ignore_wall: bool = False) -> int | None:
         st = self.st
         hi = st.hi
         cap = self.max_memory if hi is None else min(self.max_memory, hi - 1)
@@ -290,19 +363,29 @@ class _Schedule:
                 return mu
         return None
 
+    def _jobs(self) -> int:
+        """SAT sizes at once: one per core the forked children leave free (at least one)."""
+        return max(1, _JOBS - (not self.explicit_done) - (not self.quotient_done))
+
     def _launch(self, until: float) -> None:
-        while len(self.running) < _JOBS:
+        while len(self.running) < self._jobs():
             left = until - time.monotonic()
             if left < _MIN_SLICE_S:
                 return
-            mu = self._next_size()
+            mu = self._next_size(left=left)
             if mu is None:
                 return
             share = _SLICE["memoryless"] if mu == 1 else _SLICE["double" if self.first_at is None else "narrow"]
+            if mu in self.st.given:  # a retry: this size is the one left to try
+                share = _SLICE["narrow"]
             end = time.monotonic() + max(_MIN_SLICE_S, min(left, share * left))
+            self.st.given[mu] = end - time.monotonic()
             token = Cancel()
             thread = threading.Thread(target=self._sat, args=(mu, end, token), name=f"auto-mu{mu}", daemon=True)
             self.running[mu] = _Run(mu, token, thread)
+            self.st.launched.add(mu)
+            if self.first_at is not None:
+                self.st.narrowed.append(mu)
             thread.start()
 
     def _cancel(self, run: _Run, why: str) -> None:
@@ -327,6 +410,25 @@ class _Schedule:
                 self.running.pop(event[2], None)
             else:
                 self.explicit_done = True
+            return
+        if kind == "quotient":
+            _, result, record = event
+            self.quotient_done = True
+            self.st.attempts.append(record)
+            self.st.times["verify_s"] += record.pop("verify_s", 0.0)
+            if result is None:
+                return
+            if result.winning and result.strategy is not None:
+                if self.st.best is None or self.st.best.memory > 1:
+                    self.st.best = result.strategy
+                    self.st.best_result = SolveResult(
+                        pomdp=self.pomdp, strategy_class=result.strategy.cls, encoding="quotient",
+                        solver={"name": "quotient", "version": __version__}, answer=WINNING, complete=True,
+                        verified=True, strategy=result.strategy, status=EXPLICIT,
+                        reason=f"a memoryless strategy (abstraction refinement, {result.families} quotient MDPs)")
+                    self._answered("quotient")
+            elif not result.winning:
+                self.st.lo = max(self.st.lo, 2)
             return
         if kind == "explicit":
             _, result, record = event
@@ -373,18 +475,22 @@ class _Schedule:
 
     # -- worker threads -----------------------------------------------------------------------
     def _sat(self, mu: int, end: float, token: Cancel) -> None:
-        """Size ``mu`` until ``end``: the layered encoding with deepening k for half the time (SAT
-        is often found at a small k), then the complete rank encoding for the rest."""
+        """Size ``mu`` until ``end``: the traps engine (complete, no k) for :data:`_TRAPS_PART` of the
+        time, then the layered encoding with deepening k for half the rest (SAT is often found at a
+        small k), then the complete rank encoding."""
         out: list[SolveResult] = []
         try:
-            for encoding, part in (("layered", 0.5), ("rank", 1.0)):
+            for encoding, part in (("traps", _TRAPS_PART), ("layered", 0.5), ("rank", 1.0)):
                 slice_s = max(_MIN_SLICE_S, part * (end - time.monotonic()))
                 workdir = self.req.workdir / f"mu{mu}-{encoding}" if self.req.workdir else None
                 sub = dataclasses.replace(self.req, classes=(auto_class(mu),), encoding=encoding, k="auto",
                                           time_limit=min(slice_s, self.deadline - time.monotonic()),
                                           workdir=workdir, jobs=1, prepass=False)  # memoryless runs beside
                 self.say(f"auto: memory {mu}, {encoding} encoding, {slice_s:.1f} s")
-                r = solve(self.pomdp, sub, self.registry, cancel=token)
+                if encoding == "traps":
+                    r = _traps(self.pomdp, auto_class(mu), min(slice_s, self.deadline - time.monotonic()), token)
+                else:
+                    r = solve(self.pomdp, sub, self.registry, cancel=token)
                 out.append(r)
                 if (r.answer != ANSWER_UNKNOWN or r.status in (PREPROCESS, TRIVIAL) or token.cancelled
                         or end - time.monotonic() < _MIN_SLICE_S):
@@ -404,6 +510,38 @@ class _Schedule:
             self.events.put(("error", exc, None))
             return
         self._explicit_done(result, None, time.perf_counter() - t0)
+
+    def _quotient(self, child: forked.Forked | None, deadline: float, t0: float) -> None:
+        """The memoryless abstraction refinement: wait for its forked child, or run it here."""
+        try:
+            if child is not None:
+                reply = child.wait()
+                error = str(reply[1]) if reply is not None and reply[0] == forked.ERROR else None
+                outcome = reply[1] if reply is not None and error is None else None
+            else:
+                error, outcome = None, _quotient_until(self.pomdp, deadline, self.halt.is_set)
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller's thread
+            self.events.put(("error", exc, None))
+            return
+        elapsed = time.perf_counter() - t0
+        record: dict[str, Any] = {"memory": 1, "k": None, "encoding": "quotient", "complete": True,
+                                  "solve_s": round(elapsed, 4)}
+        result = outcome[0] if outcome is not None else None
+        if error is not None:
+            record.update(status=ERROR, complete=False, reason=error)
+        elif result is None:
+            record.update(status=TIMEOUT if not self.halt.is_set() else None, complete=False,
+                          cancelled=self.halt.is_set())
+        else:
+            _, ok, verify_s = outcome  # type: ignore[misc]
+            record.update(status=EXPLICIT, answer=WINNING if result.winning else NO_STRATEGY,
+                          families=result.families, refuted=result.refuted, verify_s=verify_s)
+            if result.winning:
+                record["verified"] = ok
+                if not ok:  # an internal error: never report an unverified strategy
+                    record.update(complete=False, reason="internal error: the strategy failed verification")
+                    result = None
+        self.events.put(("quotient", result, record))
 
     def _explicit_watch(self, child: forked.Forked, t0: float) -> None:
         """Wait for the forked belief-support algorithm (killed when the schedule is over)."""
@@ -453,6 +591,48 @@ def _explicit_until(pomdp: Pomdp, deadline: float,
     return result, ok, time.perf_counter() - t0
 
 
+def _traps(pomdp: Pomdp, cls: StrategyClass, seconds: float, token: Cancel) -> SolveResult:
+    """The traps engine (:mod:`pomsat.runners.solve.traps`) on ``cls`` in this thread, for ``seconds``
+    or until ``token`` is cancelled: in-process, as a child's start-up (numpy, scipy, python-sat)
+    costs about a second, more than most of its answers here."""
+    from pomsat.runners.solve.traps import traps_search  # noqa: PLC0415 - numpy, scipy, python-sat
+
+    t0 = time.monotonic()
+    out = traps_search(pomdp, cls, deadline=t0 + max(0.0, seconds), stop=lambda: token.cancelled)
+    record = out.as_dict()
+    if token.cancelled and out.answer == ANSWER_UNKNOWN:
+        record.update(cancelled=True, stopped="solve")
+    result = SolveResult(pomdp=pomdp, strategy_class=cls, encoding="traps",
+                         solver={"name": out.solver, "version": None}, status=out.status, reason=out.reason,
+                         cnf={"variables": out.variables, "clauses": out.base_clauses + out.clauses})
+    result.attempts.append(record)
+    result.times["compile_s"] += out.setup_s
+    result.times["solve_s"] += time.monotonic() - t0
+    if out.answer == WINNING and out.strategy is not None:
+        t1 = time.perf_counter()
+        verdict = verify(pomdp, out.strategy)
+        result.times["verify_s"] += time.perf_counter() - t1
+        record["verified"] = verdict.ok
+        if verdict.ok:  # never report an unverified strategy
+            result.answer, result.complete, result.verified, result.strategy = WINNING, True, True, out.strategy
+    elif out.answer == NO_STRATEGY and out.complete:
+        result.answer, result.complete = NO_STRATEGY, True
+    return result
+
+
+def _quotient_until(pomdp: Pomdp, deadline: float, halted: Callable[[], bool] = lambda: False
+                    ) -> tuple[QuotientResult, bool, float] | None:
+    """The memoryless abstraction refinement and its strategy's verdict (ok, verify seconds); None
+    when stopped at ``deadline`` (a ``time.monotonic()``) or by ``halted``."""
+    try:
+        result = memoryless_quotient(pomdp, stop=lambda: halted() or time.monotonic() > deadline)
+    except QuotientStopped:
+        return None
+    t0 = time.perf_counter()
+    ok = result.strategy is not None and verify(pomdp, result.strategy).ok
+    return result, ok, time.perf_counter() - t0
+
+
 def solve_auto(pomdp: Pomdp, req: SolveRequest, *, max_memory: int = AUTO_MAX_MEMORY,
                registry: Registry | None = None, progress: Callable[[str], None] | None = None,
                minimize: bool | float = False, started: float | None = None) -> SolveResult:
@@ -477,7 +657,8 @@ def _finish(pomdp: Pomdp, st: _State, solver_name: str, certify: bool) -> SolveR
     witness = ex.strategy if ex is not None and ex.winning else None
     if st.best is not None and st.best_result is not None and (witness is None or st.best.memory <= witness.memory):
         r = st.best_result
-        out = SolveResult(pomdp=pomdp, strategy_class=st.best.cls, encoding="rank", solver=dict(r.solver),
+        out = SolveResult(pomdp=pomdp, strategy_class=st.best.cls,
+                          encoding="quotient" if r.encoding == "quotient" else "rank", solver=dict(r.solver),
                           answer=WINNING, complete=True, verified=True, cnf=dict(r.cnf), strategy=st.best,
                           status=r.status, reason=r.reason)
         out.memory_minimal = st.lo >= st.best.memory
