@@ -18,7 +18,7 @@ Reader = Callable[[str, Sequence[str], Sequence[str]], Pomdp]
 
 
 def _readers() -> dict[str, Reader]:
-    from pomsat.compiler.formats import cassandra, drn, native, prism
+    from pomsat.compiler.formats import cassandra, drn, jani, native, prism
 
     return {
         ".yaml": native.read,
@@ -28,6 +28,7 @@ def _readers() -> dict[str, Reader]:
         ".pomdp": cassandra.read,
         ".prism": prism.read,
         ".nm": prism.read,
+        ".jani": jani.read,
     }
 
 
@@ -63,6 +64,14 @@ def load_model(source: str, targets: Sequence[str] = (), avoid: Sequence[str] = 
     >>> load_model("corridor:5", objective="GF goal").acceptance.kind
     'buchi'
     """
+    if prop is not None and objective is None and os.path.splitext(str(source))[1].lower() in (".prism", ".nm"):
+        from pomsat.compiler.objective import parse
+
+        try:  # Pmax=? [GF "goal"]: an infinite-play property is an objective; F and U stay Storm's
+            if parse(prop, "--prop").kind != "reach":
+                objective, prop = prop, None
+        except UsageError:
+            pass  # not in the fragment: Storm reads it (an expression, a formula of the file)
     if objective is not None:
         from pomsat.compiler.objective import degeneralize, parse, spec
 

@@ -292,3 +292,32 @@ def test_bad_atom_lines(tmp_path: Path, text: str, words: str) -> None:
     path.write_text(text)
     with pytest.raises(ModelError, match=words):
         load_model(str(path), objective="GF p0")
+
+
+# -- PRISM properties and JANI (stormpy, the optional extra) -----------------------------------------
+
+def _storm_examples() -> Path:
+    stormpy = pytest.importorskip("stormpy")
+    return Path(stormpy.__file__).parent / "examples" / "files"
+
+
+def test_prism_property_with_gf_is_an_objective() -> None:
+    maze = _storm_examples() / "pomdp" / "maze_2.prism"
+    via_prop = load_model(str(maze), prop='Pmax=? [GF "goal"]')
+    via_objective = load_model(str(maze), objective='GF "goal"')
+    assert via_prop.acceptance is not None and via_prop == via_objective
+    reach = load_model(str(maze), prop='Pmax=? [F "goal"]')  # F stays Storm's, as before
+    assert reach.acceptance is None and reach.targets
+
+
+def test_jani_model_reads_through_storm(tmp_path: Path) -> None:
+    die = _storm_examples() / "dtmc" / "die.jani"
+    m = load_model(str(die), targets=["states:_loc_die=0&s=7&d=1"])
+    assert m.num_states == 13 and len(m.targets) == 1
+    assert not winning_by_sat(m, StrategyClass("memoryless"), "rank", tmp_path)  # a die shows 1 w.p. 1/6
+    with pytest.raises(ModelError, match="target set is empty"):
+        load_model(str(die))
+    bad = tmp_path / "bad.jani"
+    bad.write_text("{ not json")
+    with pytest.raises(ModelError, match="Storm could not parse"):
+        load_model(str(bad), targets=["label:x"])
