@@ -11,7 +11,14 @@ the other (never two at once on the shared machine), each under the same wall li
   command's wall budget; the schedule answers with its first verified strategy and narrows it for
   at most twice what that answer took (docs/semantics.md), killed at the wall limit like Storm;
 * **explicit**: ``pomsat explicit FILE.drn … --json``, the belief-support algorithm with its
-  verified witness, the whole process.
+  verified witness, the whole process;
+* **minimize**: ``pomsat solve FILE.drn … --minimize --time-limit M --json`` (``--minimize-budget``,
+  default 120 s): the smallest memory it finds, and whether it proves it minimal. The table's
+  columns "default's memory" and "proven minimum" compare the default's memory with it.
+
+``--budget 0`` runs the default path without ``--time-limit`` (its own 120 s budget, as a user
+types it). ``--storm-csv CSV`` takes the Storm column from an earlier ``table.csv`` of the same
+instances instead of running Storm again (its runs are the slow part; the table says so).
 
 Every child runs with Python's bytecode cache allowed (``PYTHONDONTWRITEBYTECODE`` is dropped
 from the environment, and one warm-up call of each tool writes the caches first), as an installed
@@ -62,7 +69,7 @@ INSTANCES = ["obstacle:6", "obstacle:8", "intercept:5-1", "evade:4-1", "refuel:6
              "intercept:7-1", "evade:6-2", "avoid:5-2", "avoid:7-2"]
 #: the families of Storm's gridworlds (``--all``: every preset of each)
 FAMILIES = ("obstacle", "refuel", "rocks", "evade", "intercept", "avoid")
-TOOLS = ("storm", "pomsat", "explicit")
+TOOLS = ("storm", "pomsat", "explicit", "minimize")
 #: answers that say "a strategy wins" / "none wins", per tool
 _YES = {"yes", "winning"}
 _NO = {"no-strategy", "losing"}
@@ -88,7 +95,7 @@ def contradictions(row: dict[str, object]) -> list[str]:
     >>> contradictions({"storm_answer": "yes", "pomsat_answer": "no-strategy", "explicit_answer": "winning"})
     ['Storm says yes, pomsat says no-strategy', 'pomsat says no-strategy, explicit says winning']
     """
-    storm, pomsat, expl = (str(row[f"{t}_answer"]) for t in TOOLS)
+    storm, pomsat, expl = (str(row.get(f"{t}_answer", "")) for t in TOOLS[:3])
     out = []
     if storm == "yes" and pomsat in _NO:
         out.append(f"Storm says yes, pomsat says {pomsat}")
@@ -99,6 +106,22 @@ def contradictions(row: dict[str, object]) -> list[str]:
     if "/" in pomsat or "/" in expl:  # runs of one configuration disagreeing among themselves
         out.append(f"runs disagree: pomsat {pomsat}, explicit {expl}")
     return out
+
+
+def minimum_cell(row: dict[str, object]) -> str:
+    """The "proven minimum" cell: --minimize's memory if proven minimal, else "<= m" (or "-").
+
+    >>> minimum_cell({"minimize_answer": "winning", "minimize_detail": "memory 2, minimal"})
+    '2'
+    >>> minimum_cell({"minimize_answer": "winning", "minimize_detail": "memory 5, first 0.2 s"})
+    '<= 5'
+    """
+    if str(row.get("minimize_answer", "")) != "winning":
+        return "-"
+    mem = memory_of(str(row.get("minimize_detail", "")))
+    if mem is None:
+        return "-"
+    return str(mem) if "minimal" in str(row.get("minimize_detail", "")) else f"<= {mem}"
 
 
 def run_pomsat(cmd: list[str], limit: float) -> tuple[str, float, str]:
@@ -129,7 +152,21 @@ def run_pomsat(cmd: list[str], limit: float) -> tuple[str, float, str]:
     return answer, wall, detail.lstrip(", ")
 
 
-def one_run(tool: str, drn: Path, limit: float, budget: float) -> tuple[str, float, str]:
+def memory_of(detail: str) -> int | None:
+    """The memory in a pomsat detail cell ("memory 4, minimal, first 0.1 s" -> 4).
+
+    >>> memory_of("memory 4, minimal, first 0.10 s"), memory_of("")
+    (4, None)
+    """
+    for part in str(detail).split(","):
+        words = part.split()
+        if len(words) == 2 and words[0] == "memory" and words[1].isdigit():
+            return int(words[1])
+    return None
+
+
+def one_run(tool: str, drn: Path, limit: float, budget: float, minimize_budget: float = 120.0
+            ) -> tuple[str, float, str]:
     if tool == "storm":
         try:
             import stormpy  # noqa: F401, PLC0415
@@ -139,7 +176,11 @@ def one_run(tool: str, drn: Path, limit: float, budget: float) -> tuple[str, flo
         return r.answer, r.wall_s, r.detail
     common = [str(drn), "--target", "label:goal", "--avoid", "label:avoid", "--json"]
     if tool == "pomsat":
-        return run_pomsat([sys.executable, "-m", "pomsat", "solve", *common, "--time-limit", str(budget)], limit)
+        budget_flag = ["--time-limit", str(budget)] if budget > 0 else []
+        return run_pomsat([sys.executable, "-m", "pomsat", "solve", *common, *budget_flag], limit)
+    if tool == "minimize":
+        return run_pomsat([sys.executable, "-m", "pomsat", "solve", *common, "--minimize", "--time-limit",
+                           str(minimize_budget)], minimize_budget + 30)
     return run_pomsat([sys.executable, "-m", "pomsat", "explicit", *common], limit)
 
 
@@ -148,6 +189,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--limit", type=float, default=60.0, help="wall limit of every run, seconds")
     ap.add_argument("--budget", type=float, default=10.0, help="pomsat solve's --time-limit, seconds")
     ap.add_argument("--reps", type=int, default=3)
+    ap.add_argument("--minimize-budget", type=float, default=120.0, help="--time-limit of the minimize column")
+    ap.add_argument("--minimize-reps", type=int, default=1, help="runs of the minimize column")
+    ap.add_argument("--storm-csv", default=None, metavar="CSV", help="take the Storm column from this table.csv")
     ap.add_argument("--timeout-reps", type=int, default=1, help="runs of a configuration whose first run hit the limit")
     ap.add_argument("--all", action="store_true", help="every preset of the six families")
     ap.add_argument("--before", default=None, metavar="CSV", help="an earlier table.csv to show beside")
@@ -175,6 +219,10 @@ def main(argv: list[str] | None = None) -> int:
         write(out, old_rows, args)
         return 0
     tools = [t for t in args.tools.split(",") if t]
+    storm_rows: dict[str, dict[str, str]] = {}
+    if args.storm_csv:
+        with open(args.storm_csv, newline="") as fh:
+            storm_rows = {r["instance"]: r for r in csv.DictReader(fh)}
     tree = None
     if args.ref:
         tmp = Path(tempfile.mkdtemp(prefix="vs-storm-ref-"))
@@ -197,12 +245,18 @@ def main(argv: list[str] | None = None) -> int:
         states = sum(1 for line in drn.open() if line.startswith("state "))
         row: dict[str, object] = {"instance": spec, "states": states}
         for tool in TOOLS:
+            if tool == "storm" and spec in storm_rows:
+                row.update({f"storm_{k}": storm_rows[spec][f"storm_{k}"] for k in ("answer", "s", "runs", "detail")})
+                continue
+            if tool == "minimize" and (tool not in tools or not str(row.get("pomsat_answer", "")).startswith("winning")):
+                row.update({"minimize_answer": "not run", "minimize_s": "", "minimize_runs": 0, "minimize_detail": ""})
+                continue
             if tool not in tools:
                 row.update({f"{tool}_answer": "not run", f"{tool}_s": "", f"{tool}_runs": 0, f"{tool}_detail": ""})
                 continue
             answers, times, details = [], [], []
-            for rep in range(args.reps):
-                a, t, d = one_run(tool, drn, args.limit, args.budget)
+            for rep in range(args.minimize_reps if tool == "minimize" else args.reps):
+                a, t, d = one_run(tool, drn, args.limit, args.budget, args.minimize_budget)
                 answers.append(a), times.append(t), details.append(d)
                 print(f"{spec} {tool} run {rep + 1}: {a} {t:.2f}s {d}", flush=True)
                 if a == "no stormpy" or (a == TIMEOUT and rep + 1 >= args.timeout_reps and answers[0] == TIMEOUT):
@@ -233,21 +287,27 @@ def write(out: Path, rows: list[dict[str, object]], args: argparse.Namespace) ->
     cmd = (f"python benchmarks/vs_storm.py --limit {args.limit:g} --budget {args.budget:g} --reps {args.reps}"
            + (f" --timeout-reps {args.timeout_reps}" if args.timeout_reps != 1 else "")
            + (" --all" if args.all else "") + (f" --before {args.before}" if args.before else "")
-           + (f" --ref {args.ref}" if args.ref else "") + (f" --tools {args.tools}" if args.tools != ",".join(TOOLS) else ""))
+           + (f" --ref {args.ref}" if args.ref else "") + (f" --tools {args.tools}" if args.tools != ",".join(TOOLS) else "")
+           + (f" --minimize-budget {args.minimize_budget:g}" if args.minimize_budget != 120 else "")
+           + (f" --storm-csv {args.storm_csv}" if args.storm_csv else ""))
     lines = [f"Command: `{cmd}` (wall limit {args.limit:g} s per run; medians of up to {args.reps} runs, "
              f"runs in brackets; a configuration whose first run hit the limit is run {args.timeout_reps} "
              "time(s) in all). The machine is shared (2 cores, other jobs running): the figures are noisy.", ""]
-    head = "| instance | states | Storm | s | pomsat solve (default) | s | pomsat explicit | s |"
-    rule = "|---|---:|---|---:|---|---:|---|---:|"
+    if args.storm_csv:
+        lines[0] += f" The Storm column is taken from `{args.storm_csv}` (an earlier run on this machine), not run again."
+    head = ("| instance | states | Storm | s | pomsat solve (default) | s | pomsat explicit | s "
+            "| default's memory | proven minimum | --minimize s |")
+    rule = "|---|---:|---|---:|---|---:|---|---:|---:|---:|---:|"
     if args.before:
         head += " default before | s |"
         rule += "---|---:|"
     lines += [head, rule]
     for r in rows:
         cells = [str(r["instance"]), str(r["states"])]
-        for tool in TOOLS:
+        for tool in TOOLS[:3]:
             detail = f" ({str(r[f'{tool}_detail']).lstrip(', ')})" if r[f"{tool}_detail"] else ""
             cells += [f"{r[f'{tool}_answer']}{detail}", f"{r[f'{tool}_s']} [{r[f'{tool}_runs']}]"]
+        cells += [str(memory_of(str(r["pomsat_detail"])) or "-"), minimum_cell(r), str(r.get("minimize_s") or "-")]
         if args.before:
             detail = f" ({str(r['before_detail']).lstrip(', ')})" if r["before_detail"] else ""
             cells += [f"{r['before_answer']}{detail}" if r["before_answer"] else "-", str(r["before_s"] or "-")]
@@ -259,6 +319,10 @@ def write(out: Path, rows: list[dict[str, object]], args: argparse.Namespace) ->
         fast_before = [r for r in yes if r["before_answer"] == "winning"
                        and float(r["before_s"]) <= float(r["storm_s"])]  # type: ignore[arg-type]
     bad = [f"{r['instance']}: {r['contradictions']}" for r in rows if r["contradictions"]]
+    won = [r for r in rows if r["pomsat_answer"] == "winning" and str(r.get("minimize_answer", "")) == "winning"]
+    same = [r for r in won if memory_of(str(r["pomsat_detail"])) is not None
+            and memory_of(str(r["pomsat_detail"])) <= (memory_of(str(r["minimize_detail"])) or 0)]
+    proven = [r for r in won if "minimal" in str(r["pomsat_detail"])]
     lines += ["", f"Storm says yes on {len(yes)} of {len(rows)} instances; pomsat's default path is winning "
               f"(verified) on {sum(r['pomsat_answer'] == 'winning' for r in yes)} of them and at least as fast "
               f"(median wall time) on {len(fast)} ({100 * len(fast) / max(1, len(yes)):.0f} %)"
@@ -266,6 +330,10 @@ def write(out: Path, rows: list[dict[str, object]], args: argparse.Namespace) ->
                  f"({100 * len(fast_before) / max(1, len(with_before)):.0f} %)." if args.before else "."),
               "Contradictions between Storm, pomsat's default path and the explicit algorithm: "
               + ("; ".join(bad) if bad else "none.")]
+    if won:
+        lines += [f"Winning instances with a --minimize answer: {len(won)}; the default's memory is at most "
+                  f"--minimize's on {len(same)} ({100 * len(same) / len(won):.0f} %), proven minimal by the "
+                  f"default on {len(proven)} ({100 * len(proven) / len(won):.0f} %)."]
     (out / "table.md").write_text("\n".join(lines) + "\n")
     try:
         import matplotlib  # noqa: PLC0415
