@@ -418,7 +418,7 @@ def degeneralize(pomdp):  # Pomdp -> Pomdp
     initial support with counter 0 are built; a model with one set is returned unchanged.
 
     >>> from pomsat.compiler.formats.native import from_dict
-    >>> m = from_dict({"states": ["a", "b"], "actions": ["go"], "initial": "a", "targets": ["a"],
+    >>> m = from_dict({"states": ["a", "b", "c"], "actions": ["go"], "initial": "a", "targets": ["c"],
     ...                "transitions": {"a": {"go": {"b": 1}}, "b": {"go": {"a": 1}}}})
     >>> from dataclasses import replace
     >>> from pomsat.compiler.model import Acceptance

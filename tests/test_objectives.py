@@ -321,3 +321,31 @@ def test_jani_model_reads_through_storm(tmp_path: Path) -> None:
     bad.write_text("{ not json")
     with pytest.raises(ModelError, match="Storm could not parse"):
         load_model(str(bad), targets=["label:x"])
+
+
+@pytest.mark.parametrize("kind", ["buchi", "cobuchi"])
+def test_exported_chain_checked_by_storm_ltl(kind: str, tmp_path: Path) -> None:
+    """The third check: Storm's own LTL model checking of the exported chain (P=? [GF "goal"] or
+    [FG "goal"]) is 1 exactly when the verifier accepts the strategy."""
+    from fractions import Fraction
+
+    from pomsat.compiler.strategy.chain import induced_chain, write_chain_drn
+
+    stormpy = pytest.importorskip("stormpy")
+    rng = random.Random(f"storm-{kind}")
+    seen = {True: 0, False: 0}
+    for i in range(12):
+        pomdp = degeneralize(random_objective_pomdp(rng, kind, max_states=4, sets=1 + (kind == "buchi" and i % 2)))
+        for j, st in enumerate(strategies(pomdp, StrategyClass("memoryless", deterministic=True))):
+            if j >= 4:
+                break
+            chain = induced_chain(pomdp, st)
+            drn = tmp_path / "chain.drn"
+            write_chain_drn(chain, drn)
+            model = stormpy.build_model_from_drn[stormpy.Rational](str(drn))
+            prop = stormpy.parse_properties(f'P=? [{chain.operator} "goal"]')[0]
+            value = Fraction(str(stormpy.model_checking(model, prop).get_value(model.initial_states[0])))
+            ok = verify(pomdp, st).ok
+            assert (value == 1) == ok, (i, j, value, pomdp, st)
+            seen[ok] += 1
+    assert seen[True] and seen[False], seen

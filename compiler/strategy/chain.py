@@ -21,6 +21,9 @@ States of the chain are the (state, memory) pairs reachable from the initial dis
   label only from a state that carries it, and ``P=? [F "goal"]`` must still be 0 then).
 
 Labels: ``init``; ``goal`` on target pairs; ``avoid`` on avoid pairs; ``undefined`` on the sink.
+With a Büchi or co-Büchi objective (``pomdp.acceptance``, one set) targets are none and ``goal``
+marks the pairs of the set (minus avoid pairs), and the property is ``P=? [GF "goal"]`` or
+``P=? [FG "goal"]`` (:attr:`Chain.operator`).
 """
 
 from __future__ import annotations
@@ -43,6 +46,8 @@ class Chain:
     rows: tuple[tuple[tuple[int, Prob], ...], ...]
     initial: int
     labels: dict[str, frozenset[int]]
+    #: the path operator of the property Storm checks on ``goal``: F (reachability), GF, FG
+    operator: str = "F"
 
     @property
     def num_states(self) -> int:
@@ -120,6 +125,9 @@ def induced_chain(pomdp: Pomdp, strategy: Strategy) -> Chain:
         for i, p in undefined_mass.items():
             _add(rows[i], sink, p)
     goal = frozenset(i for (s, _m), i in index.items() if s in pomdp.targets)
+    acc = pomdp.acceptance
+    if acc is not None:  # Büchi / co-Büchi: goal marks the (first) set; Storm checks GF or FG "goal"
+        goal = frozenset(i for (s, _m), i in index.items() if s in acc.sets[0] and s not in pomdp.avoid)
     if not goal:  # Storm knows a DRN label only from a state that carries it
         goal = frozenset((len(names),))
         names.append("(no target pair is reachable; this state is not either)")
@@ -130,7 +138,8 @@ def induced_chain(pomdp: Pomdp, strategy: Strategy) -> Chain:
         "avoid": frozenset(i for (s, _m), i in index.items() if s in pomdp.avoid),
         "undefined": frozenset((sink,)) if sink >= 0 else frozenset(),
     }
-    return Chain(tuple(names), tuple(tuple(sorted(r.items())) for r in rows), init, labels)
+    operator = "F" if acc is None else acc.label()
+    return Chain(tuple(names), tuple(tuple(sorted(r.items())) for r in rows), init, labels, operator)
 
 
 def _probability(p: Prob) -> str:
@@ -154,7 +163,7 @@ def _stream_chain(chain: Chain, out: IO[str], model_name: str) -> None:
     out.write("// Exported by pomsat: the Markov chain a strategy induces on a model\n")
     if model_name:
         out.write(f"// Model: {' '.join(model_name.split())}\n")
-    out.write('// Storm: P=? [F "goal"] is 1 exactly when the strategy wins almost surely\n')
+    out.write(f'// Storm: P=? [{chain.operator} "goal"] is 1 exactly when the strategy wins almost surely\n')
     out.write("@type: DTMC\n@parameters\n\n@reward_models\n\n")
     out.write(f"@nr_states\n{chain.num_states}\n@nr_choices\n{chain.num_states}\n@model\n")
     for i, row in enumerate(chain.rows):
