@@ -9,7 +9,11 @@ pomsat recorded beside what really happened (medians of ``--runs`` runs, default
 * orphan CPU: four reparented orphans burning 1 s of CPU time each: recorded vs real CPU time;
 * pomsat killed: ``pomsat run`` SIGKILLed while its solver runs: seconds until the solver tree died;
 * output: pomsat's peak RSS while the solver prints 500 MB (``ru_maxrss`` of pomsat and what it
-  waited for).
+  waited for);
+* issue 20's attacks (``ISSUE20``): a solver that SIGKILLs or SIGSTOPs its supervisor (``pomsat
+  run``, ``pomsat bench``, SIGTERM to pomsat meanwhile), a supervisor SIGKILLed from outside,
+  3 GB held in a memfd, copy-on-write children, a fast writer, a 1 GB proof, two ``pomsat task``
+  of one task at once, a bench with unreadable record files. ``--cases a,b`` runs some of them.
 
 It uses whatever ``pomsat`` the interpreter imports, so the same script measures two checkouts:
 ``python benchmarks/containment_figures.py [--runs N]``. Results go to stdout (and
@@ -279,8 +283,9 @@ def big_proof(work: Path, cnf: Path) -> dict[str, object]:
     return {"proof_on_disk_mb": round(size, 1), "says": f"{result.status} {result.message[:60]}"}
 
 
-def _hold_suite(work: Path, name: str, marker: str, tasks: int = 1) -> tuple[Path, Path]:
-    registry = _registry(work, "kissat", "hang.py", "--marker", marker, "--children", "0",
+def _hold_suite(work: Path, name: str, marker: str, tasks: int = 1,
+                script: tuple[str, ...] = ("hang.py", "--children", "0")) -> tuple[Path, Path]:
+    registry = _registry(work, "kissat", script[0], "--marker", marker, *script[1:],
                          version_args=["-c", "print('fake 1.0')"])
     repo = Path(__file__).resolve().parent.parent
     suite = {"name": name, "limits": {"time_s": 2, "mem_mb": 1024}, "repetitions": tasks,
@@ -289,6 +294,24 @@ def _hold_suite(work: Path, name: str, marker: str, tasks: int = 1) -> tuple[Pat
     path = work / f"{name}.json"
     path.write_text(json.dumps(suite))
     return path, registry
+
+
+def bench_solver_kills_supervisor(work: Path, cnf: Path) -> dict[str, object]:
+    """``pomsat bench`` of 2 tasks whose solver SIGKILLs its supervisor (one burner child each):
+    the records' statuses, seconds, and the fake's processes alive 1 s after the bench ended."""
+    marker = f"fig-{uuid.uuid4().hex[:10]}"
+    name = f"hit{uuid.uuid4().hex[:6]}"
+    suite, registry = _hold_suite(work, name, marker, tasks=2, script=("hit_parent.py", "--signal", "KILL"))
+    results = work / f"res-{marker}"
+    start = time.monotonic()
+    done = subprocess.run([PY, "-m", "pomsat", "bench", str(suite), "--jobs", "1", "--results", str(results), "-q"],
+                          env={**os.environ, "POMSAT_SOLVERS": str(registry)}, capture_output=True, text=True,
+                          timeout=300)
+    wall = round(time.monotonic() - start, 2)
+    time.sleep(1)
+    records = [json.loads(p.read_text()) for p in sorted((results / name / "records").glob("*.json"))]
+    return {"exit": done.returncode, "statuses": [r.get("status") for r in records], "bench_s": wall,
+            "reason": (records[0].get("reason") or "")[:70] if records else "", "alive_after_1s": _count_alive(marker)}
 
 
 def two_tasks_at_once(work: Path, cnf: Path) -> dict[str, object]:
@@ -336,7 +359,7 @@ def bad_record(work: Path, cnf: Path) -> dict[str, object]:
             "last_stderr": (err.strip().splitlines() or [""])[-1][:70]}
 
 
-ISSUE20 = (solver_kills_supervisor, solver_stops_supervisor, sigterm_with_stopped_supervisor,
+ISSUE20 = (solver_kills_supervisor, bench_solver_kills_supervisor, solver_stops_supervisor, sigterm_with_stopped_supervisor,
            supervisor_killed_from_outside, memfd_memory, cow_memory, fast_output, big_proof,
            two_tasks_at_once, bad_record)
 

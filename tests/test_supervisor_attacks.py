@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -297,3 +298,12 @@ def test_an_old_proof_file_is_not_the_runs(tmp_path: Path, cnf: Path) -> None:
     result = run_solver(load_registry(reg).get("prf"), cnf, Limits(wall_s=60, max_proof_mb=32), tmp_path / "w",
                         proof=proof)
     assert result.status == "UNSAT", result
+
+
+def test_a_c_program_past_the_file_cap_dies_of_sigxfsz_and_is_an_output_limit(tmp_path: Path) -> None:
+    """``yes`` (C, default dispositions: the supervisor's ignored SIGXFSZ is not passed on)."""
+    if shutil.which("yes") is None:
+        pytest.skip("no yes(1)")
+    out = execute(["yes"], Limits(wall_s=30, max_output_mb=1), tmp_path)
+    assert out.signal == signal.SIGXFSZ and out.limit == "output", out
+    assert (tmp_path / "run.out").stat().st_size == 2**20 + 1

@@ -356,6 +356,21 @@ def _open_output(path: str) -> int:
     return os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644)
 
 
+def _ignored_signals() -> tuple[int, ...]:
+    """The signals this process ignores (which an exec would pass on to the solver ignored)."""
+    found = []
+    for sig in range(1, signal.NSIG):
+        try:
+            if signal.getsignal(sig) is signal.SIG_IGN:
+                found.append(sig)
+        except ValueError:
+            continue
+    return tuple(found)
+
+
+_IGNORED = _ignored_signals()
+
+
 def _child_setup(spec: dict[str, Any], out: int, err: int, null: int, supervisor: int, report: int) -> None:
     """In the forked child, before ``exec``: the death signal, a new session, limits, the files.
 
@@ -365,12 +380,10 @@ def _child_setup(spec: dict[str, Any], out: int, err: int, null: int, supervisor
     writing the errno to ``report``.
     """
     try:
-        for sig in range(1, signal.NSIG):  # the solver starts with default dispositions and no mask
-            if sig not in (signal.SIGKILL, signal.SIGSTOP):
-                try:
-                    signal.signal(sig, signal.SIG_DFL)
-                except (OSError, ValueError):
-                    pass
+        # the solver starts with default dispositions and no mask: handlers are reset by exec,
+        # but ignored signals stay ignored (Python ignores SIGPIPE and SIGXFSZ)
+        for sig in _IGNORED:
+            signal.signal(sig, signal.SIG_DFL)
         signal.pthread_sigmask(signal.SIG_SETMASK, ())
         prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
         if os.getppid() != supervisor:  # the supervisor died before the request took effect
