@@ -116,7 +116,8 @@ def compile_to_file(
     enc.emit(counter)
     info = enc.info()
     comments = [
-        f"pomsat {__version__}: almost-sure reachability with a small strategy",
+        f"pomsat {__version__}: almost-sure reachability with a small strategy" if pomdp.acceptance is None else
+        f"pomsat {__version__}: almost-sure {pomdp.acceptance.label()} ({pomdp.acceptance.kind}) with a small strategy",
         f"model {token(pomdp.name)} fingerprint {pomdp.fingerprint()} states {pomdp.num_states} "
         f"actions {pomdp.num_actions} observations {pomdp.num_obs}",
         f"class {cls.label()} ({', '.join(f'{k_}={v}' for k_, v in cls.as_dict().items())})",

@@ -82,8 +82,10 @@ def load_model(source: str, targets: Sequence[str] = (), avoid: Sequence[str] = 
             raise UsageError("--objective and --prop cannot be given together (give the property to --objective)")
         with paused_gc():
             return degeneralize(_load_model(str(source), [spec(objective)], avoid, constants, None))
-    with paused_gc():
-        return _load_model(str(source), targets, avoid, constants, prop)
+    with paused_gc():  # a target spec objective:FORMULA (a suite's) may be generalized Büchi too
+        from pomsat.compiler.objective import degeneralize
+
+        return degeneralize(_load_model(str(source), targets, avoid, constants, prop))
 
 
 def _load_model(source: str, targets: Sequence[str], avoid: Sequence[str], constants: str | None,

@@ -349,3 +349,18 @@ def test_exported_chain_checked_by_storm_ltl(kind: str, tmp_path: Path) -> None:
             assert (value == 1) == ok, (i, j, value, pomdp, st)
             seen[ok] += 1
     assert seen[True] and seen[False], seen
+
+
+def test_instances_of_objectives(tmp_path: Path) -> None:
+    """suites/instances-objectives.yaml: Büchi, generalized Büchi, co-Büchi and safety questions as
+    DIMACS instances, each solved, checked and its header naming the objective."""
+    import csv
+    import lzma
+
+    root = Path(__file__).resolve().parent.parent
+    rc, out, err = _cli("instances", str(root / "suites" / "instances-objectives.yaml"), "-o", str(tmp_path / "fam"))
+    assert rc == 0, err
+    rows = list(csv.DictReader(open(tmp_path / "fam" / "instances.csv")))
+    assert len(rows) == 8 and {r["expected"] for r in rows} == {"SAT"}, rows
+    with lzma.open(tmp_path / "fam" / "corridor-fg__ml-rank.cnf.xz", "rt") as f:
+        assert "almost-sure FG (cobuchi)" in f.readline()
