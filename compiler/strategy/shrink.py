@@ -12,7 +12,7 @@ from __future__ import annotations
 import time
 
 from pomsat.compiler.model import Pomdp
-from pomsat.compiler.strategy.classes import Strategy
+from pomsat.compiler.strategy.classes import Strategy, StrategyClass
 from pomsat.compiler.strategy.verify import verify
 
 
@@ -173,3 +173,39 @@ def merge_equivalent_memory(strategy: Strategy) -> Strategy:
     if n == 1:
         update = {}
     return Strategy(type(cls)(cls.kind, n, cls.controller, cls.deterministic), actions, update, 0)
+
+
+def memoryless_projections(strategy: Strategy) -> list[Strategy]:
+    """Memoryless strategies read off a finite-state controller, for the verifier to try.
+
+    A belief-support witness often remembers more than the model needs: where a memoryless
+    strategy wins, playing at each observation what every memory state agrees on (the
+    intersection of their action sets), or else what the first memory state defining it plays,
+    frequently is one. Candidates, cheapest to check first; none is known to win (the caller keeps
+    one only if :func:`compiler.strategy.verify.verify` accepts it). Empty for a memoryless
+    strategy or a paper controller.
+
+    >>> from pomsat.compiler.strategy.classes import StrategyClass
+    >>> s = Strategy(StrategyClass("fsc", 2), {(0, 0): frozenset({0, 1}), (1, 0): frozenset({1}), (1, 1): frozenset({0})},
+    ...              {(0, 0, 1): frozenset({1})})
+    >>> [sorted((z, sorted(a)) for (_, z), a in c.actions.items()) for c in memoryless_projections(s)]
+    [[(0, [1]), (1, [0])], [(0, [0, 1]), (1, [0])]]
+    """
+    if strategy.memory == 1 or strategy.cls.paper_controller:
+        return []
+    by_obs: dict[int, list[frozenset[int]]] = {}
+    for (m, z), acts in sorted(strategy.actions.items()):
+        if acts:
+            by_obs.setdefault(z, []).append(acts)
+    meet: dict[tuple[int, int], frozenset[int]] = {}
+    for z, sets in by_obs.items():
+        common = frozenset.intersection(*sets)
+        meet[(0, z)] = common or sets[0]
+    first = {(0, z): sets[0] for z, sets in by_obs.items()}
+    out = []
+    for actions in (meet, first):
+        cls = StrategyClass("memoryless", 1, "obs", all(len(a) == 1 for a in actions.values()))
+        candidate = Strategy(cls, actions)
+        if all(candidate.actions != c.actions for c in out):
+            out.append(candidate)
+    return out

@@ -54,7 +54,7 @@ from pomsat.compiler.model import Pomdp
 from pomsat.compiler.quotient import QuotientResult, QuotientStopped, memoryless_quotient
 from pomsat.compiler.result import (ANSWER_UNKNOWN, ERROR, EXPLICIT, NO_STRATEGY, PREPROCESS, TIMEOUT, TRIVIAL, WINNING,
                                     explicit_answer)
-from pomsat.compiler.strategy.shrink import drop_unused_memory, merge_equivalent_memory
+from pomsat.compiler.strategy.shrink import drop_unused_memory, memoryless_projections, merge_equivalent_memory
 from pomsat.compiler.strategy.classes import Strategy, StrategyClass
 from pomsat.compiler.strategy.verify import verify
 from pomsat.runners.process import forked
@@ -77,6 +77,8 @@ NARROW_SHARE = 0.1
 SAT_DELAY_S = 0.0
 #: the memoryless abstraction refinement may take this share of the budget
 QUOTIENT_SHARE = 0.0
+#: the explicit result's witness_note when its witness was replaced by a memoryless projection
+PROJECTED = "memoryless projection of the witness"
 #: SAT sizes tried at once (one per core)
 _JOBS = 2
 #: shares of what is left of the current phase given to one size: memoryless, doubling, narrowing
@@ -88,8 +90,9 @@ _TRAPS_PART = 0.8
 _RETRY_FACTOR = 2.0
 #: no attempt is started with less than this many seconds left
 _MIN_SLICE_S = 0.5
-#: how long the answer waits for cancelled attempts to finish stopping, seconds
-_JOIN_GRACE_S = 1.0
+#: how long the answer waits for cancelled attempts to finish stopping, seconds (an in-process traps
+#: search stops at its next poll, an import or a compile block later; the answer need not wait)
+_JOIN_GRACE_S = 0.25
 
 
 def auto_class(memory: int) -> StrategyClass:
@@ -588,6 +591,11 @@ def _explicit_until(pomdp: Pomdp, deadline: float,
         return None
     t0 = time.perf_counter()
     ok = result.strategy is not None and verify(pomdp, result.strategy).ok
+    if ok and result.strategy is not None:  # the witness read as memoryless, where that wins (checked)
+        for candidate in memoryless_projections(result.strategy):
+            if verify(pomdp, candidate).ok:
+                result = dataclasses.replace(result, strategy=candidate, witness_note=PROJECTED)
+                break
     return result, ok, time.perf_counter() - t0
 
 
@@ -672,6 +680,7 @@ def _finish(pomdp: Pomdp, st: _State, solver_name: str, certify: bool) -> SolveR
                           solver={"name": "explicit", "version": __version__}, answer=WINNING, complete=True,
                           verified=True, strategy=ex.strategy, status=EXPLICIT,
                           reason=f"the belief-support algorithm's witness ({ex.witness_supports} supports)"
+                                 + (", read as a memoryless strategy (verified)" if ex.witness_note == PROJECTED else "")
                                  + ("; no smaller strategy found by SAT"
                                     if any(a.get("encoding") != "explicit" for a in st.attempts) else ""))
         out.memory_minimal = st.lo >= ex.strategy.memory

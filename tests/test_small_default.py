@@ -1,0 +1,115 @@
+"""Issue 24: the default answer path hands back small strategies, and the new shortcuts are sound.
+
+* the memoryless abstraction refinement (:mod:`pomsat.compiler.quotient`) says "no memoryless
+  strategy" only where the brute-force oracle finds none, and its strategies pass the verifier;
+* the narrowing window has a floor (not twice the witness's milliseconds);
+* the witness's memoryless projections are kept only when the verifier accepts them, never larger;
+* the default path's answers never contradict the oracle (memory found, memory proven minimal);
+* the reason of an answer not proven minimal says which sizes are open and what closed them.
+"""
+
+from __future__ import annotations
+
+import random
+
+import pytest
+
+from pomsat.compiler.explicit import explicit
+from pomsat.compiler.quotient import QuotientStopped, memoryless_quotient
+from pomsat.compiler.result import NO_STRATEGY, WINNING
+from pomsat.compiler.strategy.classes import StrategyClass
+from pomsat.compiler.strategy.shrink import memoryless_projections
+from pomsat.compiler.strategy.verify import verify
+from pomsat.runners.solve.auto import (AUTO_BUDGET_S, NARROW_FLOOR_S, NARROW_SHARE, _Schedule, auto_class,
+                                       narrow_window, solve_auto)
+from pomsat.runners.solve.search import SolveRequest
+from pomsat.runners.solvers.registry import load_registry
+from oracle import exists_winning, memory_needed, paper_m1, paper_m2, paper_m3, random_pomdp
+
+MEMORYLESS = StrategyClass("memoryless")
+
+
+@pytest.mark.parametrize("seed", range(0, 600, 3))
+def test_the_quotient_refutes_only_where_the_oracle_finds_no_memoryless_strategy(seed: int) -> None:
+    rng = random.Random(seed)
+    p = random_pomdp(rng, max_states=int(rng.choice([4, 6, 7])), max_actions=3, max_obs=3)
+    r = memoryless_quotient(p)
+    oracle = exists_winning(p, MEMORYLESS)
+    assert r.winning == (oracle is not None), (seed, r)
+    if r.winning:
+        assert r.strategy is not None and r.strategy.memory == 1
+        assert verify(p, r.strategy).ok
+    else:
+        assert r.refuted >= 1 and r.strategy is None
+
+
+def test_the_quotient_on_hand_made_models() -> None:
+    assert not memoryless_quotient(memory_needed()).winning  # memory 2 is needed
+    for p in (paper_m1(), paper_m3()):
+        r = memoryless_quotient(p)
+        assert r.winning == (exists_winning(p, MEMORYLESS) is not None)
+        if r.winning:
+            assert verify(p, r.strategy).ok
+    assert memoryless_quotient(paper_m2()).winning == (exists_winning(paper_m2(), MEMORYLESS) is not None)
+
+
+def test_the_quotient_stops_when_asked() -> None:
+    with pytest.raises(QuotientStopped):
+        memoryless_quotient(memory_needed(), stop=lambda: True)
+    with pytest.raises(QuotientStopped):
+        memoryless_quotient(memory_needed(), max_families=0)
+
+
+def test_the_narrowing_window_has_a_floor() -> None:
+    """The witness comes in milliseconds; twice that closed the window before any SAT size ran."""
+    assert narrow_window(0.01) == pytest.approx(max(NARROW_FLOOR_S, NARROW_SHARE * AUTO_BUDGET_S))
+    assert narrow_window(0.01, budget=5) == pytest.approx(NARROW_FLOOR_S)
+    assert narrow_window(40.0, budget=120) == pytest.approx(80.0)  # a slow first answer: twice that
+    assert narrow_window(0.01, minimize=True) == float("inf")
+    assert narrow_window(0.01, minimize=3.0) == pytest.approx(3.0)
+
+
+@pytest.mark.parametrize("seed", range(0, 240, 2))
+def test_memoryless_projections_are_kept_only_when_verified(seed: int) -> None:
+    p = random_pomdp(random.Random(seed), min_states=4, max_states=8, max_actions=3, max_obs=3)
+    r = explicit(p)
+    if not r.winning or r.strategy is None:
+        return
+    for c in memoryless_projections(r.strategy):
+        assert c.memory == 1 <= r.strategy.memory
+        ok = verify(p, c).ok
+        if ok:  # a verified projection is a memoryless winner: the oracle must agree
+            assert exists_winning(p, MEMORYLESS) is not None
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_the_default_never_contradicts_the_oracle(seed: int) -> None:
+    """Winning: verified, a strategy of that memory exists; proven minimal: none with one less;
+    no-strategy: the belief-support algorithm says losing."""
+    rng = random.Random(1000 + seed)
+    p = random_pomdp(rng, min_states=3, max_states=6, max_actions=2, max_obs=2)
+    r = solve_auto(p, SolveRequest(time_limit=30))
+    if r.answer == WINNING:
+        assert r.verified and r.strategy is not None and verify(p, r.strategy).ok
+        mu = r.strategy.memory
+        if r.memory_minimal and mu > 1:
+            assert exists_winning(p, auto_class(mu - 1)) is None
+        if mu == 1 or r.memory_minimal:
+            assert exists_winning(p, auto_class(mu)) is not None
+    elif r.answer == NO_STRATEGY:
+        assert not explicit(p).winning
+    if r.answer == WINNING and exists_winning(p, MEMORYLESS) is not None:
+        assert r.strategy.memory == 1 and r.memory_minimal, (seed, r.reason)
+
+
+def test_the_reason_says_what_closed_the_narrowing() -> None:
+    p = memory_needed()
+    sched = _Schedule(p, SolveRequest(time_limit=10), load_registry(None), lambda _m: None, 32, 0.0, 10.0, False)
+    sched.st.lo = 2
+    sched.st.launched = {2, 3}
+    text = sched._open_sizes(6, "narrowing budget", 2.0)
+    assert "memory 2-5 not proven insufficient" in text
+    assert "narrowing window (2.0 s after the first answer) closed" in text
+    assert "tried without a proof: 2, 3" in text and "never started: 4, 5" in text
+    assert "--minimize" in text
+    assert "time limit ran out" in sched._open_sizes(3, "time limit", None)
