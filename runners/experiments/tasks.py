@@ -9,7 +9,9 @@ PREPROCESS / TRIVIAL when no solver was needed, or EXPLICIT when the belief-supp
 finished; ``verdict`` compares the answer with the suite's ``expected``: right, wrong,
 unverified (nothing expected) or unknown (no answer). A task that cannot even load its model gets
 status ERROR and the message; the suite goes on. Loading runs under the task's memory limit
-(:func:`pomsat.runners.process.inprocess.memory_ceiling`): a model that needs more is a MEMOUT record.
+(:func:`pomsat.runners.process.inprocess.memory_ceiling`): a model that needs more is a MEMOUT record;
+and under its time limit (:func:`pomsat.runners.process.inprocess.wall_deadline`): one that takes
+longer is a TIMEOUT record.
 """
 
 from __future__ import annotations
@@ -29,8 +31,8 @@ from pomsat.compiler.errors import PomsatError
 from pomsat.compiler.load import load_model
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.result import (ANSWER_UNKNOWN, CRASH, DECIDED, ERROR, EXPLICIT, MEMOUT, UNKNOWN, VERDICT_UNKNOWN,
-                                    status_for_limit, verdict)
-from pomsat.runners.process.inprocess import memory_ceiling
+                                    TIMEOUT, status_for_limit, verdict)
+from pomsat.runners.process.inprocess import DeadlinePassed, memory_ceiling, wall_deadline
 from pomsat.runners.experiments.records import (RECORD_SCHEMA, RecordExists, load_records, read_record, record_path,
                              write_record)
 from pomsat.runners.process.child import call_in_child
@@ -84,8 +86,12 @@ def run_task(task: Task, workdir: Path | None = None) -> dict[str, Any]:
     t0 = time.perf_counter()
     cpu0 = time.process_time()  # this process's own CPU in the task (pomsat_cpu_s)
     try:
-        with memory_ceiling(task.limits.mem_mb):  # loading runs in pomsat: the task's limit holds too
+        # loading runs in pomsat: the task's memory and time limits hold for it too
+        with memory_ceiling(task.limits.mem_mb), wall_deadline(task.limits.time_s):
             pomdp = load_model(task.instance, targets=task.targets, avoid=task.avoid)
+    except DeadlinePassed:
+        return _finish(record, t0, cpu0, status=TIMEOUT,
+                       reason=f"loading the model took more than the time limit of {task.limits.time_s:g} s")
     except (PomsatError, OSError) as exc:
         return _finish(record, t0, cpu0, status=ERROR, reason=f"cannot load the model: {exc}")
     except MemoryError:

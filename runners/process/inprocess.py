@@ -6,12 +6,15 @@ pathological file must not take the host's memory with it. :func:`memory_ceiling
 process's soft address-space limit (``RLIMIT_AS``) to what is mapped now plus the task's memory
 limit for the duration of a block, so an allocation beyond it raises ``MemoryError`` there, and
 restores the limit afterwards. Virtual size slightly overstates what is resident, so the ceiling
-errs on the strict side.
+errs on the strict side. :func:`wall_deadline` does the same for time: the task's time limit
+bounds its loading too (a 400,000-state model took 30 s to load under a 3 s limit).
 """
 
 from __future__ import annotations
 
 import resource
+import signal
+import threading
 from contextlib import contextmanager
 from typing import Iterator
 
@@ -52,3 +55,44 @@ def memory_ceiling(mem_mb: float | None) -> Iterator[None]:
         yield
     finally:
         resource.setrlimit(resource.RLIMIT_AS, (soft, hard))
+
+
+class DeadlinePassed(BaseException):
+    """The block of :func:`wall_deadline` ran past its deadline.
+
+    A BaseException, like KeyboardInterrupt, so that no ``except Exception`` in the interrupted
+    code turns it into an ordinary error."""
+
+
+@contextmanager
+def wall_deadline(seconds: float | None) -> Iterator[None]:
+    """Within the block, :class:`DeadlinePassed` is raised once ``seconds`` of wall-clock time
+    have passed (a real-time timer, ``SIGALRM``; None: no deadline).
+
+    In the main thread only, and only when no real-time timer is armed already (a bench worker's
+    stop grace uses one): elsewhere the block runs without a deadline. Python code is interrupted
+    at once; a long call into C (a numpy sort) finishes first.
+
+    >>> with wall_deadline(0.05):
+    ...     try:
+    ...         while True:
+    ...             pass
+    ...     except DeadlinePassed:
+    ...         print("stopped")
+    stopped
+    """
+    if (seconds is None or threading.current_thread() is not threading.main_thread()
+            or signal.getitimer(signal.ITIMER_REAL)[0] > 0):
+        yield
+        return
+
+    def expired(signum: int, frame: object) -> None:
+        raise DeadlinePassed(f"past the deadline of {seconds:g} s")
+
+    previous = signal.signal(signal.SIGALRM, expired)
+    try:
+        signal.setitimer(signal.ITIMER_REAL, max(float(seconds), 0.001))
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
