@@ -1,24 +1,27 @@
 """``pomsat solve --strategy auto`` (the default without class options): a verified winning
-strategy as fast as the fastest route gives one, then a little narrowing of its size, bounded by
-what the answer cost; "no-strategy" only when no strategy of any kind exists.
+strategy as fast as the fastest route gives one, then a bounded narrowing of its size (at least
+:data:`NARROW_FLOOR_S`, a share of the budget); "no-strategy" only when no strategy of any kind exists.
 
 The schedule (docs/semantics.md, "The default answer path"), under one wall-clock budget
 (``--time-limit``, default :data:`AUTO_BUDGET_S`, counted from the command's start):
 
-1. the belief-support algorithm (:mod:`pomsat.compiler.explicit`) starts at once, in a thread:
-   "losing" is the answer ``no-strategy`` (no strategy of any kind, complete); "winning" gives a
-   verified witness controller — usually within milliseconds — and an upper bound on the memory
-   worth searching;
-   beside it, in a second forked child, the memoryless abstraction refinement
-   (:mod:`pomsat.compiler.quotient`) decides memoryless without SAT (often in a second where the
-   complete encodings take minutes to refute it), for at most :data:`QUOTIENT_SHARE` of the budget;
+1. the belief-support algorithm (:mod:`pomsat.compiler.explicit`) starts at once, in a forked
+   child: "losing" is the answer ``no-strategy`` (no strategy of any kind, complete); "winning"
+   gives a verified witness controller — usually within milliseconds — and an upper bound on the
+   memory worth searching; the witness read as memoryless
+   (:func:`~pomsat.compiler.strategy.shrink.memoryless_projections`) replaces it where the
+   verifier accepts that. The memoryless abstraction refinement (:mod:`pomsat.compiler.quotient`)
+   can run beside it in a second child for :data:`QUOTIENT_SHARE` of the budget (0: off, as the
+   traps engine refuted memoryless faster on every gridworld measured);
 2. the SAT route runs from the start (after :data:`SAT_DELAY_S`), one memory size at a time while
    a forked child still computes, two at once afterwards (one per core): memoryless, then doubling
-   μ = 2, 4, 8, … below the witness,
-   then the sizes in between; a SAT size is tried with the layered encoding and deepening k first
-   (SAT often comes at a small k), then with the complete ``rank`` encoding (its UNSAT is a proof,
-   and proves every smaller size insufficient too); once the time limit stops a size's compile,
-   no larger size is started (its slice, a share of what is left, could only be smaller);
+   μ = 2, 4, 8, … below the witness, then the sizes in between; each size gets the traps engine
+   (:mod:`pomsat.runners.solve.traps`, in this process, complete) for :data:`_TRAPS_PART` of its
+   slice, then the layered encoding with deepening k (SAT often comes at a small k), then the
+   complete ``rank`` encoding (its UNSAT is a proof, and proves every smaller size insufficient
+   too); once the time limit stops a size's compile, no larger size is started (its slice, a
+   share of what is left, could only be smaller); a size that ran out of its slice runs again
+   when :data:`_RETRY_FACTOR` times that slice is left;
 3. the first verified answer fixes ``first_answer_s``; from then on the narrowing (smaller sizes,
    between the largest μ proven insufficient and the smallest found) may take the largest of
    :data:`NARROW_FACTOR` times ``first_answer_s``, :data:`NARROW_FLOOR_S` and
@@ -26,8 +29,8 @@ The schedule (docs/semantics.md, "The default answer path"), under one wall-cloc
    (``minimize``: ``True`` for the whole budget, a number of seconds for that much);
 4. when that window, the budget, or the question is over (proven minimal, or nothing left to try),
    every attempt still running is cancelled: a compile stops at its next clause block, a solver's
-   whole process tree is killed (the race's cancel token), the belief-support algorithm stops at
-   its next poll; each is recorded (``"cancelled": true`` in ``attempts``, listed in
+   whole process tree is killed (the race's cancel token), a traps search stops at its next poll,
+   the belief-support child is killed; each is recorded (``"cancelled": true`` in ``attempts``, listed in
    ``schedule.cancelled``).
 
 A found strategy is reduced to the memory states its play reaches, memory states that behave
