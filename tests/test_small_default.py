@@ -113,3 +113,30 @@ def test_the_reason_says_what_closed_the_narrowing() -> None:
     assert "tried without a proof: 2, 3" in text and "never started: 4, 5" in text
     assert "--minimize" in text
     assert "time limit ran out" in sched._open_sizes(3, "time limit", None)
+
+
+@pytest.mark.parametrize("seed", range(0, 300, 3))
+def test_folding_the_witness_keeps_it_winning_and_never_larger(seed: int) -> None:
+    from pomsat.compiler.strategy.shrink import merge_memory_greedy  # noqa: PLC0415
+
+    rng = random.Random(seed)
+    p = random_pomdp(rng, min_states=4, max_states=8, max_actions=3, max_obs=3)
+    r = explicit(p)
+    if not r.winning or r.strategy is None:
+        return
+    folded = merge_memory_greedy(p, r.strategy, budget_s=5.0)
+    assert folded.memory <= r.strategy.memory
+    assert verify(p, folded).ok
+    if folded.memory < r.strategy.memory:  # a strategy of that memory exists: the oracle agrees
+        assert exists_winning(p, auto_class(folded.memory)) is not None
+
+
+def test_the_default_reports_a_folded_witness_verified() -> None:
+    """The witness of obstacle:6 (10 memory states) folds to 6, its proven minimum (issue 24)."""
+    from pomsat.compiler.families import generate_spec  # noqa: PLC0415
+    from pomsat.compiler.strategy.shrink import merge_memory_greedy  # noqa: PLC0415
+
+    p = generate_spec("obstacle", "6")
+    r = explicit(p)
+    folded = merge_memory_greedy(p, r.strategy, budget_s=30.0)
+    assert folded.memory < r.strategy.memory and verify(p, folded).ok

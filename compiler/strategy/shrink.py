@@ -209,3 +209,57 @@ def memoryless_projections(strategy: Strategy) -> list[Strategy]:
         if all(candidate.actions != c.actions for c in out):
             out.append(candidate)
     return out
+
+
+def _merged(strategy: Strategy, i: int, j: int) -> Strategy:
+    """Memory state ``j`` folded into ``i``: every update into j goes to i; where i has no action
+    set (or update) of its own at a key, it takes j's."""
+    def ren(m: int) -> int:
+        return i if m == j else m
+    actions = {key: acts for key, acts in strategy.actions.items() if key[0] != j}
+    for (m, z), acts in strategy.actions.items():
+        if m == j:
+            actions.setdefault((i, z), acts)
+    update = {key: frozenset(ren(x) for x in nxt) for key, nxt in strategy.update.items() if key[0] != j}
+    for (m, z2, a), nxt in strategy.update.items():
+        if m == j:
+            update.setdefault((i, z2, a), frozenset(ren(x) for x in nxt))
+    return Strategy(strategy.cls, actions, update, ren(strategy.initial_memory))
+
+
+def merge_memory_greedy(pomdp: Pomdp, strategy: Strategy, budget_s: float) -> Strategy:
+    """Fold memory states into earlier ones, one pair at a time, keeping a fold only when the
+    verifier accepts the result (minimisation of the controller as an incompletely specified
+    Mealy machine, greedily; where two states disagree at a key, the earlier one's choice stays).
+
+    The belief-support witness keeps one memory state per support class; many of them can share
+    one (Storm's obstacle:6: 10 -> 6, its proven minimum, in 21 verifier calls). At most
+    ``budget_s`` CPU seconds of this process (no fold is started after that), so the result may
+    depend on the machine's speed; it is winning either way (every kept step is verified).
+
+    >>> from pomsat.compiler.model import PomdpBuilder
+    >>> b = PomdpBuilder(name="coin")
+    >>> b.add_transition("s0", "flip", "s0", "1/2"); b.add_transition("s0", "flip", "G", "1/2")
+    >>> b.set_initial({"s0": 1}); b.add_target("G")
+    >>> p = b.build()
+    >>> s = Strategy(StrategyClass("fsc", 2), {(0, 0): frozenset({0}), (1, 0): frozenset({0})},
+    ...              {(0, 0, 0): frozenset({1}), (1, 0, 0): frozenset({0}), (0, 1, 0): frozenset({1}), (1, 1, 0): frozenset({0})})
+    >>> merge_memory_greedy(p, s, 1.0).memory
+    1
+    """
+    stop = time.process_time() + budget_s
+    cur = strategy
+    changed = True
+    while changed and cur.memory > 1 and not cur.cls.paper_controller:
+        changed = False
+        for j in range(cur.memory - 1, 0, -1):
+            for i in range(j):
+                if time.process_time() >= stop:
+                    return cur
+                cand = merge_equivalent_memory(drop_unused_memory(pomdp, _merged(cur, i, j)))
+                if cand.memory < cur.memory and verify(pomdp, cand).ok:
+                    cur, changed = cand, True
+                    break
+            if changed:
+                break
+    return cur

@@ -57,7 +57,8 @@ from pomsat.compiler.model import Pomdp
 from pomsat.compiler.quotient import QuotientResult, QuotientStopped, memoryless_quotient
 from pomsat.compiler.result import (ANSWER_UNKNOWN, ERROR, EXPLICIT, NO_STRATEGY, PREPROCESS, TIMEOUT, TRIVIAL, WINNING,
                                     explicit_answer)
-from pomsat.compiler.strategy.shrink import drop_unused_memory, memoryless_projections, merge_equivalent_memory
+from pomsat.compiler.strategy.shrink import (drop_unused_memory, memoryless_projections, merge_equivalent_memory,
+                                             merge_memory_greedy)
 from pomsat.compiler.strategy.classes import Strategy, StrategyClass
 from pomsat.compiler.strategy.verify import verify
 from pomsat.runners.process import forked
@@ -82,6 +83,11 @@ SAT_DELAY_S = 0.0
 QUOTIENT_SHARE = 0.0
 #: the explicit result's witness_note when its witness was replaced by a memoryless projection
 PROJECTED = "memoryless projection of the witness"
+#: ... and its prefix when memory states of the witness were folded together (each fold verified)
+MERGED = "memory states folded"
+#: CPU seconds the witness's folding may take: this many times the belief-support algorithm's, at
+#: least MERGE_MIN_S and at most MERGE_MAX_S (it delays the first answer by that much at most)
+MERGE_FACTOR, MERGE_MIN_S, MERGE_MAX_S = 2.0, 0.3, 2.0
 #: SAT sizes tried at once (one per core)
 _JOBS = 2
 #: shares of what is left of the current phase given to one size: memoryless, doubling, narrowing
@@ -588,10 +594,12 @@ def _explicit_until(pomdp: Pomdp, deadline: float,
                     halted: Callable[[], bool] = lambda: False) -> tuple[ExplicitResult, bool, float] | None:
     """The belief-support algorithm and its witness's verdict (ok, verify seconds); None when
     stopped at ``deadline`` (a ``time.monotonic()``) or by ``halted``."""
+    t_start = time.process_time()
     try:
         result = explicit(pomdp, stop=lambda: halted() or time.monotonic() > deadline)
     except ExplicitStopped:
         return None
+    spent = time.process_time() - t_start
     t0 = time.perf_counter()
     ok = result.strategy is not None and verify(pomdp, result.strategy).ok
     if ok and result.strategy is not None:  # the witness read as memoryless, where that wins (checked)
@@ -599,6 +607,12 @@ def _explicit_until(pomdp: Pomdp, deadline: float,
             if verify(pomdp, candidate).ok:
                 result = dataclasses.replace(result, strategy=candidate, witness_note=PROJECTED)
                 break
+    if ok and result.strategy is not None and result.strategy.memory > 1:  # fold memory states (each fold verified)
+        before = result.strategy.memory
+        budget = min(MERGE_MAX_S, max(MERGE_MIN_S, MERGE_FACTOR * spent), max(0.0, deadline - time.monotonic()))
+        merged = merge_memory_greedy(pomdp, result.strategy, budget)
+        if merged.memory < before and verify(pomdp, merged).ok:
+            result = dataclasses.replace(result, strategy=merged, witness_note=f"{MERGED} {before} -> {merged.memory}")
     return result, ok, time.perf_counter() - t0
 
 
@@ -684,6 +698,7 @@ def _finish(pomdp: Pomdp, st: _State, solver_name: str, certify: bool) -> SolveR
                           verified=True, strategy=ex.strategy, status=EXPLICIT,
                           reason=f"the belief-support algorithm's witness ({ex.witness_supports} supports)"
                                  + (", read as a memoryless strategy (verified)" if ex.witness_note == PROJECTED else "")
+                                 + (f", {ex.witness_note} (each fold verified)" if ex.witness_note.startswith(MERGED) else "")
                                  + ("; no smaller strategy found by SAT"
                                     if any(a.get("encoding") != "explicit" for a in st.attempts) else ""))
         out.memory_minimal = st.lo >= ex.strategy.memory
