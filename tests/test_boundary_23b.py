@@ -255,3 +255,27 @@ def test_abbreviations_of_the_options_pomsat_sets_are_refused(text: str) -> None
         parse_sbatch_arg(text)
     assert parse_sbatch_arg("--qos=long") == ("qos", "long")
     assert parse_sbatch_arg("--exclusive") == ("exclusive", None)
+
+
+# -- 7. competition hygiene: no tautological clause ---------------------------------------------------
+
+@pytest.mark.parametrize("spec,options", [
+    ("escape:3", ["--strategy", "fsc", "--memory", "1", "--encoding", "rank"]),
+    ("escape:3", ["--strategy", "fsc", "--memory", "2", "--encoding", "rank"]),
+    ("hallway:HW1", ["--strategy", "fsc", "--memory", "1", "--encoding", "layered", "--k", "20"]),
+    ("rocksample:4", ["--strategy", "fsc", "--memory", "2", "--controller", "paper", "--encoding", "paper",
+                      "--k", "6"]),
+])
+def test_no_tautological_clause(tmp_path: Path, spec: str, options: list[str]) -> None:
+    from pomsat.compiler.cnfcheck import iter_clauses
+
+    cnf = tmp_path / "x.cnf"
+    proc = pomsat("compile", spec, "-o", str(cnf), *options)
+    assert proc.returncode == 0, proc.stderr
+    bad = [c for c in iter_clauses(cnf) if any(-x in set(c) for x in c)]
+    assert not bad, f"{len(bad)} tautological clauses, e.g. {bad[0]}"
+    try:
+        import gbdc
+    except ImportError:
+        return
+    assert gbdc.checksani(str(cnf))["no_tautological_clause"] == "yes"

@@ -257,8 +257,11 @@ class Encoding:
             if self.M is not None:
                 lits.append(-self.M.ids(m, zt_, a_, m2))
             kept = np.repeat(e.kind[idx] != LOSING, mu * mu)
+            # a self-loop that keeps the memory state is C_{s,m} -> C_{s,m}: a tautology, not written
+            # (competition hygiene; the models are the same: issue 23)
+            loop = ((s_ == t_) & (m == m2)).reshape(-1)
             full = cols(*lits, self.C.ids(t_, m2) + 0 * m)
-            sink.block(full[kept])
+            sink.block(full[kept & ~loop])
             sink.block(full[~kept][:, :-1])
 
     def emit_symmetry(self, sink: ClauseSink) -> None:

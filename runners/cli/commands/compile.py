@@ -17,6 +17,7 @@ from pomsat.compiler.compile import preprocess_for
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.strategy.classes import StrategyClass
 from pomsat.runners.solve.attempt import attempt, fixed_k
+from pomsat.runners.cli.outputs import check_output_file
 from pomsat.runners.cli.options import add_class_options, add_model_options, classes_from_args, encoding_of, k_from_args, model_from_args
 
 
@@ -50,6 +51,7 @@ def output_for(output: str, memory: int) -> Path:
 
 def run(args: argparse.Namespace) -> int:
     classes = classes_from_args(args)
+    check_output_file("-o", args.output)  # before any work: one line, exit 2
     t0 = time.perf_counter()
     pomdp = model_from_args(args)
     load_s = time.perf_counter() - t0
@@ -68,6 +70,7 @@ def _compile_one(args: argparse.Namespace, pomdp: Pomdp, cls: StrategyClass, out
     args.encoding = encoding_of(args, pomdp)
     pre = preprocess_for(pomdp, args.encoding, args.preprocess)
     k = fixed_k(k_from_args(args), args.encoding, pre, cls.memory)
+    # before the compile, which may take minutes; the output was checked first (run)
     if k is not None and k_from_args(args) in (None, "auto"):  # picked here: say so, it sets the size
         print(f"pomsat: note: k = {k}, the completeness bound for {cls.memory} memory state(s) "
               f"({sum(pre.kept)} non-target states kept x {cls.memory}), so that UNSAT is a proof; "
