@@ -478,6 +478,8 @@ class _Schedule:
                 strategy = merge_equivalent_memory(drop_unused_memory(self.pomdp, r.strategy))
                 if strategy is not r.strategy and not verify(self.pomdp, strategy).ok:
                     strategy = r.strategy  # cannot happen (same play); keep the verified one
+                if strategy.memory > max(st.lo, 1):  # fold memory states (each fold verified), briefly
+                    strategy = merge_memory_greedy(self.pomdp, strategy, MERGE_MIN_S)
                 if st.best is None or strategy.memory < st.best.memory:
                     st.best, st.best_result = strategy, r
             elif r.answer == NO_STRATEGY and r.complete:
