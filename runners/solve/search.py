@@ -240,7 +240,9 @@ class Search:
 
         pomdp, req, result = self.pomdp, self.req, self.result
         t0 = time.perf_counter()
-        pre = self.pre = preprocess_for(pomdp, req.encoding, req.preprocess)
+        # --certify: no preprocessing, so that each DRAT proof is of a CNF that states the whole
+        # question (the MDP-region cut and distance pruning are sound, but no proof would cover them)
+        pre = self.pre = preprocess_for(pomdp, req.encoding, req.preprocess and not req.certify)
         schedule_pre = pre if pre.enabled else preprocess(pomdp, enabled=True)
         result.times["compile_s"] += time.perf_counter() - t0
         if pre.enabled and pre.initial_losing:
@@ -591,7 +593,9 @@ def _stem(pomdp: Pomdp, cls: StrategyClass, encoding: str, k: int | None) -> str
 
 
 def _safe(name: str) -> str:
-    return "".join(c if c.isalnum() or c in "-_." else "_" for c in name)
+    from pomsat.compiler.text import file_stem  # noqa: PLC0415 - a long model name: a short stem and a hash
+
+    return file_stem(name)
 
 
 def _trivial_strategy(pomdp: Pomdp, cls: StrategyClass) -> Strategy:
