@@ -192,6 +192,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--minimize-budget", type=float, default=120.0, help="--time-limit of the minimize column")
     ap.add_argument("--minimize-reps", type=int, default=1, help="runs of the minimize column")
     ap.add_argument("--storm-csv", default=None, metavar="CSV", help="take the Storm column from this table.csv")
+    ap.add_argument("--minimize-csv", default=None, metavar="CSV", help="take the minimize column from this table.csv")
     ap.add_argument("--timeout-reps", type=int, default=1, help="runs of a configuration whose first run hit the limit")
     ap.add_argument("--all", action="store_true", help="every preset of the six families")
     ap.add_argument("--before", default=None, metavar="CSV", help="an earlier table.csv to show beside")
@@ -223,6 +224,10 @@ def main(argv: list[str] | None = None) -> int:
     if args.storm_csv:
         with open(args.storm_csv, newline="") as fh:
             storm_rows = {r["instance"]: r for r in csv.DictReader(fh)}
+    minimize_rows: dict[str, dict[str, str]] = {}
+    if args.minimize_csv:
+        with open(args.minimize_csv, newline="") as fh:
+            minimize_rows = {r["instance"]: r for r in csv.DictReader(fh)}
     tree = None
     if args.ref:
         tmp = Path(tempfile.mkdtemp(prefix="vs-storm-ref-"))
@@ -247,6 +252,10 @@ def main(argv: list[str] | None = None) -> int:
         for tool in TOOLS:
             if tool == "storm" and spec in storm_rows:
                 row.update({f"storm_{k}": storm_rows[spec][f"storm_{k}"] for k in ("answer", "s", "runs", "detail")})
+                continue
+            if tool == "minimize" and spec in minimize_rows:
+                row.update({f"minimize_{k}": minimize_rows[spec].get(f"minimize_{k}", "")
+                            for k in ("answer", "s", "runs", "detail")})
                 continue
             if tool == "minimize" and (tool not in tools or not str(row.get("pomsat_answer", "")).startswith("winning")):
                 row.update({"minimize_answer": "not run", "minimize_s": "", "minimize_runs": 0, "minimize_detail": ""})
@@ -289,12 +298,15 @@ def write(out: Path, rows: list[dict[str, object]], args: argparse.Namespace) ->
            + (" --all" if args.all else "") + (f" --before {args.before}" if args.before else "")
            + (f" --ref {args.ref}" if args.ref else "") + (f" --tools {args.tools}" if args.tools != ",".join(TOOLS) else "")
            + (f" --minimize-budget {args.minimize_budget:g}" if args.minimize_budget != 120 else "")
-           + (f" --storm-csv {args.storm_csv}" if args.storm_csv else ""))
+           + (f" --storm-csv {args.storm_csv}" if args.storm_csv else "")
+           + (f" --minimize-csv {args.minimize_csv}" if args.minimize_csv else ""))
     lines = [f"Command: `{cmd}` (wall limit {args.limit:g} s per run; medians of up to {args.reps} runs, "
              f"runs in brackets; a configuration whose first run hit the limit is run {args.timeout_reps} "
              "time(s) in all). The machine is shared (2 cores, other jobs running): the figures are noisy.", ""]
     if args.storm_csv:
         lines[0] += f" The Storm column is taken from `{args.storm_csv}` (an earlier run on this machine), not run again."
+    if args.minimize_csv:
+        lines[0] += f" The --minimize column is taken from `{args.minimize_csv}` (an earlier run), not run again."
     head = ("| instance | states | Storm | s | pomsat solve (default) | s | pomsat explicit | s "
             "| default's memory | proven minimum | --minimize s |")
     rule = "|---|---:|---|---:|---|---:|---|---:|---:|---:|---:|"
