@@ -364,3 +364,80 @@ def test_instances_of_objectives(tmp_path: Path) -> None:
     assert len(rows) == 8 and {r["expected"] for r in rows} == {"SAT"}, rows
     with lzma.open(tmp_path / "fam" / "corridor-fg__ml-rank.cnf.xz", "rt") as f:
         assert "almost-sure FG (cobuchi)" in f.readline()
+
+
+# -- reward targets of Cassandra files -------------------------------------------------------------
+
+TIGER = """\
+discount: 0.95
+values: reward
+states: tiger-left tiger-right
+actions: listen open-left open-right
+observations: tiger-left tiger-right
+start: uniform
+T: listen
+identity
+T: open-left
+uniform
+T: open-right
+uniform
+O: listen
+0.85 0.15
+0.15 0.85
+O: open-left
+uniform
+O: open-right
+uniform
+R: listen : * : * : * -1
+R: open-left : tiger-left : * : * -100
+R: open-left : tiger-right : * : * 10
+R: open-right : tiger-left : * : * 10
+R: open-right : tiger-right : * : * -100
+"""
+
+
+def test_cassandra_reward_targets(tmp_path: Path) -> None:
+    """--target reward:positive: a step with a positive reward enters a fresh absorbing target;
+    --avoid reward:<=-100 likewise a fresh avoid state. The tiger can always collect a reward, but
+    never almost surely without risking the -100 (its observations are noisy)."""
+    from pomsat.compiler.explicit import explicit
+
+    path = tmp_path / "tiger.pomdp"
+    path.write_text(TIGER)
+    m = load_model(str(path), targets=["reward:positive"])
+    assert [m.state_names[s] for s in m.targets] == ["(reward>0)"]
+    assert explicit(m).winning
+    assert not explicit(load_model(str(path), targets=["reward:>=10"], avoid=["reward:<=-100"])).winning
+    # every step of the tiger is rewarded or charged: avoiding every negative reward leaves only opening
+    assert not explicit(load_model(str(path), targets=["reward:positive"], avoid=["reward:negative"])).winning
+    costs = tmp_path / "costs.pomdp"
+    costs.write_text(TIGER.replace("values: reward", "values: cost"))  # now -1 and -100 are rewards
+    assert explicit(load_model(str(costs), targets=["reward:>=100"])).winning
+    with pytest.raises(ModelError, match="expected reward:positive"):
+        load_model(str(path), targets=["reward:lots"])
+    plain = tmp_path / "plain.pomdp"
+    plain.write_text("\n".join(line for line in TIGER.splitlines() if not line.startswith("R:")))
+    with pytest.raises(ModelError, match="no R: entries"):
+        load_model(str(plain), targets=["reward:positive"])
+
+
+def test_reward_target_is_entering_the_rewarded_state() -> None:
+    """hallway.POMDP rewards entering its goal states 56-59 (R: * : * : 56 : * 1, ...): the reward
+    target answers what --target states:56,57,58,59 answers."""
+    from pomsat.compiler.explicit import explicit
+
+    hallway = str(DATA / "hallway.POMDP")
+    assert explicit(load_model(hallway, targets=["reward:positive"])).winning == \
+        explicit(load_model(hallway, targets=["states:56,57,58,59"])).winning
+
+
+@pytest.mark.parametrize("rows, wins", [("0 0\n5 0", True), ("0 0\n0 5", False), ("5 5\n0 0", False)])
+def test_reward_matrix_form(tmp_path: Path, rows: str, wins: bool) -> None:
+    """``R: a : s`` with a matrix over end states x observations: only the cell of the step taken
+    (end state 1, observation 0) counts."""
+    from pomsat.compiler.explicit import explicit
+
+    path = tmp_path / "m.pomdp"
+    path.write_text("values: reward\nstates: 2\nactions: 1\nobservations: 2\nstart: 0\nT: 0\nidentity\n"
+                    "T: 0 : 0 : 1 1.0\nT: 0 : 0 : 0 0.0\nO: * : * : 0 1.0\nR: 0 : 0\n" + rows + "\n")
+    assert explicit(load_model(str(path), targets=["reward:positive"])).winning == wins

@@ -88,6 +88,12 @@ class _Tables:
         self.O_line: dict[tuple[int, int], int] = {}
         #: ``atom N: obs ...`` (pomdps-reveal's extension): proposition pN holds at those observations
         self.atoms: dict[int, set[int]] = {}
+        #: ``R:`` entries in file order (later ones win), kept for ``--target reward:positive``:
+        #: (actions, start states, end states or None for all, observations or None, value: one
+        #: number, or a row over observations, or a matrix over end states x observations, flat)
+        self.rewards: list[tuple[frozenset[int], frozenset[int], frozenset[int] | None, frozenset[int] | None,
+                                 float | tuple[float, ...]]] = []
+        self.costs = False  # ``values: cost``: a positive entry is a cost
 
 
 class _Parser:
@@ -239,6 +245,7 @@ class _Parser:
         tok = self.next("reward or cost")
         if tok not in ("reward", "cost"):
             raise self.err(f"expected `reward` or `cost` after values:, got {tok!r}", self.pos - 1)
+        self.t.costs = tok == "cost"
 
     def names_or_count(self, kind: str, table: list[str]) -> None:
         if table:
@@ -417,27 +424,86 @@ class _Parser:
     def stmt_R(self, _: int) -> None:
         n = len(self.declared("state"))
         k = len(self.declared("observation"))
-        self.refs("action")
+        rules = self.t.rewards
+        acts = frozenset(self.refs("action"))
         self.expect_colon("the action of R:")
-        self.refs("state")
+        starts = frozenset(self.refs("state"))
         if self.peek() != ":":
-            for _i in range(n * k):
-                self.reward("an R: matrix over end states and observations")
+            matrix = tuple(self.reward("an R: matrix over end states and observations") for _i in range(n * k))
+            rules.append((acts, starts, None, None, matrix))
             return
         self.pos += 1
-        self.refs("state")
+        ends = self.refs("state")
         if self.peek() != ":":
-            for _i in range(k):
-                self.reward("an R: row over observations")
+            row = tuple(self.reward("an R: row over observations") for _z in range(k))
+            rules.append((acts, starts, frozenset(ends), None, row))
             return
         self.pos += 1
-        self.refs("observation")
-        self.reward("the reward of R: action : state : state : observation")
+        obs = self.refs("observation")
+        value = self.reward("the reward of R: action : state : state : observation")
+        rules.append((acts, starts, None if len(ends) == n else frozenset(ends),
+                      None if len(obs) == k else frozenset(obs), value))
 
-    def reward(self, what: str) -> None:
+    def reward(self, what: str) -> float:
         if self.at_statement():
             raise self.err(f"expected a number ({what}), got {self.peek() or 'the end of the file'!r}")
-        self.number(what)
+        return self.number(what)
+
+
+_REWARD_TESTS = {">=": float.__ge__, "<=": float.__le__, ">": float.__gt__, "<": float.__lt__}
+
+
+def _reward_specs(t: _Tables, targets: Sequence[str], avoid: Sequence[str], path: str | None
+                  ) -> tuple[list[str], list[str], dict[str, tuple[str, float, str]]]:
+    """Take the ``reward:…`` specs (``positive``, ``negative``, ``>=X``, ``>X``, ``<=X``, ``<X``) out of
+    ``targets`` and ``avoid``: the other specs, and the fresh states to make, each
+    {name: (comparison, bound, "target" or "avoid")} (``positive`` is ``>0``, ``negative`` ``<0``)."""
+    earn: dict[str, tuple[str, float, str]] = {}
+    rest: dict[str, list[str]] = {"target": [], "avoid": []}
+    for role, specs in (("target", targets), ("avoid", avoid)):
+        for spec in specs:
+            if not str(spec).startswith("reward:"):
+                rest[role].append(spec)
+                continue
+            cond = str(spec)[len("reward:"):].strip()
+            cond = {"positive": ">0", "negative": "<0"}.get(cond, cond)
+            op = next((o for o in (">=", "<=", ">", "<") if cond.startswith(o)), None)
+            try:
+                bound = float(cond[len(op):]) if op else None
+            except ValueError:
+                bound = None
+            if op is None or bound is None or bound != bound:
+                raise ModelError(f"--{role} {spec}: expected reward:positive, reward:negative or reward:>=X "
+                                 "(>, <=, < too)", path)
+            if not t.rewards:
+                raise ModelError(f"--{role} {spec}: the file has no R: entries", path)
+            name = f"(reward{op}{bound:g})"
+            if name in earn and earn[name][2] != role:
+                raise ModelError(f"{spec} is given both as a target and as an avoid set", path)
+            earn[name] = (op, bound, role)
+    if any(str(x).startswith("objective:") for x in rest["target"]) and earn:
+        raise ModelError("reward: specs are for reachability (--target/--avoid), not with --objective", path)
+    return rest["target"], rest["avoid"], earn
+
+
+def _rewarded(t: _Tables, earn: dict[str, tuple[str, float, str]], a: int, s: int, d: int, z: int) -> str | None:
+    """The fresh state the step (s, a, d, z) enters instead of d|z: the first of ``earn`` (targets
+    before avoid sets) whose test its reward passes (the last R: entry matching the step, 0
+    without one; negated for ``values: cost``)."""
+    value = 0.0
+    k = len(t.obs)
+    for acts, starts, ends, obs, v in reversed(t.rewards):
+        if a in acts and s in starts and (ends is None or d in ends) and (obs is None or z in obs):
+            if isinstance(v, tuple):  # a row over observations, or a matrix over (end state, observation)
+                v = v[z] if len(v) == k and ends is not None else v[d * k + z]
+            value = float(v)
+            break
+    if t.costs:
+        value = -value
+    for name, (op, bound, _role) in sorted(earn.items(), key=lambda kv: kv[1][2] != "target"):
+        if _REWARD_TESTS[op](value, bound):
+            return name
+    return None
 
 
 def _set_entries(table: Any, lines: dict[tuple[int, int], int], acts: Sequence[int], rows: Sequence[int],
@@ -534,12 +600,18 @@ def _split(t: _Tables, path: str | None, targets: Sequence[str], avoid: Sequence
             "the target set is empty: Cassandra files carry no targets; use --target states:NAME or --target obs:NAME",
             path,
         )
+    targets, avoid, earn = _reward_specs(t, targets, avoid, path)
+    for name, (_op, _bound, role) in earn.items():  # a fresh absorbing state entered instead
+        b.declare_states([name])
+        b.set_observation(name, name)
+        obs_of[name] = name
+        (b.add_target if role == "target" else b.add_avoid)(name)
     labels = None  # atom N holds at the copies observed as its observations (not at the start copies)
     if t.atoms:
         at = {f"p{n}": {t.obs[z] for z in zs} for n, zs in sorted(t.atoms.items())}
         labels = {p: {c for row in copies for c, z in row if z in names} for p, names in at.items()}
     chosen_t, chosen_a = apply_specs(b, targets, avoid, labels, obs_of, path, aliases=aliases)
-    absorbing = chosen_t | chosen_a
+    absorbing = chosen_t | chosen_a | set(earn)
 
     # before any transition is built: every live state has a row per action, and the split model
     # stays within MAX_ENTRIES transitions (a big file fails in a moment, not after minutes)
@@ -599,7 +671,10 @@ def _split(t: _Tables, path: str | None, targets: Sequence[str], avoid: Sequence
                         )
                 onorm = _normalizer(orow)
                 for z, q in orow.items():
-                    out.append((f"{t.states[d]}|{t.obs[z]}", _scaled(p, tnorm, q, onorm)))
+                    succ = f"{t.states[d]}|{t.obs[z]}"
+                    if earn:
+                        succ = _rewarded(t, earn, a, s, d, z) or succ
+                    out.append((succ, _scaled(p, tnorm, q, onorm)))
             rows.append((aname, out))
         for c in live:
             for aname, out in rows:
