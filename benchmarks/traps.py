@@ -94,6 +94,8 @@ def one_run(spec: str, flags: list[str], config: list[str], time_limit: float) -
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--reps", type=int, default=3)
+    ap.add_argument("--reps-others", type=int, default=None,
+                    help="repetitions of the configurations other than traps and paper-nopre (default --reps)")
     ap.add_argument("--time-limit", type=float, default=30.0)
     ap.add_argument("--only", default="hallway,escape,rocksample,grid")
     ap.add_argument("--configs", default=",".join(CONFIGS))
@@ -120,6 +122,8 @@ def main() -> int:
         for rep in range(args.reps):
             for name in configs:
                 if name == "paper-nopre" and k is None or name in timed_out:
+                    continue
+                if name not in ("traps", "paper-nopre") and args.reps_others is not None and rep >= args.reps_others:
                     continue
                 config = CONFIGS[name] + (["--k", str(k)] if name == "paper-nopre" else [])
                 r = one_run(spec, flags, config, args.time_limit)

@@ -78,8 +78,90 @@ class Chain:
     every reachable pair reaches a target pair; :meth:`traps` explains a loss.
     """
 
+    #: levels the level-by-level search may take before the whole product is built instead (a
+    #: strategy that loses near the initial pairs is refuted without building the product)
+    LEVELS = 12
+
     def __init__(self, problem: "TrapProblem", X: np.ndarray, U: np.ndarray | None) -> None:
         self.problem, self.X, self.U = problem, X, U
+        self.root = problem.num_states * problem.mu
+        self._lists: tuple | None = None
+        self._paths: dict[int, tuple[int, ...]] = {}
+        if not self._by_levels(self.LEVELS):
+            self._full()
+
+    def _by_levels(self, max_levels: int) -> bool:
+        """The forward search level by level, building only the reached pairs' edges; False (and
+        nothing set) when it needs more than ``max_levels`` levels."""
+        problem, X, U = self.problem, self.X, self.U
+        p, mu = problem, problem.mu
+        root = p.num_states * mu
+        self.root = root
+        # forward: a breadth-first search level by level over the pairs the strategy reaches (only
+        # their edges are built: under a poor strategy that is a sliver of the product)
+        pred = np.full(root + 1, -1, dtype=np.int64)
+        frontier = np.unique(p.initial_pairs)
+        pred[frontier] = root
+        levels, srcs, dsts = [frontier], [], []
+        while frontier.size:
+            s, m = frontier // mu, frontier % mu
+            lo = p.eptr[s]
+            count = p.eptr[s + 1] - lo
+            total = int(count.sum())
+            if not total:
+                break
+            which = np.repeat(np.arange(len(frontier)), count)
+            e = lo[which] + (np.arange(total) - np.repeat(np.cumsum(count) - count, count))
+            mm = m[which]
+            played = X[mm, p.e_zs[e], p.e_a[e]]
+            e, mm, src = e[played], mm[played], frontier[which[played]]
+            if U is None:
+                dst = p.e_t[e] * mu
+            else:
+                rows, nxt = np.nonzero(U[mm, p.e_zt[e], p.e_a[e], :])
+                src, dst = src[rows], p.e_t[e[rows]] * mu + nxt
+            srcs.append(src)
+            dsts.append(dst)
+            fresh = pred[dst] < 0
+            new, first = np.unique(dst[fresh], return_index=True)
+            pred[new] = src[fresh][first]
+            frontier = new
+            if new.size:
+                levels.append(new)
+                if len(levels) > max_levels:
+                    return False
+        self.pred = pred
+        self.order = np.concatenate(levels)
+        src = np.concatenate(srcs) if srcs else np.zeros(0, np.int64)
+        dst = np.concatenate(dsts) if dsts else np.zeros(0, np.int64)
+        self.src, self.dst = src, dst
+        reach = np.zeros(root + 1, dtype=bool)
+        reach[self.order] = True
+        # backward from the reachable target pairs, on the reachable part (numbered compactly)
+        nodes = self.order
+        self._backward(nodes, src, dst, reach)
+        return True
+
+    def _backward(self, nodes: np.ndarray, src: np.ndarray, dst: np.ndarray, reach: np.ndarray) -> None:
+        """``losing`` and ``wins`` from the reached ``nodes`` and their edges ``src -> dst``."""
+        p, mu, root = self.problem, self.problem.mu, self.root
+        local = np.full(root + 1, -1, dtype=np.int64)
+        local[nodes] = np.arange(len(nodes))
+        size = len(nodes) + 1
+        tp = np.flatnonzero(p.is_target[nodes // mu])
+        bwd = csr_matrix((np.ones(len(src) + len(tp), dtype=np.int8),
+                          (np.concatenate([local[dst], np.full(len(tp), size - 1)]),
+                           np.concatenate([local[src], tp]))), shape=(size, size))
+        good_local = breadth_first_order(bwd, size - 1, directed=True, return_predecessors=False)
+        good = np.zeros(root + 1, dtype=bool)
+        good[nodes[good_local[good_local < size - 1]]] = True
+        self.reach = reach
+        self.losing = reach & ~good
+        self.wins = not self.losing.any()
+
+    def _full(self) -> None:
+        """The whole product under the strategy at once (numpy), searched by scipy."""
+        problem, X, U = self.problem, self.X, self.U
         p, mu = problem, problem.mu
         n_nodes = p.num_states * mu
         root = n_nodes
@@ -119,8 +201,6 @@ class Chain:
         self.losing = reach & ~good
         self.losing[root] = False
         self.wins = not self.losing.any()
-        self._lists: tuple | None = None
-        self._paths: dict[int, tuple[int, ...]] = {}
 
     @property
     def reachable_pairs(self) -> int:
@@ -161,7 +241,7 @@ class Chain:
         found.sort(key=lambda f: (f[0], len(f[2])))
         out: list[Trap] = []
         seen: set[tuple[int, ...]] = set()
-        for _, kind, nodes in found:
+        for _, kind, nodes in found[: 4 * max_traps]:  # traps may repeat a clause: look a little further
             if len(out) >= max_traps:
                 break
             entry = int(nodes[np.argmin(rank[nodes])])

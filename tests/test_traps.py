@@ -224,3 +224,15 @@ def test_compile_refuses_traps():
     proc = subprocess.run([sys.executable, "-m", "pomsat", "compile", str(ROOT / "examples" / "paper-m1.yaml"),
                            "--encoding", "traps", "-o", "/dev/null"], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2 and "search over strategies" in proc.stderr and "Traceback" not in proc.stderr
+
+
+@pytest.mark.parametrize("cls", [c for c in ORACLE_CLASSES if c.kind == "fsc" and c.memory >= 2],
+                         ids=lambda c: c.label())
+def test_the_memoryless_pass_inside_agrees_with_the_oracle(cls):
+    rng = random.Random(11)
+    for _ in range(30):
+        model = random_pomdp(rng)
+        out = traps_search(model, cls, prepass=True)
+        assert out.answer == (WINNING if exists_winning(model, cls) is not None else NO_STRATEGY)
+        if out.strategy is not None:
+            assert out.strategy.cls == cls and verify(model, out.strategy).ok

@@ -88,6 +88,8 @@ class TrapsOutcome:
     cnf: str | None = None
     peak_rss_mb: float | None = None
     containment: str | None = None
+    #: the memoryless pass inside the search, when asked (``prepass``)
+    prepass: dict[str, Any] = field(default_factory=dict)
 
     @property
     def verified(self) -> bool:
@@ -103,7 +105,7 @@ class TrapsOutcome:
             "compile_s": round(self.setup_s, 4), "solve_s": round(self.wall_s, 4), "cpu_s": round(self.cpu_s, 4),
             "sat_s": round(self.sat_s, 4), "chain_s": round(self.chain_s, 4), "peak_rss_mb": self.peak_rss_mb,
             "containment": self.containment, **({"verified": self.verified} if self.status == SAT else {}),
-            **({"cnf": self.cnf} if self.cnf else {}),
+            **({"cnf": self.cnf} if self.cnf else {}), **({"prepass": dict(self.prepass)} if self.prepass else {}),
         }
 
     def to_json(self, pomdp: Pomdp) -> dict[str, Any]:
@@ -137,8 +139,14 @@ def _new_solver(name: str) -> Any:
 def traps_search(pomdp: Pomdp, cls: StrategyClass, *, deadline: float | None = None,
                  stop: Callable[[], bool] | None = None, solver: str = DEFAULT_SOLVER, symmetry: bool = True,
                  max_traps: int = DEFAULT_MAX_TRAPS, export: str | Path | None = None,
-                 phase: str = DEFAULT_PHASE) -> TrapsOutcome:
+                 phase: str = DEFAULT_PHASE, prepass: bool = False) -> TrapsOutcome:
     """Decide "is there a winning strategy of class ``cls``" on ``pomdp`` (in this process).
+
+    ``prepass``: for an FSC class with μ ≥ 2, first search the memoryless class of the
+    memoryless pass (docs/semantics.md, "A memoryless strategy first": deterministic for the paper
+    controller, skipped when μ is below the actions used) for the pass's budget, and answer with
+    its strategy embedded into ``cls`` and verified if one wins; otherwise the search goes on as
+    without it (a memoryless "no" proves nothing about μ).
 
     ``phase``: the solver's first guess (search order only): ``guided``
     (:meth:`~pomsat.compiler.traps.TrapProblem.guided_phases`: per observation the safe action
@@ -167,6 +175,14 @@ def traps_search(pomdp: Pomdp, cls: StrategyClass, *, deadline: float | None = N
             out.cnf = str(export)
         return out
 
+    if prepass and cls.kind == "fsc" and cls.memory >= 2:
+        found = _memoryless_first(pomdp, cls, out, deadline, stop, solver, symmetry, max_traps, phase)
+        if found is not None:
+            out.strategy = found
+            out.answer, out.status, out.complete = WINNING, SAT, True
+            out.reason = f"a memoryless strategy embedded into {cls.label()} and verified"
+            out.wall_s, out.cpu_s = time.perf_counter() - w0, time.process_time() - c0
+            return out
     problem = TrapProblem(pomdp, cls, symmetry)
     clauses: list[list[int]] = [list(c) for c in problem.base_clauses]
     out.base_clauses, out.variables = len(clauses), problem.num_vars
@@ -180,8 +196,9 @@ def traps_search(pomdp: Pomdp, cls: StrategyClass, *, deadline: float | None = N
             sat.add_clause(c)
         if phase == "few":
             sat.set_phases([-v for v in range(1, problem.num_strategy_vars + 1)])
-        elif phase in ("guided", "guided-first"):
-            guess = problem.guided_phases()
+        guess: list[int] = []
+        if phase in ("guided", "guided-first"):
+            guess = problem.guided_phases()  # none for the paper controller's keys
             if guess:
                 sat.set_phases(guess)
         while True:
@@ -198,7 +215,7 @@ def traps_search(pomdp: Pomdp, cls: StrategyClass, *, deadline: float | None = N
                                                   f"{out.iterations} iterations, {out.clauses} learned trap clauses")
             model = sat.get_model() or []
             value = problem.assignment(model)
-            if phase == "guided-first":  # from here on, the last model's choices first (as phase saving)
+            if phase == "guided-first" and guess:  # from here on, the last model's choices first (as phase saving)
                 sat.set_phases(model[:problem.num_strategy_vars])
             t = time.perf_counter()
             chain = problem.chain(value)
@@ -229,6 +246,35 @@ def traps_search(pomdp: Pomdp, cls: StrategyClass, *, deadline: float | None = N
                                                       f"under every strategy (after {out.iterations} iterations)")
     finally:
         sat.delete()
+
+
+def _memoryless_first(pomdp: Pomdp, cls: StrategyClass, out: TrapsOutcome, deadline: float | None,
+                      stop: Callable[[], bool] | None, solver: str, symmetry: bool, max_traps: int,
+                      phase: str) -> Strategy | None:
+    """The memoryless pass inside the traps search: its strategy embedded into ``cls`` and
+    verified, or None (recorded on ``out.prepass``)."""
+    from pomsat.compiler.strategy.embed import embed_memoryless  # noqa: PLC0415
+    from pomsat.runners.solve.prepass import memoryless_class, prepass_budget, used_actions  # noqa: PLC0415
+
+    small = memoryless_class(cls)
+    if cls.paper_controller and cls.memory < used_actions(pomdp):
+        out.prepass = {"class": small.label(), "outcome": "skipped"}
+        return None
+    left = None if deadline is None else deadline - time.monotonic()
+    budget = prepass_budget(None, left, pomdp.trans.num_transitions)
+    until = time.monotonic() + budget if deadline is None else min(deadline, time.monotonic() + budget)
+    first = traps_search(pomdp, small, deadline=until, stop=stop, solver=solver, symmetry=symmetry,
+                         max_traps=max_traps, phase=phase)
+    out.prepass = {"class": small.label(), "outcome": first.answer, "iterations": first.iterations,
+                   "learned_clauses": first.clauses, "wall_s": round(first.wall_s, 4), "budget_s": round(budget, 4)}
+    if first.strategy is None:
+        return None
+    embedded = embed_memoryless(pomdp, first.strategy, cls)
+    if embedded is None or not verify(pomdp, embedded).ok:
+        out.prepass["outcome"] = "did not fit" if embedded is None else "rejected"
+        return None
+    out.prepass["outcome"] = "embedded"
+    return embedded
 
 
 def _solve(sat: Any, halted: Callable[[], bool]) -> bool | None:
@@ -264,7 +310,7 @@ def run_traps_job(job: str) -> dict[str, Any]:
 def traps_in_child(pomdp: Pomdp, cls: StrategyClass, limits: Limits, workdir: Path, *,
                    cancel: Cancel | None = None, solver: str = DEFAULT_SOLVER, symmetry: bool = True,
                    max_traps: int = DEFAULT_MAX_TRAPS, export: str | Path | None = None,
-                   name: str | None = None) -> TrapsOutcome:
+                   name: str | None = None, prepass: bool = False) -> TrapsOutcome:
     """:func:`traps_search` in a child process under ``limits`` (killed at a limit or a ``cancel``).
 
     The child stops itself 0.2 s before the wall limit (so its figures come back); a child killed
@@ -275,7 +321,7 @@ def traps_in_child(pomdp: Pomdp, cls: StrategyClass, limits: Limits, workdir: Pa
     tag = name or f"traps-{cls.label()}"
     job_file = workdir / f"{tag}.pkl"
     options: dict[str, Any] = {"solver": solver, "symmetry": symmetry, "max_traps": max_traps,
-                               "export": str(export) if export is not None else None}
+                               "export": str(export) if export is not None else None, "prepass": prepass}
     if limits.wall_s is not None:
         options["deadline"] = time.monotonic() + max(0.0, limits.wall_s - 0.2)
     with open(job_file, "wb") as fh:
@@ -356,7 +402,7 @@ def solve_traps(pomdp: Pomdp, req: "SolveRequest", registry: "Registry | None" =
             try:
                 out = traps_in_child(pomdp, cls, Limits(time_s=remaining, mem_mb=req.mem_limit_mb), workdir,
                                      cancel=cancel, solver=pysat_name, symmetry=req.symmetry, export=export,
-                                     name=stem)
+                                     name=stem, prepass=req.prepass and not req.certify)
             except Cancelled:
                 result.attempts.append(_halted_record(cls, req.encoding, None, "solve", True, None))
                 result.status, proven_below, reason = None, False, "cancelled by the caller"
