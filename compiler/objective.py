@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
-from typing import Collection, Iterable, Mapping, Sequence
+from typing import Callable, Collection, Iterable, Mapping, Sequence
 
 from pomsat.compiler.errors import ModelError, UsageError
 
@@ -318,14 +318,14 @@ def atom_states(
     obs_of: Mapping[str, str] | None,
     path: str | None,
     aliases: Mapping[str, Iterable[str]] | None = None,
+    spec_states: Callable[[str], set[str]] | None = None,
 ) -> set[str]:
-    """The state names where ``lit`` holds (its atom resolved as a label, observation, state)."""
-    from pomsat.compiler.targets import parse_spec, select
-
+    """The state names where ``lit`` holds (its atom resolved as a label, observation, state;
+    ``spec_states`` resolves an atom written as a state spec, ``label:a``, ``obs:a``, ``states:a,b``)."""
     name = lit.name
     where = f"{objective.option} {objective.text!r}"
-    if name.startswith(("label:", "obs:", "states:")):
-        chosen = select(parse_spec(name), objective.option, state_names, labels, obs_of, path, aliases)
+    if name.startswith(("label:", "obs:", "states:")) and spec_states is not None:
+        chosen = spec_states(name)
     elif labels and name in labels:
         chosen = set(labels[name])
     elif obs_of is not None and name in set(obs_of.values()):
@@ -357,16 +357,18 @@ def apply(
     obs_of: Mapping[str, str] | None,
     path: str | None,
     aliases: Mapping[str, Iterable[str]] | None = None,
+    spec_states: Callable[[str], set[str]] | None = None,
 ) -> tuple[set[str], set[str]]:
     """Resolve the objective ``text`` on the model being read and give ``builder`` its targets
     and avoid states (reachability) or avoid states and acceptance sets (safety, Büchi,
-    co-Büchi). ``avoid_names`` are the ``--avoid`` states, added to the avoid set. Returns the
+    co-Büchi). ``avoid_names`` are the ``--avoid`` states, added to the avoid set; ``spec_states``
+    resolves atoms written as state specs (compiler/targets.py passes its own). Returns the
     (target, avoid) names, as :func:`pomsat.compiler.targets.apply_specs` does."""
     names = builder.state_names()
     obj = parse(text, known=known_atoms(labels, obs_of, names, aliases))
 
     def holds(lit: Lit) -> set[str]:
-        return atom_states(lit, obj, names, labels, obs_of, path, aliases)
+        return atom_states(lit, obj, names, labels, obs_of, path, aliases, spec_states)
 
     avoid = set(avoid_names)
     for lit in obj.safe:

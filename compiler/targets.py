@@ -155,8 +155,13 @@ def apply_specs(
         avoid_names: set[str] = set()
         for spec in (parse_spec(a) for a in avoid or ()):
             avoid_names |= select(spec, "--avoid", builder.state_names(), labels, obs_of, path, aliases)
+        names = builder.state_names()
+
+        def spec_states(text: str) -> set[str]:
+            return select(parse_spec(text), "--objective", names, labels, obs_of, path, aliases)
+
         return objective.apply(builder, goals[0][len(objective.SPEC_PREFIX):], avoid_names, labels, obs_of, path,
-                               aliases)
+                               aliases, spec_states)
     parsed_t = [parse_spec(t) for t in targets or ()]
     parsed_a = [parse_spec(a) for a in avoid or ()]
     names = builder.state_names()

@@ -106,6 +106,13 @@ def test_load_buchi_keeps_accepting_rows(tmp_path: Path) -> None:
     assert safety.acceptance.sets[0] == frozenset(range(3)) and len(safety.avoid) == 1
 
 
+def test_atoms_written_as_state_specs(tmp_path: Path) -> None:
+    path = tmp_path / "m.yaml"
+    path.write_text(MODEL)
+    plain = load_model(str(path), objective="GF goal & G !bad")
+    assert load_model(str(path), objective="GF label:goal & G !states:x") == plain
+
+
 def test_load_errors(tmp_path: Path) -> None:
     path = tmp_path / "m.yaml"
     path.write_text(MODEL)
