@@ -89,3 +89,33 @@ def test_wall_deadline_is_a_no_op_outside_the_main_thread() -> None:
 def test_deadline_passed_is_not_an_ordinary_exception() -> None:
     assert not issubclass(DeadlinePassed, Exception)
     assert not issubclass(DeadlinePassed, KeyboardInterrupt)
+
+
+def _solve(tmp_path: Path, *args: str) -> tuple[float, subprocess.CompletedProcess[str]]:
+    start = time.monotonic()
+    out = subprocess.run([PY, "-m", "pomsat", "solve", *args], capture_output=True, text=True, timeout=300,
+                         env={**os.environ, "PYTHONPATH": str(REPO)})
+    return time.monotonic() - start, out
+
+
+def test_pomsat_solve_stops_at_its_time_limit_while_loading(tmp_path: Path) -> None:
+    """The whole command's budget: a model that takes seconds to load under --time-limit 1 is an
+    unknown answer naming the loading (JSON too), not a command that runs on."""
+    model = _big_drn(tmp_path / "big.drn", 300_000)
+    elapsed, out = _solve(tmp_path, str(model), "--target", "label:goal", "--time-limit", "1", "--json")
+    assert out.returncode == 0, out.stderr
+    result = json.loads(out.stdout)
+    assert result["answer"] == "unknown" and result["status"] == "TIMEOUT"
+    assert result["reason"] == "--time-limit 1 s reached while loading the model"
+    assert elapsed < 120  # hang guard only
+
+
+def test_pomsat_solve_stopped_past_its_budget_names_the_last_step(tmp_path: Path) -> None:
+    """HW9 with 4 memory states: loading and compiling take longer than --time-limit 2 (the
+    search itself would have stopped at its limit; the command as a whole does now)."""
+    elapsed, out = _solve(tmp_path, "hallway:HW9", "--strategy", "fsc", "--memory", "4", "--time-limit", "2",
+                          "--no-race")
+    assert out.returncode == 0, out.stderr
+    assert "answer: unknown" in out.stdout
+    assert "--time-limit 2 s reached" in out.stdout, out.stdout
+    assert elapsed < 120  # hang guard only

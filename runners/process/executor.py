@@ -274,7 +274,7 @@ def _sigterm_raises() -> Iterator[None]:
 
 #: held back while the supervisor is being started, so that Ctrl-C cannot arrive after fork but
 #: before Popen returns (the run would then start with nobody waiting for it)
-_START_SIGNALS = {signal.SIGINT, *STOP_SIGNALS}
+_START_SIGNALS = {signal.SIGINT, signal.SIGALRM, *STOP_SIGNALS}  # SIGALRM: a command's wall deadline
 #: how long the wait for a supervisor's figures blocks at a time: a signal the kernel hands to
 #: another thread (the main thread had it blocked while a supervisor started) does not interrupt
 #: the main thread's read, and Python runs its handler only once that thread runs bytecode again

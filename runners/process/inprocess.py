@@ -67,11 +67,14 @@ class DeadlinePassed(BaseException):
 @contextmanager
 def wall_deadline(seconds: float | None) -> Iterator[None]:
     """Within the block, :class:`DeadlinePassed` is raised once ``seconds`` of wall-clock time
-    have passed (a real-time timer, ``SIGALRM``; None: no deadline).
+    have passed (None: no deadline).
 
-    In the main thread only, and only when no real-time timer is armed already (a bench worker's
-    stop grace uses one): elsewhere the block runs without a deadline. Python code is interrupted
-    at once; a long call into C (a numpy sort) finishes first.
+    A timer thread sends SIGALRM to the main thread itself at the deadline (a signal sent to the
+    process could be taken by another thread and wait for the main thread's next bytecode), so a
+    main thread blocked in a read, a wait or a lock is interrupted too. In the main thread only,
+    and only when no real-time timer is armed already (a bench worker's stop grace uses SIGALRM's
+    default action): elsewhere the block runs without a deadline. A long call into C (a numpy
+    sort) finishes first.
 
     >>> with wall_deadline(0.05):
     ...     try:
@@ -85,14 +88,28 @@ def wall_deadline(seconds: float | None) -> Iterator[None]:
             or signal.getitimer(signal.ITIMER_REAL)[0] > 0):
         yield
         return
+    armed = threading.Event()  # set while the block runs: a late timer must not hit the caller
+    armed.set()
+    main = threading.main_thread().ident
+    assert main is not None
 
     def expired(signum: int, frame: object) -> None:
-        raise DeadlinePassed(f"past the deadline of {seconds:g} s")
+        if armed.is_set():
+            armed.clear()
+            raise DeadlinePassed(f"past the deadline of {seconds:g} s")
+
+    def fire() -> None:
+        if armed.is_set():
+            signal.pthread_kill(main, signal.SIGALRM)
 
     previous = signal.signal(signal.SIGALRM, expired)
+    timer = threading.Timer(max(float(seconds), 0.001), fire)
+    timer.daemon = True
+    timer.start()
     try:
-        signal.setitimer(signal.ITIMER_REAL, max(float(seconds), 0.001))
         yield
     finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
+        armed.clear()
+        timer.cancel()
+        timer.join()
         signal.signal(signal.SIGALRM, previous)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import re
 import sys
 import time
@@ -12,7 +13,7 @@ from pathlib import Path
 from pomsat.compiler.strategy.chain import induced_chain, write_chain_drn
 from pomsat.compiler.errors import UsageError
 from pomsat.compiler.model import Pomdp
-from pomsat.compiler.result import NO_STRATEGY, WINNING
+from pomsat.compiler.result import ANSWER_UNKNOWN, NO_STRATEGY, TIMEOUT, WINNING
 from pomsat.compiler.strategy.files import dump_strategy, write_strategy
 from pomsat.runners.report.draw import add_draw_options, check_draw_args, draw_from_args
 from pomsat.compiler.strategy.classes import Strategy, StrategyClass
@@ -21,7 +22,12 @@ from pomsat.runners.cli.options import (add_class_options, add_model_options, au
 from pomsat.runners.cli.exit_codes import DONE, WRITE_FAILED, add_exit_status_option, for_answer
 from pomsat.runners.cli.outputs import check_output_file, output_folder, write_after
 from pomsat.runners.solve.race import default_jobs
-from pomsat.runners.solve.facade import SolveRequest, answer
+from pomsat.runners.solve.facade import SolveRequest, SolveResult, answer
+from pomsat.runners.process.inprocess import DeadlinePassed, wall_deadline
+
+#: how long past ``--time-limit`` (counted from the command's start) the command may run before
+#: it is stopped wherever it is (loading, preprocessing, verifying, shrinking: issue 20)
+BUDGET_GRACE_S = 0.45
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -96,20 +102,34 @@ def check_outputs(args: argparse.Namespace) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    started = time.monotonic()  # --time-limit with --strategy auto is the command's wall budget
+    started = time.monotonic()  # --time-limit is the command's wall budget, loading included
     check_outputs(args)
-    pomdp = model_from_args(args)
-    check_draw_args(args, pomdp)
-    req = request_from_args(args, pomdp)
-    progress = None if (args.quiet or args.json) else (lambda msg: print(f"pomsat: {msg}", file=sys.stderr))
-    if auto_strategy(args):
-        outcome = answer(pomdp, req, auto=True, max_memory=args.max_memory, started=started, progress=progress,
-                         minimize=args.minimize_time if args.minimize_time is not None else args.minimize)
-    else:
-        if args.minimize or args.minimize_time is not None:
-            raise UsageError("--minimize and --minimize-time are for --strategy auto (--memory auto already "
-                             "reports the smallest memory size)")
-        outcome = answer(pomdp, req, progress=progress)
+    steps: list[str] = []  # the progress so far: where a command stopped at its budget was
+    shown = not (args.quiet or args.json)
+
+    def progress(msg: str) -> None:
+        steps.append(msg)
+        if shown:
+            print(f"pomsat: {msg}", file=sys.stderr)
+
+    pomdp: Pomdp | None = None
+    req: SolveRequest | None = None
+    try:  # the search ends at its time limit by itself; this stops whatever else runs past it
+        with wall_deadline(None if args.time_limit is None else args.time_limit + BUDGET_GRACE_S):
+            pomdp = model_from_args(args)
+            check_draw_args(args, pomdp)
+            req = request_from_args(args, pomdp)
+            if auto_strategy(args):
+                outcome = answer(pomdp, req, auto=True, max_memory=args.max_memory, started=started,
+                                 progress=progress,
+                                 minimize=args.minimize_time if args.minimize_time is not None else args.minimize)
+            else:
+                if args.minimize or args.minimize_time is not None:
+                    raise UsageError("--minimize and --minimize-time are for --strategy auto (--memory auto "
+                                     "already reports the smallest memory size)")
+                outcome = answer(pomdp, req, progress=progress)
+    except DeadlinePassed:
+        return _out_of_budget(args, pomdp, req, steps)
     if req.time_limit is not None and outcome.reason:
         outcome.reason = name_time_limit(outcome.reason, req.time_limit)
     result = outcome.as_dict()
@@ -129,6 +149,28 @@ def run(args: argparse.Namespace) -> int:
     if not written:
         return WRITE_FAILED
     return for_answer(outcome.answer) if args.exit_status else DONE
+
+
+def _out_of_budget(args: argparse.Namespace, pomdp: Pomdp | None, req: SolveRequest | None,
+                   steps: list[str]) -> int:
+    """The answer of a command stopped at its ``--time-limit``: unknown, and where it stopped."""
+    if pomdp is None:
+        where = " while loading the model"
+    elif steps:
+        where = f" (the last step: {steps[-1]})"
+    else:
+        where = " before the search started"
+    reason = f"--time-limit {args.time_limit:g} s reached{where}"
+    if pomdp is None or req is None:
+        result = {"answer": ANSWER_UNKNOWN, "complete": False, "status": TIMEOUT, "reason": reason}
+        print(json.dumps(result, indent=2) if args.json else f"answer: {ANSWER_UNKNOWN}\nreason: {reason}", flush=True)
+        return for_answer(ANSWER_UNKNOWN) if args.exit_status else DONE
+    outcome = SolveResult(pomdp=pomdp, strategy_class=req.classes[0], encoding=req.encoding,
+                          solver={"name": req.solver, "version": None}, status=TIMEOUT, reason=reason)
+    if pomdp.__dict__.get("_fingerprint") is None:  # not computed yet (seconds on a large model):
+        object.__setattr__(pomdp, "fingerprint", lambda: None)  # null, the command is past its budget
+    print(outcome.to_json() if args.json else render_text(outcome.as_dict()), flush=True)
+    return for_answer(ANSWER_UNKNOWN) if args.exit_status else DONE
 
 
 def name_time_limit(reason: str, time_limit: float) -> str:
