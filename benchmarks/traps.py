@@ -91,6 +91,39 @@ def one_run(spec: str, flags: list[str], config: list[str], time_limit: float) -
             "reason": rec.get("reason", "")[:200]}
 
 
+def render(rows: list[tuple[str, dict[str, list[dict]]]], configs: list[str]) -> list[str]:
+    """The markdown table: per question the median wall time and answers of each configuration."""
+    lines = ["| question | " + " | ".join(configs) + " | baseline / traps | traps iterations (learned) |",
+             "|---|" + "---:|" * (len(configs) + 2)]
+    for question, runs in rows:
+        cells, med = [], {}
+        for name in configs:
+            rs = runs.get(name)
+            if not rs:
+                cells.append("–")
+                continue
+            m = statistics.median(r["wall_s"] for r in rs)
+            med[name] = m
+            answers = {r["answer"] for r in rs}
+            mark = "/".join(sorted(a.replace("no-strategy", "no").replace("winning", "win") for a in answers))
+            cells.append(f"{m:.2f} {mark}" + ("" if len(rs) > 1 else " (1 run)"))
+        ratio = f"{med['paper-nopre'] / med['traps']:.1f}×" if "paper-nopre" in med and "traps" in med else "–"
+        tr = runs.get("traps") or [{}]
+        it = f"{tr[0].get('iterations')} ({tr[0].get('learned')})"
+        lines.append(f"| `{question}` | " + " | ".join(cells) + f" | {ratio} | {it} |")
+    return lines
+
+
+def from_records(paths: list[str]) -> list[tuple[str, dict[str, list[dict]]]]:
+    """The rows of earlier runs' records.jsonl files, in first-seen order of their questions."""
+    rows: dict[str, dict[str, list[dict]]] = {}
+    for path in paths:
+        for line in Path(path).read_text(encoding="utf-8").splitlines():
+            r = json.loads(line)
+            rows.setdefault(r["question"], {}).setdefault(r["config"], []).append(r)
+    return list(rows.items())
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--reps", type=int, default=3)
@@ -102,7 +135,12 @@ def main() -> int:
     ap.add_argument("--skip", default="", help="comma-separated specs to leave out")
     ap.add_argument("--out", default="results/traps")
     ap.add_argument("--code", default=None, help="git revision to measure (default: the installed code)")
+    ap.add_argument("--table-from", nargs="*", default=None, metavar="RECORDS",
+                    help="only render the table of earlier records.jsonl files (to stdout)")
     args = ap.parse_args()
+    if args.table_from:
+        print("\n".join(render(from_records(args.table_from), args.configs.split(","))))
+        return 0
     if args.code:
         frozen = Path(tempfile.mkdtemp(prefix="traps-bench-"))
         frozen_code(args.code, frozen)
@@ -136,24 +174,7 @@ def main() -> int:
                 if r["wall_s"] >= args.time_limit or r["status"] == "TIMEOUT":
                     timed_out.add(name)
         rows.append((question, runs))
-    lines = ["| question | " + " | ".join(configs) + " | baseline / traps | traps iterations (learned) |",
-             "|---|" + "---:|" * (len(configs) + 2)]
-    for question, runs in rows:
-        cells, med = [], {}
-        for name in configs:
-            rs = runs.get(name)
-            if not rs:
-                cells.append("–")
-                continue
-            m = statistics.median(r["wall_s"] for r in rs)
-            med[name] = m
-            answers = {r["answer"] for r in rs}
-            mark = "/".join(sorted(a.replace("no-strategy", "no").replace("winning", "win") for a in answers))
-            cells.append(f"{m:.2f} {mark}" + ("" if len(rs) > 1 else " (1 run)"))
-        ratio = f"{med['paper-nopre'] / med['traps']:.1f}×" if "paper-nopre" in med and "traps" in med else "–"
-        tr = runs.get("traps") or [{}]
-        it = f"{tr[0].get('iterations')} ({tr[0].get('learned')})"
-        lines.append(f"| `{question}` | " + " | ".join(cells) + f" | {ratio} | {it} |")
+    lines = render(rows, configs)
     (out / "table.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0

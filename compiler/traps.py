@@ -85,7 +85,6 @@ class Chain:
     def __init__(self, problem: "TrapProblem", X: np.ndarray, U: np.ndarray | None) -> None:
         self.problem, self.X, self.U = problem, X, U
         self.root = problem.num_states * problem.mu
-        self._lists: tuple | None = None
         self._paths: dict[int, tuple[int, ...]] = {}
         if not self._by_levels(self.LEVELS):
             self._full()
@@ -272,9 +271,7 @@ class Chain:
         Pure Python over lists (a path is short; numpy per step costs more than the step), with
         the literals of every pair on a path kept for the other traps of this chain."""
         p, mu = self.problem, self.problem.mu
-        if self._lists is None:
-            self._lists = (self.X.tolist(), self.U.tolist() if self.U is not None else None)
-        Xl, Ul = self._lists
+        X, U = self.X, self.U  # scalar reads by .item (a whole .tolist() costs more than a path)
         e_t, e_a, e_zs, e_zt, eptr = p.lists()
         x_full, u_id = p.x_list(), p.u_list()
         pred, root, cache = self.pred, self.root, self._paths
@@ -290,11 +287,11 @@ class Chain:
             prev = int(pred[node])
             (s, m), (t, m2) = divmod(prev, mu), divmod(node, mu)
             for e in range(eptr[s], eptr[s + 1]):
-                if e_t[e] == t and Xl[m][e_zs[e]][e_a[e]] and (Ul is None or Ul[m][e_zt[e]][e_a[e]][m2]):
+                if e_t[e] == t and X.item(m, e_zs[e], e_a[e]) and (U is None or U.item(m, e_zt[e], e_a[e], m2)):
                     break
             else:  # pragma: no cover - the BFS edge exists, so some played action takes it
                 raise AssertionError("a path step without a played edge")
-            step = (-x_full[m][e_zs[e]][e_a[e]],) if Ul is None else \
+            step = (-x_full[m][e_zs[e]][e_a[e]],) if U is None else \
                 (-x_full[m][e_zs[e]][e_a[e]], -u_id[m][e_zt[e]][e_a[e]][m2])
             cache[node] = cache[prev] + step
         return list(cache[walk[0]] if walk else cache[node])
