@@ -179,10 +179,14 @@ def test_run_on_a_readme_is_bad_input() -> None:
 # -- 7. compile says which k it picked ----------------------------------------------------------------
 
 def test_compile_names_the_k_it_picked(tmp_path: Path) -> None:
-    proc = pomsat("compile", "hallway:HW1", "-o", str(tmp_path / "hw1.cnf"), "--strategy", "fsc", "--memory", "1",
+    proc = pomsat("compile", "escape:3", "-o", str(tmp_path / "e3.cnf"), "--strategy", "fsc", "--memory", "1",
                   "--encoding", "layered", "--k", "auto")
     assert proc.returncode == 0, proc.stderr
     assert "k = " in proc.stderr and "completeness bound" in proc.stderr
+    note = next(line for line in proc.stderr.splitlines() if "completeness bound" in line)
+    made = json.loads(pomsat("compile", "escape:3", "-o", str(tmp_path / "again.cnf"), "--strategy", "fsc",
+                             "--memory", "1", "--encoding", "layered", "--json").stdout)
+    assert f"about {made['clauses']:,} clauses" in note  # the estimate is exact past the largest distance
     given = pomsat("compile", "hallway:HW1", "-o", str(tmp_path / "hw1-3.cnf"), "--k", "3")
     assert given.returncode == 0 and "completeness bound" not in given.stderr
 

@@ -65,6 +65,35 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _clauses_about(pomdp: Pomdp, cls: StrategyClass, encoding: str, pre: Any, k: int,
+                   symmetry: bool) -> int | None:
+    """The clauses at ``k``, from counting (not writing) two bounds just past the largest distance
+    D of a kept state: layer j holds the states within distance j, so from D on every layer adds
+    the same clauses. None where that is not cheap (D + 2 >= k) or the encoding does not grow in k.
+
+    >>> from pomsat.compiler.load import load_model
+    >>> from pomsat.compiler.compile import preprocess_for
+    >>> m = load_model("hallway:HW1"); pre = preprocess_for(m, "layered", True)
+    >>> _clauses_about(m, StrategyClass(), "layered", pre, 400, True) > 100_000
+    True
+    """
+    from pomsat.compiler.dimacs import ClauseCounter  # noqa: PLC0415
+    from pomsat.compiler.encodings import encoding_spec, make_encoding  # noqa: PLC0415
+    from pomsat.compiler.preprocess import UNREACHABLE  # noqa: PLC0415
+
+    if not encoding_spec(encoding).grows_with_k:
+        return None
+    far = max([d for s, d in enumerate(pre.dist) if pre.kept[s] and d < UNREACHABLE] or [0])
+    if far + 2 >= k:
+        return None
+    counts = []
+    for small in (far + 1, far + 2):
+        counter = ClauseCounter()
+        make_encoding(encoding, pomdp, cls, pre, small, symmetry).emit(counter)
+        counts.append(counter.clauses)
+    return counts[0] + (k - far - 1) * (counts[1] - counts[0])
+
+
 def _compile_one(args: argparse.Namespace, pomdp: Pomdp, cls: StrategyClass, output: Path,
                  load_s: float) -> dict[str, Any]:
     args.encoding = encoding_of(args, pomdp)
@@ -72,8 +101,10 @@ def _compile_one(args: argparse.Namespace, pomdp: Pomdp, cls: StrategyClass, out
     k = fixed_k(k_from_args(args), args.encoding, pre, cls.memory)
     # before the compile, which may take minutes; the output was checked first (run)
     if k is not None and k_from_args(args) in (None, "auto"):  # picked here: say so, it sets the size
+        about = _clauses_about(pomdp, cls, args.encoding, pre, k, args.symmetry)
+        size = f"; about {about:,} clauses" if about is not None else ""
         print(f"pomsat: note: k = {k}, the completeness bound for {cls.memory} memory state(s) "
-              f"({sum(pre.kept)} non-target states kept x {cls.memory}), so that UNSAT is a proof; "
+              f"({sum(pre.kept)} non-target states kept x {cls.memory}), so that UNSAT is a proof{size}; "
               "--k N writes a smaller instance whose UNSAT proves nothing", file=sys.stderr)
     if pre.initial_losing:
         print("pomsat: note: an initial state is outside the MDP winning region; the CNF is unsatisfiable", file=sys.stderr)
