@@ -124,6 +124,14 @@ def test_slurm_element_from_the_clone_root(venv: Path, tmp_path: Path) -> None:
     assert element.returncode == 0, element.stderr
     records = list((run_dir / "records").glob("*.json"))
     assert len(records) == 1 and json.loads(records[0].read_text())["status"] != "ERROR"
+    # the element script itself, as SLURM would start it (#SBATCH lines are comments to bash), in a
+    # folder holding a stray pomsat/
+    script_path = next(run_dir.glob("job_*.sbatch"))
+    ran = subprocess.run(["bash", str(script_path)], cwd=elsewhere(tmp_path), capture_output=True, text=True,
+                         timeout=300, env=dict(os.environ, SLURM_ARRAY_TASK_ID="1"))
+    assert ran.returncode == 0, ran.stderr
+    records = [json.loads(p.read_text()) for p in (run_dir / "records").glob("*.json")]
+    assert len(records) == 2 and all(r["status"] != "ERROR" for r in records)
 
 
 @pytest.mark.parametrize("where", ["root", "elsewhere"])
