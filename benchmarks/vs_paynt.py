@@ -107,13 +107,14 @@ def paynt_fsc(pomdp: Any, holes: list[tuple[str, int, int, str]], k: int) -> Any
 
     pomsat's update reads the *next* observation, so the memory states are pairs (m, z): PAYNT's
     memory m, set when z was seen; act((m, z), z) = A(z, m), update((m, z), z', a) = (M(z, m), z').
-    A hole PAYNT does not print has one option: the observation's only action, memory 0. Only
-    pairs the play reaches are kept (:func:`drop_unused_memory`). The caller verifies the result.
-    Raises ValueError when the initial states span several observations (a fixed initial memory
-    cannot know which one was seen first).
+    Only the pairs the play reaches are built (a walk of the product from the initial states); an
+    observation PAYNT prints with fewer memory values reads a larger m as 0. A
+    hole PAYNT does not print has one option: the observation's only action, memory 0. The caller
+    verifies the result. Raises ValueError when the initial states span several observations (a
+    fixed initial memory cannot know which one was seen first) or a needed hole is missing.
     """
     from pomsat.compiler.strategy.classes import Strategy, StrategyClass  # noqa: PLC0415
-    from pomsat.compiler.strategy.shrink import drop_unused_memory, merge_equivalent_memory  # noqa: PLC0415
+    from pomsat.compiler.strategy.shrink import merge_equivalent_memory  # noqa: PLC0415
 
     zname = {name: z for z, name in enumerate(pomdp.obs_names)}
     act: dict[tuple[int, int], int] = {}
@@ -125,28 +126,57 @@ def paynt_fsc(pomdp: Any, holes: list[tuple[str, int, int, str]], k: int) -> Any
         else:
             upd[(z, m)] = int(value)
     enabled = pomdp.obs_enabled()
+    absorbing = pomdp.targets | pomdp.avoid
     init_obs = {pomdp.obs[s] for s in pomdp.initial_support()}
     if len(init_obs) != 1:
         raise ValueError("initial states of several observations")
+
+    # PAYNT gives observations their own memory sizes: an observation printed with memory 0 only
+    # has one memory value, and a larger memory arriving there is read as 0 (checked by the verifier)
+    sizes: dict[int, int] = {}
+    for _, z_paynt, m_paynt, _ in holes:
+        zz = zname[str(z_paynt)]
+        sizes[zz] = max(sizes.get(zz, 1), m_paynt + 1)
+
+    def clamp(z: int, m: int) -> int:
+        return m if m < sizes.get(z, 1) else 0
+
+    def action(z: int, m: int) -> int:
+        if (z, m) in act:
+            return act[(z, m)]
+        if len(enabled[z]) == 1:
+            return enabled[z][0]
+        raise ValueError(f"no action printed for observation {pomdp.obs_names[z]}, memory {m}")
+
     z0 = next(iter(init_obs))
-    pairs = [(m, z) for m in range(k) for z in range(pomdp.num_obs)]
-    index = {p: i for i, p in enumerate(pairs)}
-    order = [index[(0, z0)]] + [i for i in range(len(pairs)) if i != index[(0, z0)]]
-    ren = {old: new for new, old in enumerate(order)}
+    ids: dict[tuple[int, int], int] = {(0, z0): 0}
+    pairs = [(0, z0)]  # memory id -> (PAYNT memory, observation)
     actions: dict[tuple[int, int], frozenset[int]] = {}
     update: dict[tuple[int, int, int], frozenset[int]] = {}
-    for (m, z), i in index.items():
-        if not enabled[z]:
+    seen = {(s, 0) for s in pomdp.initial_support()}
+    stack = list(seen)
+    while stack:
+        s, n = stack.pop()
+        if s in absorbing:
             continue
-        a = act.get((z, m), enabled[z][0] if len(enabled[z]) == 1 else None)
-        if a is None:
-            a = act.get((z, 0), enabled[z][0])  # not printed although several actions: PAYNT's m-independent hole
-        actions[(ren[i], z)] = frozenset((a,))
-        nxt = upd.get((z, m), 0)
-        for z2 in range(pomdp.num_obs):
-            update[(ren[i], z2, a)] = frozenset((ren[index[(nxt, z2)]],))
-    strategy = Strategy(StrategyClass("fsc", len(pairs), "obs", True), actions, update, 0)
-    return merge_equivalent_memory(drop_unused_memory(pomdp, strategy))
+        z = pomdp.obs[s]
+        m = clamp(z, pairs[n][0])
+        a = action(z, m)
+        actions[(n, z)] = frozenset((a,))
+        nxt_m = upd.get((z, m), 0)
+        for t, _ in pomdp.trans[s][a]:
+            z2 = pomdp.obs[t]
+            n2 = ids.get((nxt_m, z2), -1)
+            if n2 < 0:
+                n2 = ids[(nxt_m, z2)] = len(pairs)
+                pairs.append((nxt_m, z2))
+            update[(n, z2, a)] = frozenset((n2,))
+            if (t, n2) not in seen:
+                seen.add((t, n2))
+                stack.append((t, n2))
+    if len(ids) == 1:
+        return Strategy(StrategyClass("memoryless", 1, "obs", True), actions)
+    return merge_equivalent_memory(Strategy(StrategyClass("fsc", len(ids), "obs", True), actions, update, 0))
 
 
 def run_paynt(drn: Path, limit: float, workdir: Path) -> tuple[dict[str, Any], float, str]:
