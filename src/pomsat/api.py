@@ -23,11 +23,12 @@ from pomsat.runners.solve.facade import SolveRequest, SolveResult, answer
 
 def solve(model: Pomdp | str | os.PathLike[str], strategy: str | None = None, memory: int | str | None = None, *,
           controller: str = "obs", deterministic: bool = False, max_memory: int | None = None, k: int | str = "auto",
-          encoding: str = "layered", solver: str = "kissat", time_limit: float | None = None,
+          encoding: str | None = None, solver: str = "kissat", time_limit: float | None = None,
           mem_limit_mb: int | None = None, preprocess: bool = True, symmetry: bool = True, shrink: bool = True,
           targets: Sequence[str] = (), avoid: Sequence[str] = (), workdir: str | os.PathLike[str] | None = None,
           solvers_file: str | None = None, progress: Callable[[str], None] | None = None,
-          certify: bool = False, minimize: bool | float = False, prepass: bool = True) -> SolveResult:
+          certify: bool = False, minimize: bool | float = False, prepass: bool = True,
+          objective: str | None = None) -> SolveResult:
     """Search for a verified winning strategy of the asked class, or prove that none exists.
 
     ``model``: a :class:`Pomdp`, a model file or a family spec (``escape:5``; ``targets`` and
@@ -38,6 +39,8 @@ def solve(model: Pomdp | str | os.PathLike[str], strategy: str | None = None, me
     ``minimize`` (``strategy="auto"`` only): ``--minimize`` (True) or ``--minimize-time S`` (S);
     by default the auto schedule narrows the memory for at most twice what its first answer took.
     ``prepass=False``: ``--no-prepass`` (no memoryless search before a μ-memory one, runners/solve/prepass.py).
+    ``objective``: ``--objective`` (``"GF goal & G !bad"``, docs/semantics.md "Objectives"; for a
+    model file or spec); ``encoding`` defaults to layered, and to rank for GF/FG/G objectives.
     The other arguments are ``pomsat solve``'s options.
     Bad arguments raise :class:`~pomsat.compiler.errors.UsageError`.
 
@@ -69,8 +72,14 @@ def solve(model: Pomdp | str | os.PathLike[str], strategy: str | None = None, me
     >>> r = pomsat.solve(fork, "auto", minimize=True)       # and memoryless proven insufficient
     >>> r.answer, r.strategy_class.memory, r.memory_minimal
     ('winning', 2, True)
+    >>> tiger = "tests/data/revealing_ltl-tiger.pomdp"     # Büchi: the done state forever, never dead
+    >>> pomsat.solve(tiger, "auto", objective="GFp0 & G!p1").answer
+    'winning'
     """
-    pomdp = model if isinstance(model, Pomdp) else load_model(os.fspath(model), targets=targets, avoid=avoid)
+    pomdp = model if isinstance(model, Pomdp) else load_model(os.fspath(model), targets=targets, avoid=avoid,
+                                                              objective=objective)
+    if encoding is None:
+        encoding = "rank" if pomdp.acceptance is not None else "layered"
     auto = strategy == "auto"
     if auto and (memory is not None or controller != "obs" or deterministic):
         raise UsageError("strategy auto takes no memory, controller or deterministic")
