@@ -5,7 +5,7 @@ installed. And the two tiers: ``python -m pytest -q`` runs everything (``.ci/run
 A test is slow when it is marked ``@pytest.mark.slow``, when its module is in :data:`SLOW_MODULES`
 (end to end: many ``python -m pomsat`` processes, solvers on the paper's instances, long property
 searches) or when it is in :data:`SLOW_TESTS` (a slow test in an otherwise quick module). The
-lists were made from per-test durations measured on the 2-core machine (issue 21); a new module
+lists were made from per-test durations measured on the 2-core machine; a new module
 is in the fast tier until it is added here.
 """
 

@@ -53,19 +53,28 @@ def _sources(folder: str) -> list[Path]:
     return sorted((ROOT / folder).rglob("*.py"))
 
 
-def violations() -> list[str]:
+def _shown(path: Path) -> str:
+    return str(path.relative_to(ROOT)) if path.is_relative_to(ROOT) else path.name
+
+
+def violations(sources: list[tuple[Path, str]] | None = None) -> list[str]:
+    """Every import against the order, as ``file:line: what``; ``sources``: (file, module name)
+    pairs to check instead of the tree (the rule's own tests: probes outside the source tree,
+    so that no other test, running at the same time, ever sees them)."""
     bad = []
-    for path in _sources("compiler") + _sources("runners"):
-        me = _layer(_module_of(path))
+    if sources is None:
+        sources = [(path, _module_of(path)) for path in _sources("compiler") + _sources("runners")]
+    for path, module in sources:
+        me = _layer(module)
         assert me is not None
         for line, name in _imports(path):
             other = _layer(name)
             if other is None:
                 continue
             if me[0] == "compiler" and other[0] == "runners":
-                bad.append(f"{path.relative_to(ROOT)}:{line}: compiler imports {name}")
+                bad.append(f"{_shown(path)}:{line}: compiler imports {name}")
             elif me[0] == "runners" and other[0] == "runners" and other[1] > me[1]:
-                bad.append(f"{path.relative_to(ROOT)}:{line}: layer {LAYERS[me[1]] if me[1] < len(LAYERS) else 'top'} "
+                bad.append(f"{_shown(path)}:{line}: layer {LAYERS[me[1]] if me[1] < len(LAYERS) else 'top'} "
                            f"imports {name} (layer {LAYERS[other[1]] if other[1] < len(LAYERS) else 'top'})")
     return bad
 
@@ -86,22 +95,15 @@ def test_every_runners_module_is_in_a_layer() -> None:
 ])
 def test_the_check_sees_an_upward_edge(tmp_path: Path, line: str, expected: bool, monkeypatch: pytest.MonkeyPatch) -> None:
     """The rule itself: a solve-layer module importing the cli layer is reported."""
-    module = ROOT / "runners" / "solve" / "_layer_probe.py"
-    module.write_text(line + "\n")
-    try:
-        found = [v for v in violations() if "_layer_probe" in v]
-    finally:
-        module.unlink()
-    assert bool(found) == expected
+    probe = tmp_path / "_layer_probe.py"
+    probe.write_text(line + "\n")
+    assert bool(violations([(probe, "pomsat.runners.solve._layer_probe")])) == expected
 
 
-def test_compiler_importing_runners_is_reported() -> None:
-    module = ROOT / "compiler" / "_layer_probe.py"
-    module.write_text("def f():\n    from pomsat.runners.process import executor\n")
-    try:
-        found = [v for v in violations() if "_layer_probe" in v]
-    finally:
-        module.unlink()
+def test_compiler_importing_runners_is_reported(tmp_path: Path) -> None:
+    probe = tmp_path / "_layer_probe.py"
+    probe.write_text("def f():\n    from pomsat.runners.process import executor\n")
+    found = violations([(probe, "pomsat.compiler._layer_probe")])
     assert found and "compiler imports" in found[0]
 
 

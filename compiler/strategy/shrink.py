@@ -182,7 +182,7 @@ def memoryless_projections(strategy: Strategy) -> list[Strategy]:
     strategy wins, playing at each observation what every memory state agrees on (the
     intersection of their action sets), or else what the first memory state defining it plays,
     frequently is one. Candidates, cheapest to check first; none is known to win (the caller keeps
-    one only if :func:`compiler.strategy.verify.verify` accepts it). Empty for a memoryless
+    one only if :func:`pomsat.compiler.strategy.verify.verify` accepts it). Empty for a memoryless
     strategy or a paper controller.
 
     >>> from pomsat.compiler.strategy.classes import StrategyClass
