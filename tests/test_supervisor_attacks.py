@@ -307,3 +307,51 @@ def test_a_c_program_past_the_file_cap_dies_of_sigxfsz_and_is_an_output_limit(tm
     out = execute(["yes"], Limits(wall_s=30, max_output_mb=1), tmp_path)
     assert out.signal == signal.SIGXFSZ and out.limit == "output", out
     assert (tmp_path / "run.out").stat().st_size == 2**20 + 1
+
+
+# -- both ways of starting the solver give it its death signal -------------------------------------
+@pytest.mark.parametrize("way", ["setpriv", "fork"])
+def test_the_solver_dies_with_whoever_started_it(tmp_path: Path, way: str) -> None:
+    """A helper process plays the supervisor: it starts ``sleep 60`` with supervisor._start and
+    exits at once; the kernel kills the sleep (PR_SET_PDEATHSIG), with setpriv as the exec shim
+    or with the fork fallback."""
+    from pomsat.runners.process import supervisor
+
+    if way == "setpriv" and supervisor._SETPRIV is None:
+        pytest.skip("no setpriv with --pdeathsig")
+    marker = new_marker()
+    pidfile = tmp_path / "pid"
+    script = (
+        "import os, sys\n"
+        "from pomsat.runners.process import supervisor\n"
+        f"supervisor._SETPRIV = None if {way!r} == 'fork' else supervisor._SETPRIV\n"
+        "out = os.open(os.devnull, os.O_WRONLY)\n"
+        f"pid = supervisor._start({{'argv': ['sleep', '60', {marker!r}]}}, out, out)\n"
+        f"open({str(pidfile)!r}, 'w').write(str(pid))\n"
+        "os._exit(0)\n")
+    try:
+        subprocess.run([PY, "-c", script], check=True, timeout=60, env={**os.environ, "PYTHONPATH": str(REPO)})
+        sleeper = int(pidfile.read_text())
+        gone = gone_within(marker, 5.0)
+    finally:
+        kill_survivors(marker)
+    assert sleeper > 0 and gone, "the solver outlived the process that started it"
+
+
+@pytest.mark.parametrize("way", ["setpriv", "fork"])
+def test_a_missing_program_is_file_not_found_either_way(way: str) -> None:
+    from pomsat.runners.process import supervisor
+
+    if way == "setpriv" and supervisor._SETPRIV is None:
+        pytest.skip("no setpriv with --pdeathsig")
+    saved = supervisor._SETPRIV
+    supervisor._SETPRIV = None if way == "fork" else saved
+    out = os.open(os.devnull, os.O_WRONLY)
+    try:
+        with pytest.raises(FileNotFoundError):
+            supervisor._start({"argv": ["no-such-solver-anywhere"]}, out, out)
+        pid = supervisor._start({"argv": ["sh", "-c", "exit 3"]}, out, out)
+        assert os.WEXITSTATUS(os.waitpid(pid, 0)[1]) == 3
+    finally:
+        supervisor._SETPRIV = saved
+        os.close(out)

@@ -166,6 +166,8 @@ def _tmpfs_mounts() -> tuple[str, ...]:
 
 
 _TMPFS = _tmpfs_mounts()
+#: smaps_rollup is readable here (Linux 4.14 on): memory is counted as proportional set size
+_PSS = _rollup(os.getpid()) is not None
 
 
 def shared_held(pids: "set[int] | dict[int, Any]") -> int:
@@ -298,12 +300,19 @@ class Link:
     """The supervisor's lines to pomsat on its stdout: ``.`` (alive), ``s PID:START`` (the
     solver), ``m PID:START ...`` (the run's other members, when they change), and last the
     figures (one JSON object). Only the figures may block: pomsat reads all the time while a run
-    is under way, and a line that finds the pipe full is dropped (the next one says the same)."""
+    is under way, and a line that finds the pipe full is dropped (the next one says the same).
+
+    A run of a few milliseconds sends nothing but its figures (each line wakes pomsat, which
+    costs a busy host more than the line): the solver is named with the first list of members
+    (from 5 ms on) or the first heartbeat (at 0.2 s), and a list holding the solver alone is not
+    sent. Until then a dead supervisor's run is the solver alone, which its death signal kills.
+    """
 
     def __init__(self, fd: int | None) -> None:
         self.fd = fd
         self.last = 0.0
         self.listed: frozenset[int] = frozenset()
+        self.pending = b""  # the solver's line, not sent yet
         if fd is not None:
             os.set_blocking(fd, False)
 
@@ -317,15 +326,22 @@ class Link:
 
     def beat(self, now: float) -> None:
         if now - self.last >= HEARTBEAT_S:
-            self._send(b".\n")
+            self._send(self.pending + b".\n")
+            self.pending = b""
             self.last = now
 
-    def solver(self, pid: int) -> None:
+    def solver(self, pid: int, now: float) -> None:
+        """A run has started (its solver is ``pid``)."""
         info = _stat(pid)
-        self._send(f"s {pid}:{info[4] if info else 0}\n".encode())
+        self.pending = f"s {pid}:{info[4] if info else 0}\n".encode()
+        self.listed = frozenset((pid,))
+        self.last = now
 
     def members(self, members: dict[int, Info], now: float) -> None:
         listed = frozenset(members)
+        if self.pending:
+            self._send(self.pending)
+            self.pending = b""
         if listed != self.listed:
             self.listed = listed
             named = sorted(members)[:MAX_LISTED]
@@ -403,7 +419,8 @@ def _child_setup(spec: dict[str, Any], out: int, err: int, null: int, supervisor
         os.execvpe(argv[0], argv, dict(os.environ) if env is None else env)
     except OSError as exc:
         try:
-            os.write(report, json.dumps([exc.errno, exc.strerror, exc.filename]).encode())
+            name = None if exc.filename is None else os.fsdecode(exc.filename)  # bytes after a PATH search
+            os.write(report, json.dumps([exc.errno, exc.strerror, name]).encode())
         except OSError:
             pass
     except BaseException:  # noqa: BLE001 - the child must never return into the supervisor
@@ -411,13 +428,81 @@ def _child_setup(spec: dict[str, Any], out: int, err: int, null: int, supervisor
     os._exit(127)
 
 
+def _setpriv() -> str | None:
+    """util-linux's ``setpriv`` if it can set a death signal (``--pdeathsig``, 2.33 on), else None."""
+    for folder in ("/usr/bin", "/bin", "/usr/sbin", "/sbin"):
+        path = os.path.join(folder, "setpriv")
+        if os.access(path, os.X_OK):
+            try:
+                with open(path, "rb") as f:
+                    return path if b"pdeathsig" in f.read() else None
+            except OSError:
+                return None
+    return None
+
+
+#: the exec shim that gives the solver its death signal at the cost of ``posix_spawn`` (a vfork:
+#: no copy of this Python, ~4 ms less than a fork under load); without it, a fork of this process
+_SETPRIV = _setpriv()
+
+
+def _resolve(program: str, env: dict[str, str] | None) -> str:
+    """The file ``program`` names (searched in PATH without a slash); OSError as exec would raise."""
+    if os.sep in program:
+        candidates = [program]
+    else:
+        path = (env if env is not None else os.environ).get("PATH", os.defpath)
+        candidates = [os.path.join(folder or ".", program) for folder in path.split(os.pathsep)]
+    denied = None
+    for candidate in candidates:
+        if os.path.isfile(candidate):
+            if os.access(candidate, os.X_OK):
+                return candidate
+            denied = candidate
+    if denied is not None:
+        raise PermissionError(13, os.strerror(13), denied)
+    raise FileNotFoundError(2, os.strerror(2), program)
+
+
+def _spawn(spec: dict[str, Any], out: int, err: int) -> int:
+    """``posix_spawn`` of ``setpriv --pdeathsig KILL -- SOLVER ARGS`` in a new session. The
+    child's resource limits are inherited, so this process lowers its own soft limits for the
+    spawn and raises them back afterwards (its own use is far below them)."""
+    argv = spec["argv"]
+    env = spec.get("env")
+    program = _resolve(argv[0], env)
+    saved = {res: resource.getrlimit(res) for res in (resource.RLIMIT_CORE, resource.RLIMIT_AS, resource.RLIMIT_FSIZE)}
+    null = os.open(os.devnull, os.O_RDONLY | os.O_CLOEXEC)
+    try:
+        resource.setrlimit(resource.RLIMIT_CORE, (0, saved[resource.RLIMIT_CORE][1]))
+        for res, value in ((resource.RLIMIT_AS, spec.get("as_bytes")), (resource.RLIMIT_FSIZE, spec.get("fsize_bytes"))):
+            if value is not None:
+                hard = saved[res][1]
+                resource.setrlimit(res, (int(value if hard == resource.RLIM_INFINITY else min(value, hard)), hard))
+        actions = [(os.POSIX_SPAWN_DUP2, null, 0), (os.POSIX_SPAWN_DUP2, out, 1),
+                   (os.POSIX_SPAWN_DUP2, err, 2)]
+        everything = signal.valid_signals() - {signal.SIGKILL, signal.SIGSTOP}
+        shim = [os.path.basename(_SETPRIV or "setpriv"), "--pdeathsig", "KILL", "--", program, *argv[1:]]
+        return os.posix_spawn(_SETPRIV, shim, os.environ if env is None else env, file_actions=actions,
+                              setsid=True, setsigmask=(), setsigdef=everything)
+    finally:
+        os.close(null)
+        for res, value in saved.items():
+            resource.setrlimit(res, value)
+
+
 def _start(spec: dict[str, Any], out: int, err: int) -> int:
     """Start the solver in a new session, with a death signal; raises OSError if it cannot be executed.
 
-    A fork of this small process and an exec (about a millisecond): unlike ``posix_spawn``, the
-    child can ask for ``PR_SET_PDEATHSIG`` before it execs, so the solver never outlives its
-    supervisor. The exec's failure comes back through a close-on-exec pipe.
+    The death signal (``PR_SET_PDEATHSIG``: SIGKILL when this supervisor dies) must be asked for
+    between the fork and the exec, which ``posix_spawn`` alone cannot do. Where ``setpriv`` can,
+    it is the exec shim (:func:`_spawn`; the program is resolved here first, so a missing one is
+    still a FileNotFoundError). Elsewhere this process forks and the child sets everything up
+    in Python before the exec (:func:`_child_setup`; its failure comes back through a
+    close-on-exec pipe).
     """
+    if _SETPRIV is not None:
+        return _spawn(spec, out, err)
     null = os.open(os.devnull, os.O_RDONLY | os.O_CLOEXEC)
     report_r, report_w = os.pipe()
     me = os.getpid()
@@ -484,11 +569,13 @@ class Run:
         self.output_size = 0
         self.link = Link(None)
         #: "pss" (proportional set sizes and held shared memory) or "rss" (smaps_rollup unreadable)
-        self.memory_source = "pss" if _rollup(os.getpid()) is not None else "rss"
+        self.memory_source = "pss" if _PSS else "rss"
         self.ratios: dict[int, tuple[int, float]] = {}  # pid -> (start time, PSS / RSS at the last read)
         self.shared = 0  # shared memory held, at the last read
-        self.last_deep = float("-inf")
-        self.deep_every = 0.0
+        # the first read at 50 ms (sooner only to confirm a figure over the limit): a run of a few
+        # milliseconds is counted by its RSS and high-water marks, an upper bound of its PSS
+        self.last_deep = 0.0
+        self.deep_every = SAMPLE_STEPS[-1]
 
     # -- measuring -----------------------------------------------------------------------------
     def _reaped_cpu(self) -> float:
@@ -677,6 +764,7 @@ class Run:
     # -- the run -------------------------------------------------------------------------------
     def run(self, stdin_fd: int, wake_fd: int) -> dict[str, Any]:
         self.cpu_base = self._reaped_cpu()  # earlier runs of this supervisor, all reaped
+        self.last_deep = time.monotonic()
         out = _open_output(self.spec["stdout"])
         err = _open_output(self.spec["stderr"])
         self.out_fds = [out, err]
@@ -686,7 +774,7 @@ class Run:
             self.pid = _start(self.spec, out, err)
         except OSError as exc:
             return {"exec_error": [exc.errno, exc.strerror, exc.filename]}
-        self.link.solver(self.pid)
+        self.link.solver(self.pid, start)
         poller = select.poll()
         try:
             pidfd: int | None = os.pidfd_open(self.pid)
