@@ -14,8 +14,9 @@ it), asks for ``PR_SET_PDEATHSIG`` (SIGTERM when pomsat dies, by any signal), an
 its stdin, a pipe from pomsat whose end closes when pomsat dies. On SIGTERM, SIGHUP, SIGINT or
 end of stdin it SIGKILLs every process of the run, reaps them and exits.
 
-It cannot be taken out from below unnoticed. The solver is forked and exec'ed with
-``PR_SET_PDEATHSIG(SIGKILL)``, so a dead supervisor (whoever killed it, the solver included)
+It cannot be taken out from below unnoticed. The solver is started with
+``PR_SET_PDEATHSIG(SIGKILL)`` (through ``setpriv --pdeathsig`` where util-linux has it, else by a
+fork that sets it before the exec), so a dead supervisor (whoever killed it, the solver included)
 means a dead solver at once. While a run is under way the supervisor writes a line to pomsat at
 least every 0.2 s, and names the solver and the run's other members as they change; pomsat kills
 a supervisor that died, is stopped or falls silent, finds what is left of the run by the
