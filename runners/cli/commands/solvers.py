@@ -31,6 +31,7 @@ def describe(entry: SolverEntry) -> dict[str, Any]:
                             "version": None, "convention": entry.convention, "proof": entry.proof,
                             "source": entry.source}
     if path is not None:
+        info["command"] = entry.command()  # a Python module entry: python -P -m MODULE
         try:
             info["version"] = entry.version()
         except OSError as exc:  # listed as a problem of this entry; the others are still shown
@@ -49,5 +50,6 @@ def run(args: argparse.Namespace) -> int:
         state = "found    " if r["found"] else "not found"
         version = r["version"] or ("-" if not r["found"] else "unknown")
         extra = f"  ({r['error']})" if "error" in r else ""
-        print(f"{r['name']:<{width}}  {state}  {version:<10}  {r['path'] or '-'}{extra}")
+        where = " ".join(r.get("command") or [r["path"] or "-"])
+        print(f"{r['name']:<{width}}  {state}  {version:<10}  {where}{extra}")
     return 0
