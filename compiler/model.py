@@ -183,6 +183,10 @@ def parse_probability(text: str | int | float | Fraction) -> Prob:
     >>> parse_probability("1e-400") == Fraction(1, 10**400)
     True
     """
+    if type(text) is Fraction or type(text) is ExactDecimal:  # already exact: no cache (hashing one costs)
+        if not 0 <= text <= 1:
+            raise ValueError(f"probability {text!r} is not in [0, 1]")
+        return text
     key = (type(text), text)
     try:
         value = _PARSED.get(key)

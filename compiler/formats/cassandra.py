@@ -634,6 +634,26 @@ def _split(t: _Tables, path: str | None, targets: Sequence[str], avoid: Sequence
         raise ModelError(f"split into one state per observation, the model has {size} transitions; "
                          f"pomsat reads models up to {MAX_ENTRIES}", path)
     checked_O: set[tuple[int, int]] = set()
+    # exact arithmetic is slow: rows repeat the same probability objects (the parser keeps one per
+    # written number), so each normaliser and product is computed once per combination of objects
+    # (keyed by the objects' ids; they all live as long as these dicts)
+    norms: dict[tuple[int, ...], Fraction] = {}
+    products: dict[tuple[int, int, int, int], Prob] = {}
+
+    def normalizer(row: Row) -> Fraction:
+        key = tuple(map(id, row.values()))
+        norm = norms.get(key)
+        if norm is None:
+            norm = norms[key] = _normalizer(row)
+        return norm
+
+    def scaled(p: Prob, tnorm: Fraction, q: Prob, onorm: Fraction) -> Prob:
+        key = (id(p), id(tnorm), id(q), id(onorm))
+        value = products.get(key)
+        if value is None:
+            value = products[key] = _scaled(p, tnorm, q, onorm)
+        return value
+
     for s in range(n):
         live = [c for c, _ in copies[s] if c not in absorbing]
         if not live:
@@ -650,7 +670,7 @@ def _split(t: _Tables, path: str | None, targets: Sequence[str], avoid: Sequence
                     t.T_line.get((a, s)),
                 )
             out: list[tuple[str, Prob]] = []
-            tnorm = _normalizer(row)
+            tnorm = normalizer(row)
             for d, p in row.items():
                 orow = t.O[a].get(d)
                 if (a, d) not in checked_O:
@@ -669,12 +689,12 @@ def _split(t: _Tables, path: str | None, targets: Sequence[str], avoid: Sequence
                             path,
                             t.O_line.get((a, d)),
                         )
-                onorm = _normalizer(orow)
+                onorm = normalizer(orow)
                 for z, q in orow.items():
                     succ = f"{t.states[d]}|{t.obs[z]}"
                     if earn:
                         succ = _rewarded(t, earn, a, s, d, z) or succ
-                    out.append((succ, _scaled(p, tnorm, q, onorm)))
+                    out.append((succ, scaled(p, tnorm, q, onorm)))
             rows.append((aname, out))
         for c in live:
             for aname, out in rows:
