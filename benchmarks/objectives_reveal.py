@@ -12,8 +12,10 @@ TLSF's ``\\!`` is ``!``), and
   refuses), recording the answer and its time.
 
 A malformed file (rows that do not sum to 1) and a specification outside pomsat's fragment
-(X, ->) are rows too, saying so. The table goes to ``results/objectives/reveal.md`` and the rows
-to ``reveal.json``::
+(X, ->) are rows too, saying so. A second table asks every well-formed model the objectives of
+:data:`EXTRA` that its atoms allow (their headers have almost no FG): co-Büchi on real models, and
+SAT's memoryless answer beside the belief supports. The tables go to
+``results/objectives/reveal.md`` and the rows to ``reveal.json``::
 
     python benchmarks/objectives_reveal.py PATH/TO/pomdps-reveal/examples --time-limit 30
 """
@@ -36,6 +38,8 @@ from pomsat.runners.solve.facade import answer
 from pomsat.runners.solve.request import SolveRequest
 
 MAX_BYTES = 400_000
+#: objectives asked of every well-formed model beyond its headers (when it has the atoms)
+EXTRA = ("GF p0", "FG p0", "GF p0 & G !p1", "FG !p1", "GF p0 & GF p1")
 
 
 def specifications(tlsf: Path) -> list[str]:
@@ -87,6 +91,29 @@ def run_one(model: Path, spec: str, time_limit: float) -> dict[str, Any]:
     return row
 
 
+def extra_table(rows: list[dict[str, Any]]) -> list[str]:
+    lines = ["", "## Beyond the headers", "",
+             "Every model that reads, asked " + ", ".join(f"`{e}`" for e in EXTRA) + " where it has the atoms "
+             "(same columns).", "",
+             "| model | objective | kind | states | solve | memory | s | belief supports | supports | s |",
+             "|---|---|---|---:|---|---:|---:|---|---:|---:|"]
+    for r in rows:
+        lines.append(
+            f"| {r['model']} | `{r['objective']}` | {r.get('kind', '-')} | {r.get('states', '')} | {r['answer']} | "
+            f"{r.get('memory') if r.get('memory') is not None else ''} | {r.get('solve_s', '')} | {r.get('explicit', '')} | "
+            f"{r.get('explicit_supports', '')} | {r.get('explicit_s', '')} |")
+    counts = {a: sum(r["answer"] == a for r in rows) for a in ("winning", "no-strategy", "unknown", "refused")}
+    both = [r for r in rows if r.get("explicit") in ("winning", "losing") and r["answer"] in ("winning", "no-strategy")]
+    agree = sum((r["answer"] == "winning") == (r["explicit"] == "winning") for r in both)
+    fg = [r for r in rows if r.get("kind") == "cobuchi"]
+    lines += ["", f"{len(rows)} rows: {counts['winning']} winning, {counts['no-strategy']} no-strategy, "
+              f"{counts['unknown']} unknown, {counts['refused']} refused (a malformed row that these objectives "
+              f"reach; F p0 does not read the rows of p0's states); `solve` and the belief supports agree on "
+              f"{agree} of the {len(both)} rows both decide; {len(fg)} co-Büchi rows ({sum(r['answer'] == 'winning' for r in fg)} "
+              "winning; co-Büchi is `no-strategy` only outside the MDP's almost-sure region, else `unknown`).", ""]
+    return lines
+
+
 def table(rows: list[dict[str, Any]], command: str) -> str:
     lines = [
         f"# pomsat on pomdps-reveal's examples: `{command}`",
@@ -129,7 +156,8 @@ def main() -> None:
     ap.add_argument("--time-limit", type=float, default=30.0)
     ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parent.parent / "results" / "objectives")
     args = ap.parse_args()
-    rows = []
+    rows: list[dict[str, Any]] = []
+    extra: list[dict[str, Any]] = []
     for model in sorted(args.examples.glob("*.pomdp")):
         tlsf = model.with_suffix(".tlsf")
         if model.stat().st_size >= MAX_BYTES or not tlsf.exists():
@@ -138,9 +166,19 @@ def main() -> None:
             row = run_one(model, spec, args.time_limit)
             print(json.dumps(row), flush=True)
             rows.append(row)
+        try:
+            atoms = set(re.findall(r"^atom\s+(\d+)", model.read_text(), re.M))
+            load_model(str(model), objective="G !p0" if "0" in atoms else "F p0")
+        except (ModelError, UsageError):
+            continue  # malformed, or no atom 0
+        for spec in EXTRA:
+            if all(a in atoms for a in re.findall(r"p(\d+)", spec)):
+                row = run_one(model, spec, args.time_limit)
+                print(json.dumps(row), flush=True)
+                extra.append(row)
     args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "reveal.json").write_text(json.dumps(rows, indent=1) + "\n")
-    (args.out / "reveal.md").write_text(table(rows, command_line(args.time_limit)))
+    (args.out / "reveal.json").write_text(json.dumps({"headers": rows, "extra": extra}, indent=1) + "\n")
+    (args.out / "reveal.md").write_text(table(rows, command_line(args.time_limit)) + "\n".join(extra_table(extra)))
 
 
 def command_line(time_limit: float) -> str:

@@ -228,6 +228,7 @@ def _cli(*argv: str) -> tuple[int, str, str]:
 @pytest.mark.parametrize("objective, answer", [
     ("GF goal", "winning"), ("FG goal", "winning"), ("G !bad", "winning"), ("F goal & G !bad", "winning"),
     ("GF goal & G !goal", "no-strategy"), ("GF bad & GF goal", "no-strategy"),
+    ("FG goal & G !goal", "no-strategy"),  # co-Büchi: outside the MDP region, a general answer
 ])
 def test_solve_objective_without_flags(tmp_path: Path, objective: str, answer: str) -> None:
     import json

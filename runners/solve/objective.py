@@ -12,7 +12,9 @@ instead, under the same ``--time-limit`` (the whole command's wall clock):
    controller) up to ``--max-memory`` and below the witness's memory, in the rest of the budget:
    the first size that wins is the smallest (every smaller one was refuted by a complete UNSAT).
    Co-Büchi has no belief-support decision (almost-sure co-Büchi is undecidable for general
-   strategies), so only this step runs, and its answer is at best "winning" or ``unknown``.
+   strategies), so only this step runs, and its answer is "winning" or ``unknown`` — or
+   ``no-strategy`` when an initial state lies outside the perfect-information MDP's almost-sure
+   region (no strategy of any kind wins then, as for reachability).
 """
 
 from __future__ import annotations
@@ -23,7 +25,8 @@ from typing import Callable
 
 from pomsat.compiler.explicit import ExplicitStopped, explicit
 from pomsat.compiler.model import Pomdp
-from pomsat.compiler.result import ANSWER_UNKNOWN, EXPLICIT, NO_STRATEGY, TIMEOUT, WINNING, explicit_answer
+from pomsat.compiler.result import (ANSWER_UNKNOWN, EXPLICIT, NO_STRATEGY, PREPROCESS, TIMEOUT, WINNING,
+                                    explicit_answer)
 from pomsat.compiler.strategy.classes import StrategyClass
 from pomsat.compiler.strategy.verify import verify
 from pomsat.runners.solve.search import SolveRequest, SolveResult, solve
@@ -102,7 +105,7 @@ def solve_objective(pomdp: Pomdp, req: SolveRequest, *, max_memory: int, started
         return out
     if sat is not None:
         sat.attempts = attempts
-        if sat.answer == NO_STRATEGY:
+        if sat.answer == NO_STRATEGY and sat.status != PREPROCESS:
             # UNSAT of every size up to --max-memory: no strategy of those sizes, but a larger one may win
             sat.answer, sat.complete = ANSWER_UNKNOWN, False
             why = ("co-Büchi has no general decision procedure" if acc.kind == "cobuchi"
