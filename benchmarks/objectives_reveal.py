@@ -13,8 +13,8 @@ TLSF's ``\\!`` is ``!``), and
 
 A malformed file (rows that do not sum to 1) and a specification outside pomsat's fragment
 (X, ->) are rows too, saying so. A second table asks every well-formed model the objectives of
-:data:`EXTRA` that its atoms allow (their headers have almost no FG): co-Büchi on real models, and
-SAT's memoryless answer beside the belief supports. The tables go to
+:data:`EXTRA` that its atoms allow (their headers have almost no FG): co-Büchi on real models
+(SAT only), and more Büchi questions beside the belief supports. The tables go to
 ``results/objectives/reveal.md`` and the rows to ``reveal.json``::
 
     python benchmarks/objectives_reveal.py PATH/TO/pomdps-reveal/examples --time-limit 30
