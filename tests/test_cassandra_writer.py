@@ -50,7 +50,7 @@ def assert_same_model(orig: Pomdp, back: Pomdp, text: str, answer: bool = True) 
             got = dict(back.trans[copy[s]][b])
             assert {copy[t] for t, _ in succ} == set(got)
             for t, p in succ:
-                assert got[copy[t]] == p  # exactly (issue 23), not within 1e-12
+                assert got[copy[t]] == p  # exactly, not within 1e-12
     fresh = re.search(r"^# fresh initial state: (\S+) ", text, re.MULTILINE)
     if fresh is None:  # one initial state, its observation its own: the start copy stands for it
         start = {back.state_names[s].rsplit("|", 1)[0]: p for s, p in back.initial}

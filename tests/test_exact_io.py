@@ -1,4 +1,4 @@
-"""Exact numbers in, exact files out (issue 23).
+"""Exact numbers in, exact files out.
 
 * Every reader takes a probability at its exact value, in every notation it accepts: ``1e-400``
   (quoted or not in YAML, a JSON number, DRN, Cassandra) is 1/10^400, not the float 0 — which made

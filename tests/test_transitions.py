@@ -62,7 +62,7 @@ def test_the_row_view_reads_like_the_old_shape() -> None:
 def test_exact_and_decimal_probabilities_stay_as_written() -> None:
     p = from_dict(_model(40))
     values = {type(v) for r in p.trans for pairs in r.values() for _, v in pairs}
-    assert values == {Fraction, ExactDecimal}  # decimals are exact too (issue 23), but kept apart
+    assert values == {Fraction, ExactDecimal}  # decimals are exact too, but kept apart
     assert Fraction(1, 2) in p.trans.prob_values
     assert "0.5" in [str(v) for v in p.trans.prob_values if type(v) is ExactDecimal]
 

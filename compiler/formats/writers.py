@@ -5,7 +5,7 @@ They exist so that generated instances (``pomsat generate``) and converted model
 other tools and read back by :mod:`pomsat.compiler.formats`. Both write line by line to a stream, so a
 model of 50k states costs memory for one state's row at a time.
 
-Every probability is written exactly, or the writer refuses (issue 23): read back, the file gives
+Every probability is written exactly, or the writer refuses: read back, the file gives
 the same values (``1e-400`` stays 1/10^400, 1 - 10^-300 stays itself).
 
 Native (docs/interfaces.md): exact probabilities are written as integers or ``"p/q"`` strings, decimals
