@@ -75,7 +75,10 @@ def load_model(source: str, targets: Sequence[str] = (), avoid: Sequence[str] = 
     if objective is not None:
         from pomsat.compiler.objective import degeneralize, parse, spec
 
-        parse(objective)  # syntax errors name the option, before any file is read
+        try:
+            parse(objective)  # syntax errors name the option, before any file is read
+        except UsageError:
+            pass  # perhaps only without the model's names (GF Goal): the parse with them decides
         if targets:
             raise UsageError("--objective and --target cannot be given together (write the target in the objective: F a)")
         if prop is not None:

@@ -571,6 +571,12 @@ class PomdpBuilder:
     def add_avoid(self, state: str, line: int | None = None) -> None:
         self._avoid.add(self.state(state, line))
 
+    @property
+    def has_acceptance(self) -> bool:
+        """An infinite-play objective was set (:meth:`set_acceptance`): no targets needed, and a
+        state without actions gets self-loops instead of being an error."""
+        return self._acceptance is not None
+
     def set_acceptance(self, kind: str, sets: Sequence[Iterable[str]]) -> None:
         """Büchi (``buchi``: each set visited infinitely often) or co-Büchi (``cobuchi``) sets of
         state names instead of targets (compiler/objective.py gives them)."""
@@ -599,6 +605,8 @@ class PomdpBuilder:
         if not self._targets and self._acceptance is None:
             raise self.error("the target set is empty (give targets in the model or with --target)")
         absorbing = self._targets | self._avoid
+        if self._acceptance is not None:
+            self._loop_dead_ends(n, absorbing)
 
         trans = self._build_transitions(n, names, absorbing)
         sp, ca = trans.state_ptr, trans.choice_action
@@ -646,6 +654,27 @@ class PomdpBuilder:
             acceptance=None if self._acceptance is None else Acceptance(
                 self._acceptance[0], tuple(frozenset(x) for x in self._acceptance[1])),
         )
+
+    def _loop_dead_ends(self, n: int, absorbing: set[int]) -> None:
+        """With an infinite-play objective a state without actions stays where it is, whatever is
+        played (as PRISM and Storm fix deadlocks): a self-loop for each action of its observation
+        (those of another state observed alike), or for every action when it is alone in it."""
+        has_rows = set(self._fast_state) | {s for s, row in self._trans.items() if row}
+        dead = [s for s in range(n) if s not in has_rows and s not in absorbing]
+        if not dead:
+            return
+        obs = self._obs_arr
+        acts_of_obs: dict[int, set[int]] = {}
+        for s, a in zip(self._fast_state, self._fast_action):
+            if s < len(obs):
+                acts_of_obs.setdefault(obs[s], set()).add(a)
+        for s, row in self._trans.items():
+            if row and s < len(obs):
+                acts_of_obs.setdefault(obs[s], set()).update(row)
+        for s in dead:
+            z = obs[s] if s < len(obs) else -1
+            for a in sorted(acts_of_obs.get(z) or range(len(self._actions))):
+                self._trans.setdefault(s, {})[a] = {s: Fraction(1)}
 
     def _fast_order(self, num_actions: int) -> tuple[list[int] | range, bool]:
         """The whole rows in (state, action) order (usually the order they came in), and whether

@@ -147,17 +147,19 @@ def _tokens(body: str, offset: int, option: str, text: str,
                                                         "U, !, & and parentheses)")
             word, pos = m.group(), offset + i
             i = m.end()
+            peeled = False
             while True:
                 if known is not None and word in known:
                     out.append(("atom", word, pos))
                     break
-                if word in _OPS:
+                if word in _OPS and not (peeled and len(word) > 1):
                     out.append(("op", word, pos))
                     break
                 if word[0] in "FG" and len(word) > 1 and ":" not in word:
                     out.append(("op", word[0], pos))  # GFp0: G F p0, as spot reads it
                     pos += 1
                     word = word[1:]
+                    peeled = True
                     continue
                 out.append(("atom", word, pos))
                 break
@@ -183,8 +185,20 @@ class _Parser:
         self.i += 1
         return tok
 
+    def atom_like(self, k: int = 0) -> bool:
+        """An F, G or U word where a literal may stand, with nothing after it that it could apply
+        to (the end, ``&``, ``)``, ``U``): the name of an atom (a state called G)."""
+        tok = self.toks[self.i + k] if self.i + k < len(self.toks) else None
+        if tok is None or tok[0] != "op":
+            return False
+        after = self.toks[self.i + k + 1] if self.i + k + 1 < len(self.toks) else None
+        return after is None or after[0] in ("and", "rparen") or (after[0] == "op" and after[1] == "U")
+
     def literal(self) -> Lit:
         tok = self.peek()
+        if self.atom_like():
+            self.i += 1
+            return Lit(tok[1], False, tok[2])  # type: ignore[index]
         if tok is not None and tok[0] == "lparen":
             self.i += 1
             lit = self.literal()
@@ -195,6 +209,9 @@ class _Parser:
             negated = not negated
             self.i += 1
             tok = self.peek()
+            if self.atom_like():
+                self.i += 1
+                return Lit(tok[1], negated, tok[2])  # type: ignore[index]
             if tok is not None and tok[0] == "lparen":
                 self.i += 1
                 inner = self.literal()
@@ -221,13 +238,14 @@ class _Parser:
             op = tok[1]
             self.i += 1
             nxt = self.peek()
-            if op in ("F", "G") and nxt is not None and nxt[0] == "op" and nxt[1] in ("F", "G") and nxt[1] != op:
+            if (op in ("F", "G") and nxt is not None and nxt[0] == "op" and nxt[1] in ("F", "G") and nxt[1] != op
+                    and not self.atom_like()):
                 op += nxt[1]
                 self.i += 1
             if op == "U":
                 raise self.fail("U needs a literal on its left (a U b)", tok)
             nxt = self.peek()
-            if nxt is not None and nxt[0] == "op":
+            if nxt is not None and nxt[0] == "op" and not self.atom_like():
                 raise self.fail(f"{op} {nxt[1]} is not in the fragment (F, G, GF, FG of a literal)", nxt)
             return [(op, (self.literal(),), tok[2])]
         left = self.literal()

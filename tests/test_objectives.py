@@ -80,6 +80,17 @@ def test_parse_errors_name_option_and_position(text: str, position: int, words: 
 def test_known_names_keep_capitalised_atoms() -> None:
     assert parse("GF Goal", known={"Goal"}).buchi[0].name == "Goal"
     assert parse("GFGoal", known={"Goal"}).buchi[0].name == "Goal"
+    # an atom called G or F, where nothing follows for the operator to apply to
+    assert parse("GF G").canonical() == parse("GFG").canonical() == "GF G"
+    assert parse("FG G & G !F").canonical() == "FG G & G !F"
+
+
+def test_capitalised_atom_through_the_loader(tmp_path: Path) -> None:
+    path = tmp_path / "cap.yaml"
+    path.write_text("states: [s, Goal, G]\nactions: [a]\ninitial: s\ntargets: [G]\n"
+                    "transitions:\n  s: {a: {Goal: 1}}\n  Goal: {a: {s: 1}}\n")
+    m = load_model(str(path), objective="GF Goal")  # without the model's names: G oal
+    assert m.acceptance.sets[0] == frozenset({m.state_names.index("Goal")})
 
 
 # -- loading -----------------------------------------------------------------------------------
@@ -111,6 +122,17 @@ def test_atoms_written_as_state_specs(tmp_path: Path) -> None:
     path.write_text(MODEL)
     plain = load_model(str(path), objective="GF goal & G !bad")
     assert load_model(str(path), objective="GF label:goal & G !states:x") == plain
+
+
+def test_dead_ends_stay_put() -> None:
+    """A reachability model's absorbing goal (no actions) loops under an infinite-play objective:
+    GF G on the paper's M3 answers as F G, and the dead end's observation enables every action."""
+    m = load_model("examples/paper-m3.yaml", objective="GF G")
+    g = m.state_names.index("G")
+    assert m.enabled(g) and all(m.succ(g, a) == (g,) for a in m.enabled(g))
+    from pomsat.compiler.explicit import explicit
+
+    assert explicit(m).winning == explicit(load_model("examples/paper-m3.yaml")).winning is True
 
 
 def test_load_errors(tmp_path: Path) -> None:

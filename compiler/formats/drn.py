@@ -328,7 +328,7 @@ class _DrnParser:
             )
         chosen_t, chosen_a = apply_specs(b, targets, avoid, labels, obs_of, self.path)
         for s in names:
-            if s not in has_action and s not in chosen_t and s not in chosen_a:
+            if s not in has_action and s not in chosen_t and s not in chosen_a and not b.has_acceptance:
                 raise err(f"state {s} is neither a target nor an avoid state but has no action", state_line[s])
         return b.build()
 
