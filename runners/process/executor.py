@@ -192,7 +192,13 @@ class Limits:
 
     def file_size_bytes(self, proofs: bool) -> int | None:
         """The run's ``RLIMIT_FSIZE``: one byte over the output limit (the proof limit if larger
-        and a proof is written), so a run stopped by it is seen over its limit; None: no cap."""
+        and a proof is written), so a run stopped by it is seen over its limit; None: no cap.
+
+        >>> Limits(max_output_mb=1).file_size_bytes(proofs=False)
+        1048577
+        >>> Limits(max_output_mb=1, max_proof_mb=2).file_size_bytes(proofs=True)
+        2097153
+        """
         caps = [self.max_output_mb, self.max_proof_mb if proofs else None]
         if not self.cap_files or any(c is None for c in caps[: 2 if proofs else 1]):
             return None
@@ -316,6 +322,9 @@ def kill_run_tree(solver: tuple[int, int] | None, members: dict[int, int]) -> in
     of any process found. Everything found is stopped first (SIGSTOP: a frozen process forks no
     more and its children keep their parent), the listing repeated until nothing new turns up,
     and then all of it is SIGKILLed.
+
+    >>> kill_run_tree(None, {})  # nothing named: nothing is touched
+    0
     """
     if solver is not None:
         members = {**members, solver[0]: solver[1]}
