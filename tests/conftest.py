@@ -20,6 +20,7 @@ if str(HERE) not in sys.path:
 
 #: modules whose every test belongs to the slow tier
 SLOW_MODULES = frozenset({
+    "test_chain_export",  # every test there runs Storm on an exported chain
     "test_answers_cli", "test_api", "test_array_local", "test_auto", "test_auto_budget",
     "test_bad_input", "test_bench", "test_bombs", "test_boundary_23b", "test_calibrate",
     "test_certified_family", "test_certify", "test_containment", "test_draw", "test_encodings",
@@ -33,6 +34,10 @@ SLOW_MODULES = frozenset({
 })
 #: single tests (node ids, or their prefix before the parameters) of the slow tier in quick modules
 SLOW_TESTS = (
+    "tests/test_families.py::test_the_largest_presets_generate_in_a_few_seconds",
+    "tests/test_families.py::test_hallway_wall_follower_wins_within_the_papers_k[HW7]",
+    "tests/test_families.py::test_hallway_wall_follower_wins_within_the_papers_k[HW8]",
+    "tests/test_cli_help.py::test_compile_memory_auto_writes_one_cnf_per_size",
     "tests/test_array_packing.py::test_collect_summarises_ten_thousand_tasks_in_a_few_lines",
     "tests/test_array_packing.py::test_packed_element_tasks_are_classified_per_task",
     "tests/test_array_packing.py::test_packed_run_folder_and_resubmission",
