@@ -355,3 +355,29 @@ def test_a_missing_program_is_file_not_found_either_way(way: str) -> None:
     finally:
         supervisor._SETPRIV = saved
         os.close(out)
+
+
+def test_a_bench_whose_solver_kills_its_supervisor_records_errors_and_leaves_nothing(tmp_path: Path) -> None:
+    marker = new_marker()
+    registry = tmp_path / "fake-solvers.yaml"
+    registry.write_text(yaml.safe_dump({"solvers": {"kissat": {
+        "binary": PY, "args": [str(FAKES / "hit_parent.py"), "{cnf}", "--marker", marker],
+        "convention": "competition", "version_args": ["-c", "print('fake 1.0')"]}}}))
+    suite = tmp_path / "hit.yaml"
+    suite.write_text(yaml.safe_dump({
+        "name": "hit", "limits": {"time_s": 30, "mem_mb": 1024}, "repetitions": 2,
+        "instances": [{"model": str(REPO / "examples" / "paper-m1.yaml"), "expected": "winning"}],
+        "configurations": [{"name": "fake", "solver": "kissat", "encoding": "layered"}]}))
+    try:
+        out = subprocess.run([PY, "-m", "pomsat", "bench", str(suite), "--jobs", "1", "--results",
+                              str(tmp_path / "r"), "-q"], capture_output=True, text=True, timeout=300,
+                             env={**os.environ, "POMSAT_SOLVERS": str(registry), "PYTHONPATH": str(REPO)})
+        clean = gone_within(marker, 1.0)
+    finally:
+        kill_survivors(marker)
+    assert out.returncode == 0, out.stderr
+    records = [json.loads(p.read_text()) for p in (tmp_path / "r" / "hit" / "records").glob("*.json")]
+    assert len(records) == 2
+    for record in records:
+        assert record["status"] == "ERROR" and "supervisor died" in record["reason"], record["reason"]
+    assert clean
