@@ -389,27 +389,37 @@ def write_cassandra(pomdp: Pomdp, path_or_stream: str | os.PathLike[str] | IO[st
     fresh = len(pomdp.initial) > 1 or sum(1 for z in pomdp.obs if z == pomdp.obs[first]) > 1
     fresh_ref = (_fresh_name(sn, "init") if states else str(n)) if fresh else None
 
-    def check_sum(pairs: Iterable[tuple[int, Prob]], what: str) -> None:
+    def check_sum(pairs: Iterable[tuple[int, Prob]], where: tuple[int, int] | None) -> None:
         values = [p for _, p in pairs]
         if all(type(p) is Fraction for p in values):
             return  # exact: the builder checked that they sum to exactly 1
         total = sum(map(Fraction, values), Fraction(0))
         if total != 1:
+            what = ("the initial distribution" if where is None else
+                    f"the distribution of state {one_line(sn[where[0]])!r}, action {one_line(an[where[1]])!r}")
             off = total - 1
             raise UsageError(f"{what} sums to 1 {'+' if off > 0 else '-'} {float(abs(off)):.3g}, not exactly 1 "
                              "(decimals within the tolerance); "
                              "pomsat's Cassandra reader would divide it by its sum (other probabilities): "
                              "write the model as .yaml, .json or .drn instead")
 
-    for s in range(n):  # before the file is opened
-        for a, succ in pomdp.trans[s].items():
-            check_sum(succ, f"the distribution of state {one_line(sn[s])!r}, action {one_line(an[a])!r}")
+    if not all(type(p) is Fraction for p in pomdp.trans.prob_values):  # else every row is exact
+        for s in range(n):  # before the file is opened
+            for a, succ in pomdp.trans[s].items():
+                check_sum(succ, (s, a))
     if fresh:
-        check_sum(pomdp.initial, "the initial distribution")
+        check_sum(pomdp.initial, None)
+
+    texts: dict[tuple[int, ...], list[str]] = {}  # rows repeat the model's probability objects: one text each
 
     def row_text(pairs: Iterable[tuple[int, Prob]]) -> list[tuple[int, str]]:
         pairs = list(pairs)
-        return list(zip((t for t, _ in pairs), cassandra_row([p for _, p in pairs])))
+        values = [p for _, p in pairs]
+        key = tuple(map(id, values))  # the objects live in the model's table while it is written
+        text = texts.get(key)
+        if text is None:
+            text = texts[key] = cassandra_row(values)
+        return list(zip((t for t, _ in pairs), text))
 
     with _opened(path_or_stream) as out:
         out.write("# Exported by pomsat (Cassandra .pomdp, observations deterministic)\n")
