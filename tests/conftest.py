@@ -34,6 +34,9 @@ SLOW_MODULES = frozenset({
 })
 #: single tests (node ids, or their prefix before the parameters) of the slow tier in quick modules
 SLOW_TESTS = (
+    "tests/test_conventions.py::test_models_read_the_same_in_both_conventions",
+    "tests/test_conventions.py::test_literal_array_reads_exactly_what_the_strict_reader_reads",
+    "tests/test_families.py::test_hallway_wall_follower_wins_within_the_papers_k[HW9]",
     "tests/test_families.py::test_the_largest_presets_generate_in_a_few_seconds",
     "tests/test_families.py::test_hallway_wall_follower_wins_within_the_papers_k[HW7]",
     "tests/test_families.py::test_hallway_wall_follower_wins_within_the_papers_k[HW8]",
