@@ -4,7 +4,8 @@ Each question (model, class) is asked with ``pomsat solve ... --json`` in a fres
 configuration and repetition, interleaved (every configuration of a question in turn, then the
 next repetition), so that all see the same machine load; the paper's configuration
 (``--encoding paper --solver minisat-nopre --k K``, the paper's k) is the baseline, in the same run.
-Reported: median whole-process wall time per configuration, the answers, baseline / traps, and the
+Reported: median whole-process wall time (and CPU time, the process and its children) per
+configuration, the answers (¹: one run), baseline / traps (wall), and the
 traps search's iterations and learned clauses. A configuration whose first run reaches the time
 limit is not repeated (its median would be the limit).
 
@@ -103,10 +104,11 @@ def render(rows: list[tuple[str, dict[str, list[dict]]]], configs: list[str]) ->
                 cells.append("–")
                 continue
             m = statistics.median(r["wall_s"] for r in rs)
+            cpu = statistics.median(r.get("cpu_s") or 0.0 for r in rs)
             med[name] = m
             answers = {r["answer"] for r in rs}
             mark = "/".join(sorted(a.replace("no-strategy", "no").replace("winning", "win") for a in answers))
-            cells.append(f"{m:.2f} {mark}" + ("" if len(rs) > 1 else " (1 run)"))
+            cells.append(f"{m:.2f} ({cpu:.2f}) {mark}" + ("" if len(rs) > 1 else " ¹"))
         ratio = f"{med['paper-nopre'] / med['traps']:.1f}×" if "paper-nopre" in med and "traps" in med else "–"
         tr = runs.get("traps") or [{}]
         it = f"{tr[0].get('iterations')} ({tr[0].get('learned')})"

@@ -148,7 +148,7 @@ class Chain:
         local[nodes] = np.arange(len(nodes))
         size = len(nodes) + 1
         tp = np.flatnonzero(p.is_target[nodes // mu])
-        bwd = csr_matrix((np.ones(len(src) + len(tp), dtype=np.int8),
+        bwd = csr_matrix((np.ones(len(src) + len(tp)),
                           (np.concatenate([local[dst], np.full(len(tp), size - 1)]),
                            np.concatenate([local[src], tp]))), shape=(size, size))
         good_local = breadth_first_order(bwd, size - 1, directed=True, return_predecessors=False)
@@ -167,22 +167,20 @@ class Chain:
         self.root = root
         src_parts, dst_parts = [], []
         for m in range(mu):
-            idx = np.flatnonzero(X[m, p.e_zs, p.e_a])
+            idx = np.flatnonzero(X[m].reshape(-1)[p.e_xkey])
             if U is None:
                 src_parts.append(p.e_s[idx] * mu + m)
                 dst_parts.append(p.e_t[idx] * mu)
                 continue
-            s_i, t_i, zt_i, a_i = p.e_s[idx], p.e_t[idx], p.e_zt[idx], p.e_a[idx]
-            for m2 in range(mu):
-                on = U[m, zt_i, a_i, m2]
-                src_parts.append(s_i[on] * mu + m)
-                dst_parts.append(t_i[on] * mu + m2)
+            rows, nxt = np.nonzero(U[m].reshape(-1, mu)[p.e_ukey[idx]])
+            src_parts.append(p.e_s[idx[rows]] * mu + m)
+            dst_parts.append(p.e_t[idx[rows]] * mu + nxt)
         src = np.concatenate(src_parts) if src_parts else np.zeros(0, np.int64)
         dst = np.concatenate(dst_parts) if dst_parts else np.zeros(0, np.int64)
         self.src, self.dst = src, dst
         init = p.initial_pairs
         size = n_nodes + 1
-        fwd = csr_matrix((np.ones(len(src) + len(init), dtype=np.int8),
+        fwd = csr_matrix((np.ones(len(src) + len(init)),  # float64: what csgraph converts to anyway
                           (np.concatenate([src, np.full(len(init), root)]), np.concatenate([dst, init]))),
                          shape=(size, size))
         order, pred = breadth_first_order(fwd, root, directed=True, return_predecessors=True)
@@ -190,16 +188,9 @@ class Chain:
         reach = np.zeros(size, dtype=bool)
         reach[order] = True
         reach[root] = False
-        tp = p.target_pairs
-        bwd = csr_matrix((np.ones(len(src) + len(tp), dtype=np.int8),
-                          (np.concatenate([dst, np.full(len(tp), root)]), np.concatenate([src, tp]))),
-                         shape=(size, size))
-        good = np.zeros(size, dtype=bool)
-        good[breadth_first_order(bwd, root, directed=True, return_predecessors=False)] = True
-        self.reach = reach
-        self.losing = reach & ~good
-        self.losing[root] = False
-        self.wins = not self.losing.any()
+        on = reach[src]  # the backward search needs only the reached pairs' edges
+        self.src, self.dst = src[on], dst[on]
+        self._backward(order[order != root], self.src, self.dst, reach)
 
     @property
     def reachable_pairs(self) -> int:
@@ -219,7 +210,9 @@ class Chain:
         lose = np.flatnonzero(self.losing)
         at_losing_state = p.losing_state[lose // mu]
         found: list[tuple[int, str, np.ndarray]] = []  # (rank of the entry pair, kind, pairs)
-        for q in lose[at_losing_state]:
+        look = 4 * max_traps  # traps may repeat a clause: look a little further than max_traps
+        at_l = lose[at_losing_state]
+        for q in at_l[np.argsort(rank[at_l], kind="stable")[:look]]:
             found.append((int(rank[q]), LOSING_STATE, np.array([q])))
         inner = lose[~at_losing_state]
         if len(inner):
@@ -231,16 +224,19 @@ class Chain:
             ncomp, comp = connected_components(graph, directed=True, connection="strong")
             leaves = np.zeros(ncomp, dtype=bool)
             leaves[comp[ls][comp[ls] != comp[ld]]] = True
+            nearest = np.full(ncomp, np.iinfo(np.int64).max, dtype=np.int64)
+            np.minimum.at(nearest, comp, rank[inner])
             bottoms = np.flatnonzero(~leaves)
+            bottoms = bottoms[np.argsort(nearest[bottoms], kind="stable")[:look]]
             members = np.argsort(comp, kind="stable")
             bounds = np.searchsorted(comp[members], np.arange(ncomp + 1))
             for c in bottoms:
                 nodes = inner[members[bounds[c]:bounds[c + 1]]]
-                found.append((int(rank[nodes].min()), CLOSED, nodes))
+                found.append((int(nearest[c]), CLOSED, nodes))
         found.sort(key=lambda f: (f[0], len(f[2])))
         out: list[Trap] = []
         seen: set[tuple[int, ...]] = set()
-        for _, kind, nodes in found[: 4 * max_traps]:  # traps may repeat a clause: look a little further
+        for _, kind, nodes in found[:look]:
             if len(out) >= max_traps:
                 break
             entry = int(nodes[np.argmin(rank[nodes])])
@@ -356,6 +352,9 @@ class TrapProblem:
         obs = np.array(pomdp.obs, dtype=np.int64)
         self.e_zs, self.e_zt = obs[self.e_s], obs[self.e_t]
         self.eptr = np.searchsorted(self.e_s, np.arange(n + 1)).astype(np.int64)
+        #: flat indices of each edge's action key (observation, action) and update key (z', action)
+        self.e_xkey = self.e_zs * pomdp.num_actions + self.e_a
+        self.e_ukey = self.e_zt * pomdp.num_actions + self.e_a
         init = np.array(pomdp.initial_support(), dtype=np.int64)
         self.initial_pairs = init * mu
         self.target_pairs = (np.flatnonzero(is_target)[:, None] * mu + np.arange(mu)[None, :]).reshape(-1)

@@ -203,7 +203,10 @@ def test_solve_command_line(tmp_path):
     assert proc.returncode == 0, proc.stderr
     data = json.loads(proc.stdout)
     assert data["answer"] == WINNING and data["verified"] and data["encoding"] == "traps"
-    assert data["attempts"][-1]["engine"] == "traps" and data["attempts"][-1]["iterations"] >= 1
+    last = data["attempts"][-1]
+    assert last["engine"] == "traps"
+    # the memoryless pass inside the search answers here (paper-m3 wins memoryless)
+    assert last["prepass"]["outcome"] == "embedded" and last["prepass"]["iterations"] >= 1
 
 
 def test_certify_checks_a_drat_proof_of_the_final_cnf():
