@@ -471,3 +471,18 @@ def test_reward_matrix_form(tmp_path: Path, rows: str, wins: bool) -> None:
     path.write_text("values: reward\nstates: 2\nactions: 1\nobservations: 2\nstart: 0\nT: 0\nidentity\n"
                     "T: 0 : 0 : 1 1.0\nT: 0 : 0 : 0 0.0\nO: * : * : 0 1.0\nR: 0 : 0\n" + rows + "\n")
     assert explicit(load_model(str(path), targets=["reward:positive"])).winning == wins
+
+
+@pytest.mark.parametrize("cls", [StrategyClass("memoryless"), StrategyClass("fsc", 2, "obs", deterministic=True)],
+                         ids=lambda c: c.label())
+def test_sat_on_the_product_agrees_with_oracle_on_the_model(cls: StrategyClass, tmp_path: Path) -> None:
+    """Generalized Büchi: SAT on the counter product answers what the brute force answers on the
+    model itself (the product has the model's strategies)."""
+    rng = random.Random(f"gen-buchi-{cls.label()}")
+    seen = {True: 0, False: 0}
+    for i in range(25):
+        pomdp = random_objective_pomdp(rng, "buchi", max_states=4, sets=2)
+        truth = exists_winning_objective(pomdp, cls) is not None
+        seen[truth] += 1
+        assert winning_by_sat(degeneralize(pomdp), cls, "rank", tmp_path) == truth, (i, pomdp)
+    assert seen[True] >= 3 and seen[False] >= 3, seen
