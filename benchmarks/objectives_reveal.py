@@ -1,4 +1,4 @@
-"""pomsat on the example POMDPs of pomdps-reveal, every objective their .tlsf files give (issue 25).
+"""pomsat on the example POMDPs of pomdps-reveal, every objective their .tlsf files give.
 
 The public repository gaperez64/pomdps-reveal ships Cassandra files with ``atom N:`` lines and,
 beside each, a TLSF file whose GUARANTEES list one LTL specification per line. For every

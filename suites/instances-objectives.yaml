@@ -1,4 +1,4 @@
-# Büchi, co-Büchi and safety questions as DIMACS instances (issue 25): pomdps-reveal's examples with
+# Büchi, co-Büchi and safety questions as DIMACS instances: pomdps-reveal's examples with
 # objectives given as the target spec objective:FORMULA (what --objective becomes), rank encoding.
 name: instances-objectives
 description: Almost-sure Büchi, co-Büchi and safety with small strategies, on pomdps-reveal's examples.

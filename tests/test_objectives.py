@@ -1,5 +1,5 @@
 """--objective: the parser, the loading, the verifier's graph criteria against a brute-force
-oracle, and the SAT encodings of Büchi, co-Büchi and safety against the same oracle (issue 25)."""
+oracle, and the SAT encodings of Büchi, co-Büchi and safety against the same oracle."""
 
 from __future__ import annotations
 
