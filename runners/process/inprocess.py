@@ -12,6 +12,7 @@ bounds its loading too (a 400,000-state model took 30 s to load under a 3 s limi
 
 from __future__ import annotations
 
+import math
 import resource
 import signal
 import threading
@@ -84,7 +85,7 @@ def wall_deadline(seconds: float | None) -> Iterator[None]:
     ...         print("stopped")
     stopped
     """
-    if (seconds is None or threading.current_thread() is not threading.main_thread()
+    if (seconds is None or not math.isfinite(seconds) or threading.current_thread() is not threading.main_thread()
             or signal.getitimer(signal.ITIMER_REAL)[0] > 0):
         yield
         return
