@@ -32,27 +32,21 @@ _Loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 #: the deepest nesting of collections accepted (a model nests 4 deep, a suite or strategy file a few more)
 MAX_NESTING = 200
 
-_NOT_BRACKET = re.compile(r"[^\[\]{}]+")
 _BLOCK_LEAD = re.compile(r"^[ \t]*(?:[-?][ \t]+)*", re.MULTILINE)
 _OPEN = (yaml.SequenceStartEvent, yaml.MappingStartEvent)
 _CLOSE = (yaml.SequenceEndEvent, yaml.MappingEndEvent)
 
 
 def _surely_shallow(text: str, limit: int) -> bool:
-    """A quick sufficient test that ``text`` nests at most ``limit`` deep: its brackets pair off
-    within a few rounds (flow collections) and no line starts far to the right or with a long run
-    of ``- `` (block collections: each level needs a column or an indicator more)."""
-    brackets = _NOT_BRACKET.sub("", text)
-    rounds = 0
-    while brackets and rounds < limit // 2:
-        fewer = brackets.replace("[]", "").replace("{}", "")
-        if fewer == brackets:
-            return False  # unbalanced (or brackets in quoted names): let the parser count
-        brackets, rounds = fewer, rounds + 1
-    if brackets:
+    """A quick, sound test that ``text`` nests at most ``limit`` deep: few enough ``[``/``{`` in
+    all (each flow level needs one; a count, because a bracket inside a quoted name cannot be told
+    from a real one without parsing) and no line that starts far to the right or with a long run of
+    ``- `` (block levels: each needs a column or an indicator more)."""
+    flow = text.count("[") + text.count("{")
+    if flow > limit:
         return False
     lead = max(map(len, _BLOCK_LEAD.findall(text)), default=0)
-    return rounds + 2 * lead + 2 <= limit
+    return flow + 2 * lead + 2 <= limit
 
 
 def nesting_depth(text: str, limit: int) -> int:
