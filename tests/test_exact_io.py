@@ -116,12 +116,14 @@ def test_a_tiny_probability_is_read_exactly_and_wins(tmp_path: Path, name: str, 
 
 
 def test_a_tiny_probability_wins_through_the_cli(tmp_path: Path) -> None:
-    """The issue's reproduction: ``pomsat explicit`` said losing (and ``solve`` no-strategy)."""
+    """The reproduction: ``pomsat explicit`` said losing, ``solve --strategy memoryless`` no-strategy."""
     path = tmp_path / "m.yaml"
     path.write_text(tiny_yaml('"1e-400"'))
     proc = pomsat("explicit", str(path))
     assert proc.returncode in (0, 10), proc.stderr
     assert "winning" in proc.stdout and "losing" not in proc.stdout, proc.stdout
+    proc = pomsat("solve", str(path), "--strategy", "memoryless")  # was: no-strategy
+    assert proc.returncode == 0 and "answer: winning" in proc.stdout, (proc.stdout, proc.stderr[-1000:])
 
 
 @pytest.mark.parametrize("text, value", [
