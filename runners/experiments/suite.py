@@ -36,6 +36,7 @@ import glob
 import os
 import re
 from dataclasses import dataclass, field
+from fractions import Fraction
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
@@ -183,6 +184,24 @@ def config_classes(config: Mapping[str, Any]) -> tuple[StrategyClass, ...]:
                                       bool(config["deterministic"]), max_memory=int(config["max_memory"]))
 
 
+def _floats(data: Any) -> Any:
+    """The suite's numbers as Python numbers: the model reader keeps a written decimal exact
+    (:class:`~pomsat.compiler.model.ExactDecimal`), but a suite's limits and windows are seconds and
+    megabytes, not probabilities.
+
+    >>> from pomsat.compiler.model import ExactDecimal
+    >>> _floats({"limits": {"time_s": ExactDecimal("0.5")}, "n": [1, ExactDecimal("2.5")]})
+    {'limits': {'time_s': 0.5}, 'n': [1, 2.5]}
+    """
+    if isinstance(data, Fraction) and not isinstance(data, int):
+        return float(data)
+    if isinstance(data, dict):
+        return {key: _floats(value) for key, value in data.items()}
+    if isinstance(data, list):
+        return [_floats(value) for value in data]
+    return data
+
+
 def load_suite(path: str | os.PathLike[str]) -> Suite:
     """Read and validate a suite file; every problem is a UsageError naming the file and key."""
     path = Path(path)
@@ -194,6 +213,7 @@ def load_suite(path: str | os.PathLike[str]) -> Suite:
         data, lines = load_text(text, str(path))
     except PomsatError as exc:
         raise UsageError(str(exc)) from None
+    data = _floats(data)
     where = _Where(path, lines)
     if not isinstance(data, dict):
         raise where.error([], "a suite file is a mapping with keys " + ", ".join(SUITE_KEYS))
