@@ -19,8 +19,8 @@ Adding an encoding: write ``compiler/encodings/NAME.py`` with a subclass of
 ['layered', 'paper', 'rank', 'traps']
 >>> ENCODINGS["rank"].needs_k, ENCODINGS["paper"].preprocess, ENCODINGS["layered"].grows_with_k
 (False, False, True)
->>> sorted(NEEDS_K), sorted(NO_PREPROCESS)
-(['layered', 'paper'], ['paper'])
+>>> sorted(NEEDS_K), sorted(NO_PREPROCESS), OBJECTIVE_ENCODINGS
+(['layered', 'paper'], ['paper'], {'buchi': ('rank', 'layered'), 'cobuchi': ('rank',)})
 """
 
 from __future__ import annotations
@@ -57,6 +57,9 @@ class EncodingSpec:
     summary: str = ""
     #: not a CNF encoding but a search engine (``traps``): ``encoder`` is its pure part, no CNF is compiled
     search: bool = False
+    #: the infinite-play objectives it encodes beside reachability (docs/encodings.md "Objectives"):
+    #: ``buchi`` (GF), ``cobuchi`` (FG)
+    objectives: tuple[str, ...] = ()
 
     def load(self) -> type[Encoding]:
         """The encoder class (its module imported now)."""
@@ -66,11 +69,12 @@ class EncodingSpec:
 
 _SPECS = (
     EncodingSpec("layered", "pomsat.compiler.encodings.layered:LayeredEncoding", needs_k=True, grows_with_k=True,
-                 summary="witness edges with distance layers up to k (default)"),
+                 summary="witness edges with distance layers up to k (default)", objectives=("buchi",)),
     EncodingSpec("paper", "pomsat.compiler.encodings.paper:PaperEncoding", needs_k=True, preprocess=False,
                  summary="the paper's encoding, on the unpreprocessed model (the baseline)"),
     EncodingSpec("rank", "pomsat.compiler.encodings.rank:RankEncoding", needs_k=False,
-                 summary="witness edges with a rank per pair: size independent of k, always complete"),
+                 summary="witness edges with a rank per pair: size independent of k, always complete",
+                 objectives=("buchi", "cobuchi")),
     EncodingSpec("traps", "pomsat.compiler.traps:TrapProblem", needs_k=False, search=True,
                  summary="counterexample-guided search over strategies (no k, complete; pomsat solve only)"),
 )
@@ -81,6 +85,12 @@ ENCODINGS: dict[str, EncodingSpec] = {spec.name: spec for spec in _SPECS}
 NEEDS_K = frozenset(spec.name for spec in _SPECS if spec.needs_k)
 #: encodings that run on the unpreprocessed model (derived from :data:`ENCODINGS`)
 NO_PREPROCESS = frozenset(spec.name for spec in _SPECS if not spec.preprocess)
+#: the encodings of each infinite-play objective, default first: one that needs no bound k
+#: (derived from :data:`ENCODINGS`)
+OBJECTIVE_ENCODINGS: dict[str, tuple[str, ...]] = {
+    kind: tuple(s.name for s in sorted(_SPECS, key=lambda s: s.needs_k) if kind in s.objectives)
+    for kind in ("buchi", "cobuchi")
+}
 
 
 def encoding_spec(name: str) -> EncodingSpec:
@@ -93,11 +103,16 @@ def encoding_spec(name: str) -> EncodingSpec:
 
 def make_encoding(name: str, pomdp: Pomdp, cls: StrategyClass, pre: Preprocessed, k: int | None,
                   symmetry: bool = True) -> Encoding:
-    """The named encoder, set up for one instance (nothing is emitted yet)."""
+    """The named encoder, set up for one instance (nothing is emitted yet); an objective it does
+    not encode is a :class:`UsageError` naming the ones that do."""
     spec = encoding_spec(name)
     if spec.search:
         raise UsageError(f"{name} is a search over strategies, not a CNF encoding: nothing to compile "
                          f"(pomsat solve --encoding {name})")
+    acc = pomdp.acceptance
+    if acc is not None and acc.kind not in spec.objectives:
+        raise UsageError(f"--encoding {name} does not encode {acc.label()} objectives (use "
+                         + " or ".join(OBJECTIVE_ENCODINGS[acc.kind]) + ")")
     return spec.load()(pomdp, cls, pre, k, symmetry)
 
 
@@ -109,5 +124,5 @@ def __getattr__(name: str) -> Any:  # the encoders' shared types, loaded (with n
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
-__all__ = ["ENCODINGS", "NEEDS_K", "NO_PREPROCESS", "Encoding", "EncodingInfo", "EncodingSpec", "encoding_spec",
+__all__ = ["ENCODINGS", "NEEDS_K", "NO_PREPROCESS", "OBJECTIVE_ENCODINGS", "Encoding", "EncodingInfo", "EncodingSpec", "encoding_spec",
            "make_encoding"]

@@ -20,7 +20,6 @@ from typing import Any
 import numpy as np
 
 from pomsat.compiler.dimacs import ClauseSink
-from pomsat.compiler.errors import UsageError
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.preprocess import Preprocessed
 from pomsat.compiler.strategy.classes import StrategyClass
@@ -28,8 +27,6 @@ from pomsat.compiler.varpool import Family, VarPool
 
 TARGET, KEPT, LOSING = 0, 1, 2
 
-#: the encodings of each infinite-play objective (docs/encodings.md "Objectives"), default first
-OBJECTIVE_ENCODINGS: dict[str, tuple[str, ...]] = {"buchi": ("rank", "layered"), "cobuchi": ("rank",)}
 
 
 @dataclass
@@ -142,9 +139,7 @@ class Encoding:
         acc = pomdp.acceptance
         if acc is not None and len(acc.sets) != 1:
             raise ValueError("a generalized Büchi model must be degeneralized first (pomsat.compiler.objective.degeneralize)")
-        if acc is not None and self.name not in OBJECTIVE_ENCODINGS[acc.kind]:
-            raise UsageError(f"--encoding {self.name} does not encode {acc.label()} objectives (use "
-                             + " or ".join(OBJECTIVE_ENCODINGS[acc.kind]) + ")")
+        # which encodings encode which objective is their EncodingSpec's (make_encoding checks it)
         #: Büchi: accepting states of W are encoded (they propagate reachability) but need no witness
         self.recurrent = bool(pre.accepting)
         self.edges = EdgeTable.build(pomdp, pre.kept, pre.accepting)
