@@ -254,6 +254,15 @@ def cow_memory(work: Path, cnf: Path) -> dict[str, object]:
             "source": getattr(out, "memory_source", "rss")}
 
 
+def cow_many(work: Path, cnf: Path) -> dict[str, object]:
+    """A 100 MB parent forks 1,000 sleepers under a 1900 MB limit (100 GB of summed RSS)."""
+    argv = [PY, str(FAKES / "cow_fork.py"), str(cnf), "--mb", "100", "--children", "1000", "--hold", "3"]
+    out = execute(argv, Limits.of(120, 1900), work)
+    return {"limit": out.limit, "recorded_peak_mb": round(out.peak_rss_mb, 1), "summed_rss_mb": ">= 100000",
+            "source": getattr(out, "memory_source", "rss"),
+            "supervisor_error": getattr(out, "supervisor_error", None)}
+
+
 def fast_output(work: Path, cnf: Path) -> dict[str, object]:
     """A solver printing 500 MB as fast as it can under the 64 MB output limit: MB on disk."""
     argv = [PY, str(FAKES / "chatter.py"), str(cnf), "--mb", "500", "--kind", "c"]
@@ -360,7 +369,7 @@ def bad_record(work: Path, cnf: Path) -> dict[str, object]:
 
 
 ISSUE20 = (solver_kills_supervisor, bench_solver_kills_supervisor, solver_stops_supervisor, sigterm_with_stopped_supervisor,
-           supervisor_killed_from_outside, memfd_memory, cow_memory, fast_output, big_proof,
+           supervisor_killed_from_outside, memfd_memory, cow_memory, cow_many, fast_output, big_proof,
            two_tasks_at_once, bad_record)
 
 

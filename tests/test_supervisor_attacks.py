@@ -227,7 +227,7 @@ def test_a_hundred_copy_on_write_children_are_no_memout(tmp_path: Path, cnf: Pat
     """100 MB shared by 101 processes is 10 GB of summed RSS and ~100 MB of PSS."""
     out = execute(fake("cow_fork.py", cnf, new_marker(), "--mb", "100", "--children", "100", "--hold", "2"),
                   Limits.of(60, 800), tmp_path)
-    assert out.limit is None, out
+    assert out.limit is None and out.supervisor_error is None, out  # busy reading, never silent
     assert out.peak_rss_mb < 800
 
 

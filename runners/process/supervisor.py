@@ -171,10 +171,10 @@ _TMPFS = _tmpfs_mounts()
 _PSS = _rollup(os.getpid()) is not None
 
 
-def shared_held(pids: "set[int] | dict[int, Any]") -> int:
+def shared_held(pids: "set[int] | dict[int, Any]", tick: "Any" = None) -> int:
     """Bytes of shared memory the processes hold that no RSS shows: memfds and tmpfs files open
     in them (each file once, its allocated size) and System V segments they created or attached
-    last (their resident size).
+    last (their resident size). ``tick``: called before each process (the supervisor's heartbeat).
 
     >>> fd = os.memfd_create("doctest"); os.write(fd, b"x" * 65536)
     65536
@@ -185,6 +185,8 @@ def shared_held(pids: "set[int] | dict[int, Any]") -> int:
     seen: set[tuple[int, int]] = set()
     total = 0
     for pid in pids:
+        if tick is not None:
+            tick()
         try:
             names = os.listdir(f"/proc/{pid}/fd")
         except OSError:
@@ -651,6 +653,7 @@ class Run:
         for pid, info in members.items():
             if info[3] == "Z":
                 continue
+            self.link.beat(time.monotonic())  # thousands of members take seconds on a busy host
             roll = _rollup(pid)
             if roll is None:  # gone meanwhile, or unreadable: its RSS, an upper bound
                 total += info[2]
@@ -660,7 +663,7 @@ class Run:
             mapped_shared += shmem
             ratios[pid] = (info[4], (pss - shmem) / info[2] if info[2] else 1.0)
         self.ratios = ratios
-        self.shared = max(mapped_shared, shared_held(members))
+        self.shared = max(mapped_shared, shared_held(members, lambda: self.link.beat(time.monotonic())))
         self.last_deep = now
         self.deep_every = (time.process_time() - t0) / DEEP_SHARE
         return total + self.shared
