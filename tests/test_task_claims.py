@@ -73,6 +73,8 @@ def test_a_truncated_or_non_utf8_record_is_skipped_and_its_task_run_again(tmp_pa
                          capture_output=True, text=True, env=env, timeout=300)
     assert out.returncode == 0, out.stderr
     assert "the task will run again" in out.stderr
+    assert "stray.json" in out.stderr and "left out" in out.stderr  # said once, like the other
+    assert out.stderr.count(f"{TASK}.json") == 1, out.stderr
     assert json.loads((records / f"{TASK}.json").read_text())["status"] == "TIMEOUT"
     lines = (results / "claims" / "records.jsonl").read_text().splitlines()
     assert [json.loads(line)["task"] for line in lines] == [TASK]

@@ -43,7 +43,8 @@ from pomsat.runners.process.executor import STOP_SIGNALS, Terminated, usable_cor
 from pomsat.runners.process.pool import JobFailed, Pool, WorkerDied
 from pomsat.runners.experiments.progress import progress_bar
 from pomsat.runners.experiments.records import (JSONL_NAME, RECORDS_DIR, RecordExists, claim, has_record, read_record,
-                                    record_path, regenerate_jsonl, remove_tmp_of, task_done, write_record)
+                                    record_path, regenerate_jsonl, remove_tmp_of, task_done, warn_stderr,
+                                    write_record)
 from pomsat.runners.experiments.suite import Suite, Task, expand, task_cores
 from pomsat.runners.experiments.tasks import error_record, run_task
 
@@ -224,14 +225,25 @@ def bench(suite: Suite, results_root: str | os.PathLike[str] = "results", jobs: 
     if filter_text:
         tasks = [t for t in tasks if filter_text in t.id]
     summary = BenchSummary(suite=suite.name, results=suite_dir, total=len(tasks))
-    todo, summary.skipped = pending_tasks(tasks, results, force, warn)
+    warned: list[str] = []  # what pending_tasks said (about the files at the tasks' record paths)
+
+    def noting(message: str) -> None:
+        warned.append(message)
+        (warn or warn_stderr)(message)
+
+    todo, summary.skipped = pending_tasks(tasks, results, force, noting)
     per_task = max((task_cores(t.config) for t in todo), default=1)
     summary.jobs = choose_jobs(jobs, suite.limits.mem_mb, summary.notes, per_task) if todo else 0
     start = time.monotonic()
     suite_dir.mkdir(parents=True, exist_ok=True)
     quiet = (lambda message: None)  # the warnings were given once, by pending_tasks
+
+    def once(message: str) -> None:  # a file no task's record path names: said here, once
+        if not any(message.split(": ", 1)[0] == said.split(": ", 1)[0] for said in warned):
+            noting(message)
+
     if todo:
-        regenerate_jsonl(suite_dir, quiet)
+        regenerate_jsonl(suite_dir, once)
         _run_pool(todo, results, force, summary, progress, on_record)
     regenerate_jsonl(suite_dir, quiet)
     summary.wall_s = time.monotonic() - start

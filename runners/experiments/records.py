@@ -180,6 +180,10 @@ def _warn_stderr(message: str) -> None:
     print(f"pomsat: warning: {message}", file=sys.stderr)
 
 
+#: the default ``warn`` of the functions here: one line on stderr
+warn_stderr = _warn_stderr
+
+
 @contextmanager
 def claim(record: Path) -> Iterator[bool]:
     """Hold the claim on a task while running it: True if this process got it, False if another
