@@ -16,8 +16,6 @@ import threading
 import time
 from pathlib import Path
 
-import yaml
-
 from pomsat.runners.process.inprocess import DeadlinePassed, wall_deadline
 
 PY = sys.executable
