@@ -75,9 +75,10 @@ def test_a_cancelled_search_kills_its_hanging_solver_and_records_it(tmp_path: Pa
 
 
 def test_auto_cancels_a_size_that_a_smaller_winner_made_useless(tmp_path: Path) -> None:
-    """intercept:5-1: the belief-support witness has 4 memory states, memoryless wins. With
-    --minimize the schedule runs μ = 1 and μ = 2 at once; μ = 2's solver hangs. Memoryless wins
-    (proven minimal), so the μ = 2 attempt is cancelled: killed with its children, on the record."""
+    """intercept:5-1: the belief-support witness has 4 memory states, memoryless wins; μ = 2's
+    solver hangs. Since issue 24 the witness read as memoryless passes the verifier, so the answer
+    is memoryless at once (proven minimal) and μ = 2 may never start; whatever size did start is
+    cancelled on the record as useless, and no process of the hanging solver survives."""
     marker = new_marker()
     registry = write_registry(tmp_path / "solvers.yaml", {
         "split": fake_entry("race_split.py", marker, "--hang=-fsc-obs-mu2-", "--children", "2",
@@ -88,8 +89,9 @@ def test_auto_cancels_a_size_that_a_smaller_winner_made_useless(tmp_path: Path) 
     assert r.strategy.memory == 1 and r.memory_minimal is True
     sched = r.as_dict()["schedule"]
     assert sched["stopped"] == "minimal" and sched["first_answer_by"] == "explicit"
-    assert {"memory": 2, "why": "a smaller strategy won"} in sched["cancelled"]
-    assert any(a["memory"] == 2 and a.get("cancelled") for a in r.attempts), r.attempts
+    assert all(c["why"] in ("a smaller strategy won", "minimal") for c in sched["cancelled"]), sched["cancelled"]
+    started_mu2 = [a for a in r.attempts if a["memory"] == 2]
+    assert all(a.get("cancelled") for a in started_mu2), r.attempts
     assert survivors(marker) == []
 
 
