@@ -10,10 +10,14 @@ There is no k.
 
 API (for the default schedule and the search):
 
-* :func:`traps_search` ``(pomdp, cls, *, deadline=None, stop=None, solver="cadical153", ...)`` ->
+* :func:`traps_search` ``(pomdp, cls, *, deadline=None, stop=None, solver="cadical153",
+  symmetry=True, max_traps=16, export=None, phase="guided-first", prepass=False)`` ->
   :class:`TrapsOutcome` runs the loop **in this process**. ``deadline``: a ``time.monotonic()``
   instant; ``stop``: a callable asked between iterations (and, through the solver's interrupt, every
   50 ms during a SAT call). Either ends the loop with status ``TIMEOUT``, answer ``unknown``.
+  ``prepass``: the memoryless pass first (for an FSC class with μ ≥ 2), its strategy embedded and
+  verified. Figures (quiet VM): refuel:6-8 memoryless refuted in 0.1–0.9 s; HW9 μ = 2 (paper
+  controller) winning in about 10 s; Hallway/RockSample μ = 1 refuted in 5–6 iterations.
 * :func:`traps_in_child` ``(pomdp, cls, limits, workdir, *, cancel=None, ...)`` -> :class:`TrapsOutcome`
   runs the same loop in a child process under the executor's limits
   (:func:`~pomsat.runners.process.child.call_in_child`): a time or memory limit, or a ``cancel``,
@@ -59,7 +63,7 @@ ENGINE = "traps"
 DEFAULT_PHASE = "guided-first"
 
 if TYPE_CHECKING:
-    from pomsat.runners.solve.search import SolveRequest, SolveResult
+    from pomsat.runners.solve.request import SolveRequest, SolveResult
     from pomsat.runners.solvers.registry import Registry
 
 
@@ -363,7 +367,8 @@ def solve_traps(pomdp: Pomdp, req: "SolveRequest", registry: "Registry | None" =
     import tempfile  # noqa: PLC0415
 
     from pomsat.compiler.strategy.shrink import shrink, shrink_budget  # noqa: PLC0415
-    from pomsat.runners.solve.search import SolveResult, _halted_record, _stem  # noqa: PLC0415
+    from pomsat.runners.solve.entries import halted_record as _halted_record, run_stem as _stem  # noqa: PLC0415
+    from pomsat.runners.solve.request import SolveResult  # noqa: PLC0415
     from pomsat.runners.solvers.proof_check import check_limits, check_proof_file, require_proofs  # noqa: PLC0415
     from pomsat.runners.solvers.registry import load_registry  # noqa: PLC0415
     from pomsat.runners.solvers.run import run_solver  # noqa: PLC0415
