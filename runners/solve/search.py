@@ -47,6 +47,10 @@ from pomsat.compiler.strategy.classes import Strategy, StrategyClass
 from pomsat.compiler.strategy.verify import verify
 from pomsat.runners.process import forked
 from pomsat.runners.process.executor import Cancel, Cancelled, Limits
+from pomsat.runners.solve.entries import halt_reason as _halt_reason
+from pomsat.runners.solve.entries import halted_record as _halted_record
+from pomsat.runners.solve.entries import run_stem as _stem
+from pomsat.runners.solve.entries import safe_name as _safe
 from pomsat.runners.solve.prepass import applies, memoryless_first
 from pomsat.runners.solve.request import SolveRequest, SolveResult
 from pomsat.runners.solvers.proof_check import REJECTED, ProofCheck, check_limits, require_proofs
@@ -478,22 +482,6 @@ def _portfolio_solver(registry: Registry, entry: SolverEntry, name: str | None) 
     return lane_solver
 
 
-def _halt_reason(cancel: Cancel | None) -> str:
-    return "cancelled by the caller" if cancel is not None and cancel.cancelled else "time limit reached"
-
-
-def _halted_record(cls: StrategyClass, encoding: str, k: int | None, where: str, cancelled: bool,
-                   elapsed: float | None) -> dict[str, Any]:
-    """The attempts entry of a step stopped by the deadline or a cancel (no status of its own).
-
-    >>> _halted_record(StrategyClass(), "layered", 3, "compile", False, 1.25)["status"]
-    'TIMEOUT'
-    """
-    return {"memory": cls.memory, "k": k, "encoding": encoding, "status": None if cancelled else TIMEOUT,
-            "complete": None, "stopped": where, "cancelled": cancelled,
-            f"{where}_s": round(elapsed, 4) if elapsed is not None else None}
-
-
 def _incremental_lane(pomdp: Pomdp, cls: StrategyClass, req: SolveRequest, ks: list[int | None],
                       pre: Preprocessed, lane_solver: SolverEntry, limits: Limits,
                       workdir: Path) -> Callable[[Cancel], list[Attempt]]:
@@ -586,16 +574,6 @@ def _solve_one(step: Attempt, pomdp: Pomdp, req: SolveRequest, entry: SolverEntr
     step.solve(entry, limits, workdir / (_stem(pomdp, step.cls, req.encoding, step.k) + ".run"), cancel=token,
                seek_sat=True)
     step.check(pomdp, shrink_strategy=req.shrink)
-
-
-def _stem(pomdp: Pomdp, cls: StrategyClass, encoding: str, k: int | None) -> str:
-    return _safe(f"{pomdp.name}-{cls.label()}-{encoding}" + (f"-k{k}" if k is not None else ""))
-
-
-def _safe(name: str) -> str:
-    from pomsat.compiler.text import file_stem  # noqa: PLC0415 - a long model name: a short stem and a hash
-
-    return file_stem(name)
 
 
 def _trivial_strategy(pomdp: Pomdp, cls: StrategyClass) -> Strategy:
