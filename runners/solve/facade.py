@@ -44,7 +44,7 @@ def answer(pomdp: Pomdp, req: SolveRequest, *, auto: bool = False, max_memory: i
     ``cancel`` (another thread's token) stops that search.
     """
     if auto and pomdp.acceptance is not None:  # Büchi, co-Büchi, safety: their own fixed schedule
-        from pomsat.runners.solve.objective import solve_objective
+        from pomsat.runners.solve.objective import solve_objective  # noqa: PLC0415 - only for an objective
 
         return solve_objective(pomdp, req, max_memory=AUTO_MAX_MEMORY if max_memory is None else max_memory,
                                started=started, progress=progress)
