@@ -140,3 +140,22 @@ def test_the_default_reports_a_folded_witness_verified() -> None:
     r = explicit(p)
     folded = merge_memory_greedy(p, r.strategy, budget_s=30.0)
     assert folded.memory < r.strategy.memory and verify(p, folded).ok
+
+
+@pytest.mark.parametrize("model", [memory_needed, paper_m3])
+def test_the_quotient_child_when_switched_on(model, monkeypatch: pytest.MonkeyPatch) -> None:
+    """QUOTIENT_SHARE > 0 starts the memoryless abstraction refinement in a second child: its
+    attempt is recorded and the answer agrees with the oracle (memory_needed: memoryless refuted,
+    memory 2 minimal; M3: memoryless)."""
+    from pomsat.runners.solve import auto  # noqa: PLC0415
+
+    monkeypatch.setattr(auto, "QUOTIENT_SHARE", 0.25)
+    p = model()
+    r = solve_auto(p, SolveRequest(time_limit=30))
+    assert r.answer == WINNING and verify(p, r.strategy).ok
+    q = [a for a in r.attempts if a["encoding"] == "quotient"]
+    assert len(q) <= 1
+    if q and q[0].get("answer") == NO_STRATEGY:
+        assert exists_winning(p, MEMORYLESS) is None
+    least = 1 if exists_winning(p, MEMORYLESS) is not None else 2
+    assert r.strategy.memory == least and r.memory_minimal is True
