@@ -10,7 +10,7 @@ pomsat recorded beside what really happened (medians of ``--runs`` runs, default
 * pomsat killed: ``pomsat run`` SIGKILLed while its solver runs: seconds until the solver tree died;
 * output: pomsat's peak RSS while the solver prints 500 MB (``ru_maxrss`` of pomsat and what it
   waited for);
-* issue 20's attacks (``ISSUE20``): a solver that SIGKILLs or SIGSTOPs its supervisor (``pomsat
+* the attacks on the supervisor (``ISSUE20``): a solver that SIGKILLs or SIGSTOPs its supervisor (``pomsat
   run``, ``pomsat bench``, SIGTERM to pomsat meanwhile), a supervisor SIGKILLed from outside,
   3 GB held in a memfd, copy-on-write children, a fast writer, a 1 GB proof, two ``pomsat task``
   of one task at once, a bench with unreadable record files. ``--cases a,b`` runs some of them.
@@ -107,7 +107,7 @@ def output(work: Path, cnf: Path) -> dict[str, object]:
     return {"pomsat_peak_rss_mb": round(int(done.stdout.split()[-1]) / 1024, 1)}
 
 
-# -- issue 20: the attacks on the supervisor, memory figures, bounded writes, records -------------
+# -- the attacks on the supervisor, memory figures, bounded writes, records -------------
 def _registry(work: Path, name: str, script: str, *args: str, **fields: object) -> Path:
     path = work / f"{name}.yaml"
     path.write_text(json.dumps({"solvers": {name: {"binary": PY, "args": [str(FAKES / script), "{cnf}", *args],
@@ -393,7 +393,7 @@ def main() -> None:
         for case in cases:
             runs = [case(work, cnf) for _ in range(args.runs)]
             merged: dict[str, object] = {}
-            for key, value in runs[0].items():
+            for key in runs[0]:
                 values = [r[key] for r in runs]
                 merged[key] = statistics.median(values) if all(isinstance(v, (int, float)) for v in values) else values[0]
             lines.append(f"{case.__name__}: {json.dumps(merged)}")

@@ -1,4 +1,4 @@
-"""The default answer path on random models against the brute-force oracle (issue 24, target 1c).
+"""The default answer path on random models against the brute-force oracle.
 
 For each seed, a random POMDP from ``tests/oracle.py`` (the test oracle's generator), the default
 path (:func:`pomsat.runners.solve.auto.solve_auto`, no flags but ``--time-limit``) and the oracle's

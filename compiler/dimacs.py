@@ -252,7 +252,7 @@ def gbd_hash_of_file(path: Path) -> str:
     """
     md5 = hashlib.md5()
     first = True
-    from pomsat.compiler.cnfcheck import open_cnf
+    from pomsat.compiler.cnfcheck import open_cnf  # noqa: PLC0415  (loaded on first use: keeps the import light and the module graph acyclic)
 
     with open_cnf(path) as f:
         for raw in f:

@@ -18,7 +18,7 @@ Reader = Callable[[str, Sequence[str], Sequence[str]], Pomdp]
 
 
 def _readers() -> dict[str, Reader]:
-    from pomsat.compiler.formats import cassandra, drn, jani, native, prism
+    from pomsat.compiler.formats import cassandra, drn, jani, native, prism  # noqa: PLC0415  (loaded on first use: keeps the import light and the module graph acyclic)
 
     return {
         ".yaml": native.read,
@@ -65,7 +65,7 @@ def load_model(source: str, targets: Sequence[str] = (), avoid: Sequence[str] = 
     'buchi'
     """
     if prop is not None and objective is None and os.path.splitext(str(source))[1].lower() in (".prism", ".nm"):
-        from pomsat.compiler.objective import parse
+        from pomsat.compiler.objective import parse  # noqa: PLC0415  (loaded on first use: keeps the import light and the module graph acyclic)
 
         try:  # Pmax=? [GF "goal"]: an infinite-play property is an objective; F and U stay Storm's
             if parse(prop, "--prop").kind != "reach":
@@ -73,7 +73,7 @@ def load_model(source: str, targets: Sequence[str] = (), avoid: Sequence[str] = 
         except UsageError:
             pass  # not in the fragment: Storm reads it (an expression, a formula of the file)
     if objective is not None:
-        from pomsat.compiler.objective import degeneralize, parse, spec
+        from pomsat.compiler.objective import degeneralize, parse, spec  # noqa: PLC0415  (loaded on first use: keeps the import light and the module graph acyclic)
 
         try:
             parse(objective)  # syntax errors name the option, before any file is read
@@ -86,7 +86,7 @@ def load_model(source: str, targets: Sequence[str] = (), avoid: Sequence[str] = 
         with paused_gc():
             return degeneralize(_load_model(str(source), [spec(objective)], avoid, constants, None))
     with paused_gc():  # a target spec objective:FORMULA (a suite's) may be generalized Büchi too
-        from pomsat.compiler.objective import degeneralize
+        from pomsat.compiler.objective import degeneralize  # noqa: PLC0415  (loaded on first use: keeps the import light and the module graph acyclic)
 
         return degeneralize(_load_model(str(source), targets, avoid, constants, prop))
 
@@ -105,13 +105,13 @@ def _load_model(source: str, targets: Sequence[str], avoid: Sequence[str], const
                 source,
             )
         if ext in (".prism", ".nm"):
-            from pomsat.compiler.formats import prism
+            from pomsat.compiler.formats import prism  # noqa: PLC0415  (loaded on first use: keeps the import light and the module graph acyclic)
 
             return prism.read(source, targets, avoid, constants=constants, prop=prop)
         return reader(source, targets, avoid)
     family, sep, preset = source.partition(":")
     if sep:
-        from pomsat.compiler.families import generate_spec
+        from pomsat.compiler.families import generate_spec  # noqa: PLC0415  (loaded on first use: keeps the import light and the module graph acyclic)
 
         return generate_spec(family, preset, targets=targets, avoid=avoid)
     raise UsageError(f"{source}: no such file, and not a family spec FAMILY:PRESET")

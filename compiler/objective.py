@@ -446,11 +446,11 @@ def degeneralize(pomdp):  # Pomdp -> Pomdp
     >>> g.state_names, sorted(g.acceptance.sets[0])
     (('a', 'b@1'), [0])
     """
-    from collections import deque
-    from dataclasses import replace
+    from collections import deque  # noqa: PLC0415  (standard library, needed only here)
+    from dataclasses import replace  # noqa: PLC0415  (standard library, needed only here)
 
-    from pomsat.compiler.model import Acceptance
-    from pomsat.compiler.transitions import Transitions
+    from pomsat.compiler.model import Acceptance  # noqa: PLC0415  (loaded on first use: keeps the import light and the module graph acyclic)
+    from pomsat.compiler.transitions import Transitions  # noqa: PLC0415  (loaded on first use: keeps the import light and the module graph acyclic)
 
     acc = pomdp.acceptance
     if acc is None or acc.kind != "buchi" or len(acc.sets) == 1:

@@ -146,7 +146,7 @@ def apply_specs(
     :func:`replaces` says so. A target spec ``objective:FORMULA`` (what ``--objective`` becomes,
     compiler/objective.py) replaces the targets by the objective's sets.
     """
-    from pomsat.compiler import objective
+    from pomsat.compiler import objective  # noqa: PLC0415  (loaded on first use: keeps the import light and the module graph acyclic)
 
     goals = [t for t in targets or () if str(t).startswith(objective.SPEC_PREFIX)]
     if goals:

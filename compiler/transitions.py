@@ -182,7 +182,7 @@ class Transitions(Sequence):
         >>> [a.tolist() for a in t.edges()]
         [[0, 0, 0], [0, 1, 1], [0, 0, 1]]
         """
-        import numpy as np
+        import numpy as np  # noqa: PLC0415  (numpy loads only when arrays are built (start-up))
 
         succ = np.frombuffer(self.succ, dtype=np.int32).astype(np.int64) if len(self.succ) else np.zeros(0, np.int64)
         per_choice = np.diff(np.frombuffer(self.choice_ptr, dtype=np.int64))

@@ -76,7 +76,7 @@ def test_a_cancelled_search_kills_its_hanging_solver_and_records_it(tmp_path: Pa
 
 def test_auto_cancels_a_size_that_a_smaller_winner_made_useless(tmp_path: Path) -> None:
     """intercept:5-1: the belief-support witness has 4 memory states, memoryless wins; μ = 2's
-    solver hangs. Since issue 24 the witness read as memoryless passes the verifier, so the answer
+    solver hangs. Now that the witness read as memoryless passes the verifier, so the answer
     is memoryless at once (proven minimal) and μ = 2 may never start; whatever size did start is
     cancelled on the record as useless, and no process of the hanging solver survives."""
     marker = new_marker()

@@ -1,6 +1,6 @@
 """Issue 23, part B: where pomsat meets the user's folder, and the CLI's boundary.
 
-Each test fails on the code before issue 23B: a child process that imports the current folder's
+Each test fails on the code before these fixes: a child process that imports the current folder's
 ``pomsat/``, a ``--certify`` "no" without a proof, an output checked only after the work (a
 traceback, the answer lost), ``pomsat run`` on a non-CNF exiting 0, ``pysat-*`` listed as found
 without python-sat, sbatch abbreviations of pomsat's own options, a manifest id that leaves

@@ -62,7 +62,7 @@ def test_certified_family_rechecked_from_the_files(tmp_path: Path) -> None:
             assert again.returncode == 0 and again.stdout.startswith("verified"), again.stdout + again.stderr
     tex = (out / "instances.tex").read_text()
     for row in df.itertuples():
-        assert row.gbd_hash in tex and f"generator: `pomsat" in readme
+        assert row.gbd_hash in tex and "generator: `pomsat" in readme
     assert "generate-cnf corridor:5" in readme  # a family instance names the deterministic generator
     if shutil.which("pdflatex"):
         built = subprocess.run(["pdflatex", "-interaction=nonstopmode", "-halt-on-error", "instances.tex"],

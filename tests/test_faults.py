@@ -38,14 +38,14 @@ def hard_cnf(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return write_cnf(tmp_path_factory.mktemp("hard") / "php1110.cnf", *pigeonhole(11, 10))
 
 
-def run_fake(tmp_path: Path, cnf: Path, script: str, *extra: str, limits: Limits = Limits(),
+def run_fake(tmp_path: Path, cnf: Path, script: str, *extra: str, limits: Limits | None = None,
              **entry_options: str) -> tuple[SolverResult, str, float]:
     """Run one fake through a user registry file; return the result, its marker and the elapsed time."""
     marker = new_marker()
     user = write_registry(tmp_path / "fakes.yaml", {"fake": fake_entry(script, marker, *extra, **entry_options)})
     entry = load_registry(user).get("fake")
     start = time.monotonic()
-    result = run_solver(entry, cnf, limits, tmp_path / "work")
+    result = run_solver(entry, cnf, limits if limits is not None else Limits(), tmp_path / "work")
     return result, marker, time.monotonic() - start
 
 

@@ -1,4 +1,4 @@
-"""A task's time limit bounds the loading of its model too (issue 20: the budget is the budget).
+"""A task's time limit bounds the loading of its model too (the budget is the budget).
 
 Loading runs in pomsat's own process, so no supervisor can stop it; a real-time timer in the
 main thread (:func:`pomsat.runners.process.inprocess.wall_deadline`) interrupts it at the

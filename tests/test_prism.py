@@ -16,8 +16,9 @@ from pomsat.compiler.errors import ModelError, UsageError
 from pomsat.compiler.explicit import explicit
 from pomsat.compiler.load import load_model
 
-stormpy = pytest.importorskip("stormpy")
-import stormpy.pomdp  # noqa: E402
+pytest.importorskip("stormpy")
+import stormpy  # noqa: E402
+import stormpy.pomdp  # noqa: E402,F401  (the pomdp part of stormpy registers itself)
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = Path(stormpy.__file__).parent / "examples" / "files" / "pomdp"

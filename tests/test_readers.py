@@ -346,7 +346,7 @@ def test_hallways(name: str, goal_obs: str, goals: range) -> None:
     for s in range(p.num_states):
         name_s = p.state_names[s]
         assert name_s.endswith("|" + p.obs_names[p.obs[s]])  # copy s'|z is observed as z
-        for a, row in p.trans[s].items():
+        for row in p.trans[s].values():
             assert abs(sum(float(q) for _, q in row) - 1) < 1e-9
     assert len(set(p.obs)) == len(p.obs_names)
 

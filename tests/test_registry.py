@@ -3,14 +3,12 @@
 from __future__ import annotations
 
 import json
-import os
 import signal
 import stat
 import sys
 from pathlib import Path
 
 import pytest
-import yaml
 
 from pomsat.compiler.errors import UsageError
 from pomsat.runners.solvers import registry as reg

@@ -132,7 +132,7 @@ def test_folding_the_witness_keeps_it_winning_and_never_larger(seed: int) -> Non
 
 
 def test_the_default_reports_a_folded_witness_verified() -> None:
-    """The witness of obstacle:6 (10 memory states) folds to 6, its proven minimum (issue 24)."""
+    """The witness of obstacle:6 (10 memory states) folds to 6, its proven minimum."""
     from pomsat.compiler.families import generate_spec  # noqa: PLC0415
     from pomsat.compiler.strategy.shrink import merge_memory_greedy  # noqa: PLC0415
 

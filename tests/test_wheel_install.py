@@ -2,7 +2,7 @@
 
 ``pip install -e .`` (what the other tests use) hides what a real install lacks: a child process
 that imports the clone's source tree instead of the installed package (``python -m`` puts the
-current folder first on ``sys.path``), or a data file the package does not carry (issue 23). This
+current folder first on ``sys.path``), or a data file the package does not carry. This
 test builds the wheel from the tracked sources, installs it without dependencies into a venv that
 sees this interpreter's site-packages (no download; the venv's own pomsat comes first), checks
 that the pomsat imported there is the wheel's, and runs from the clone's root and from another

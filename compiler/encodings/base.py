@@ -253,7 +253,7 @@ class Encoding:
                 lits.append(-self.M.ids(m, zt_, a_, m2))
             kept = np.repeat(e.kind[idx] != LOSING, mu * mu)
             # a self-loop that keeps the memory state is C_{s,m} -> C_{s,m}: a tautology, not written
-            # (competition hygiene; the models are the same: issue 23)
+            # (competition hygiene: checksani's no_tautological_clause; the models are the same)
             loop = ((s_ == t_) & (m == m2)).reshape(-1)
             full = cols(*lits, self.C.ids(t_, m2) + 0 * m)
             sink.block(full[kept & ~loop])

@@ -70,7 +70,7 @@ from __future__ import annotations
 import random
 from dataclasses import dataclass
 
-from pomsat.compiler.families._grid import ACTIONS, DELTA, HEADINGS, SUCCESS, Cell, build, observation_of, state_name
+from pomsat.compiler.families._grid import ACTIONS, HEADINGS, SUCCESS, Cell, build, observation_of, state_name
 from pomsat.compiler.model import Pomdp
 
 __all__ = ["ACTIONS", "HEADINGS", "SUCCESS", "HallwayParams", "Layout", "layout", "state_name", "observation", "generate"]

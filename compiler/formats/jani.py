@@ -25,7 +25,7 @@ def read(path: str, targets: Sequence[str] = (), avoid: Sequence[str] = ()) -> P
     13
     """
     try:
-        import stormpy
+        import stormpy  # noqa: PLC0415  (optional: stormpy, the prism extra)
     except ImportError:
         raise ModelError("reading JANI needs stormpy (pip install 'pomsat[prism]')", path) from None
     try:
@@ -47,11 +47,11 @@ def read(path: str, targets: Sequence[str] = (), avoid: Sequence[str] = ()) -> P
 
 def _convert(stormpy, model, path: str, targets: Sequence[str], avoid: Sequence[str]) -> Pomdp:  # noqa: ANN001
     """Storm's built sparse model as a POMDP (an MDP or DTMC is fully observable)."""
-    from fractions import Fraction
+    from fractions import Fraction  # noqa: PLC0415  (standard library, needed only here)
 
-    from pomsat.compiler.formats.prism import _observation_names, _probability, _valuation_name
-    from pomsat.compiler.model import PomdpBuilder
-    from pomsat.compiler.targets import apply_specs
+    from pomsat.compiler.formats.prism import _observation_names, _probability, _valuation_name  # noqa: PLC0415  (loaded on first use: keeps the import light and the module graph acyclic)
+    from pomsat.compiler.model import PomdpBuilder  # noqa: PLC0415  (loaded on first use: keeps the import light and the module graph acyclic)
+    from pomsat.compiler.targets import apply_specs  # noqa: PLC0415  (loaded on first use: keeps the import light and the module graph acyclic)
 
     kind = str(model.model_type).rsplit(".", 1)[-1]
     if kind not in ("POMDP", "MDP", "DTMC"):
@@ -75,8 +75,8 @@ def _convert(stormpy, model, path: str, targets: Sequence[str], avoid: Sequence[
     for s in range(n):
         start, end = matrix.get_row_group_start(s), matrix.get_row_group_end(s)
         for c in range(start, end):
-            labels = sorted(labelling.get_labels_of_choice(c)) if labelling is not None else []
-            action = "+".join(labels) if labels else f"choice{c - start}"
+            choice_labels = sorted(labelling.get_labels_of_choice(c)) if labelling is not None else []
+            action = "+".join(choice_labels) if choice_labels else f"choice{c - start}"
             for entry in matrix.get_row(c):
                 b.add_transition(names[s], action, names[entry.column], _probability(entry.value))
     init = sorted(int(s) for s in model.initial_states)

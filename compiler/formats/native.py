@@ -174,7 +174,7 @@ _CHUNK = 1 << 20
 def _file_members(path: str, offset: int) -> Iterator[tuple[str, Any]]:
     """The members of the (already checked) JSON object at byte ``offset`` of ``path``, read a
     chunk at a time: a member cut by the end of the chunk is read again with the next chunk."""
-    import codecs
+    import codecs  # noqa: PLC0415  (standard library, needed only here)
 
     decoder = codecs.getincrementaldecoder("utf-8")()
     ws = _WS.match

@@ -41,8 +41,8 @@ _QUOTED = re.compile(r'"([^"]*)"')
 
 def _stormpy() -> Any:
     try:
-        import stormpy
-        import stormpy.pomdp  # noqa: F401  (make_canonic lives here)
+        import stormpy  # noqa: PLC0415  (optional: stormpy, the prism extra)
+        import stormpy.pomdp  # noqa: F401,PLC0415  (make_canonic lives here)
     except ImportError:
         raise UsageError("reading PRISM models needs stormpy: pip install stormpy "
                          "(or, in a clone of pomsat, pip install '.[prism]')") from None

@@ -70,7 +70,6 @@ def induced_chain(pomdp: Pomdp, strategy: Strategy) -> Chain:
     >>> sorted(c.labels)
     ['avoid', 'goal', 'init', 'undefined']
     """
-    mu = strategy.memory
     obs, trans = pomdp.obs, pomdp.trans
     sn, mn = pomdp.state_names, Strategy.memory_name
     index: dict[tuple[int, int], int] = {}

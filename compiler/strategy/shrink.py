@@ -194,7 +194,7 @@ def memoryless_projections(strategy: Strategy) -> list[Strategy]:
     if strategy.memory == 1 or strategy.cls.paper_controller:
         return []
     by_obs: dict[int, list[frozenset[int]]] = {}
-    for (m, z), acts in sorted(strategy.actions.items()):
+    for (_m, z), acts in sorted(strategy.actions.items()):
         if acts:
             by_obs.setdefault(z, []).append(acts)
     meet: dict[tuple[int, int], frozenset[int]] = {}

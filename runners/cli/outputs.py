@@ -1,6 +1,6 @@
 """Output files and folders of a command, checked before the work starts.
 
-An answer that took minutes must not be lost to a typo in an output path (issue 23: ``solve
+An answer that took minutes must not be lost to a typo in an output path (``solve
 --export-chain /missing/x.drn`` printed a traceback after solving). So each command checks its
 outputs first (:func:`check_output_file`, :func:`output_folder`: bad ones are one line and exit
 2), by *trying*: a probe file is created and removed in the folder (``os.access`` says yes to

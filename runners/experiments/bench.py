@@ -236,7 +236,8 @@ def bench(suite: Suite, results_root: str | os.PathLike[str] = "results", jobs: 
     summary.jobs = choose_jobs(jobs, suite.limits.mem_mb, summary.notes, per_task) if todo else 0
     start = time.monotonic()
     suite_dir.mkdir(parents=True, exist_ok=True)
-    quiet = (lambda message: None)  # the warnings were given once, by pending_tasks
+    def quiet(message: str) -> None:  # the warnings were given once, by pending_tasks
+        pass
 
     def once(message: str) -> None:  # a file no task's record path names: said here, once
         if not any(message.split(": ", 1)[0] == said.split(": ", 1)[0] for said in warned):

@@ -257,7 +257,7 @@ _TEX_MATH = {"×": r"$\times$", "μ": r"$\mu$", "≤": r"$\le$", "≥": r"$\ge$"
 def render_description(suite: Suite, rows: list[dict[str, Any]], details: list[dict[str, Any]] | None = None,
                        template: str = "instances.md.j2") -> str:
     """The family's description (Markdown, or LaTeX with ``instances.tex.j2``) of the CSV's ``rows``."""
-    from pomsat.compiler.text import tex_escape
+    from pomsat.compiler.text import tex_escape  # noqa: PLC0415  (loaded on first use: keeps the import light and the module graph acyclic)
 
     env = jinja2.Environment(loader=jinja2.PackageLoader("pomsat.runners", "templates"), autoescape=False,
                              trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True)

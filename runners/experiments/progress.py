@@ -79,7 +79,7 @@ def progress_bar(total: int, name: str, enabled: bool, stream: TextIO | None = N
         return NoProgress()
     if not _is_terminal(out):
         return LineProgress(total, name, out)
-    from tqdm import tqdm
+    from tqdm import tqdm  # noqa: PLC0415  (loaded only for a bar on a terminal)
 
     return tqdm(total=total, desc=name, unit="task", file=out, dynamic_ncols=True,
                 smoothing=0.1, mininterval=0.2)

@@ -417,7 +417,7 @@ def _check_solvers(where: _Where, configurations: Sequence[Mapping[str, Any]], s
     """Every solver named must have a registry entry (whether its binary is found is the run's business)."""
     if all(c["explicit"] for c in configurations):
         return
-    from pomsat.runners.solvers.registry import load_registry
+    from pomsat.runners.solvers.registry import load_registry  # noqa: PLC0415  (loaded on first use: keeps the import light and the module graph acyclic)
 
     registry = load_registry(solvers_file)
     for i, c in enumerate(configurations):
@@ -425,7 +425,7 @@ def _check_solvers(where: _Where, configurations: Sequence[Mapping[str, Any]], s
             raise where.error(["configurations", i, "solver"],
                               f"unknown solver {c['solver']!r} (known: {', '.join(registry.names()) or 'none'})")
         if c.get("certify"):
-            from pomsat.runners.solvers.proof_check import require_proofs
+            from pomsat.runners.solvers.proof_check import require_proofs  # noqa: PLC0415  (loaded on first use: keeps the import light and the module graph acyclic)
 
             try:
                 require_proofs(registry.get(c["solver"]), registry)

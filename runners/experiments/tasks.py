@@ -98,7 +98,7 @@ def run_task(task: Task, workdir: Path | None = None) -> dict[str, Any]:
     except MemoryError:
         return _finish(record, t0, cpu0, status=MEMOUT,
                        reason=f"loading the model took more than the memory limit of {task.limits.mem_mb} MB")
-    except Exception as exc:  # a reader bug must not stop the suite; the record says what happened
+    except Exception as exc:  # noqa: BLE001  (a reader bug must not stop the suite; the record says what happened)
         return _finish(record, t0, cpu0, status=ERROR, reason=f"internal error loading the model: {exc!r}",
                        traceback=traceback.format_exc())
     record["times"]["load_s"] = time.perf_counter() - t0
@@ -110,7 +110,7 @@ def run_task(task: Task, workdir: Path | None = None) -> dict[str, Any]:
             _run_sat(task, pomdp, record, workdir)
     except (PomsatError, OSError) as exc:
         return _finish(record, t0, cpu0, status=ERROR, reason=str(exc))
-    except Exception as exc:
+    except Exception as exc:  # noqa: BLE001  (an internal error is the task's ERROR record, with its traceback)
         return _finish(record, t0, cpu0, status=ERROR, reason=f"internal error: {exc!r}",
                        traceback=traceback.format_exc())
     return _finish(record, t0, cpu0)

@@ -2,7 +2,7 @@
 
 ``python -m MODULE`` puts the current folder first on ``sys.path``, so a child started that way
 from a folder holding a ``pomsat/`` (a clone's source tree) or a stray ``yaml.py`` imports those
-instead of the installed package (issue 23: ``--certify`` answered "No module named
+instead of the installed package (``--certify`` once answered "No module named
 'pomsat.compiler'" from a clone's root). Every Python child pomsat starts (the function calls of
 :mod:`pomsat.runners.process.child`, the python-sat solver program, the SLURM element scripts) gets
 its command line from :func:`python_argv`:

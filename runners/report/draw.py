@@ -44,12 +44,12 @@ def check_path(path: str | Path, option: str, suffixes: tuple[str, ...]) -> Path
 
 def _pyplot() -> Any:
     try:
-        import matplotlib
+        import matplotlib  # noqa: PLC0415  (optional: matplotlib, only when a picture is drawn)
     except ImportError:
         raise UsageError("drawing PNG/SVG needs matplotlib (pip install matplotlib; in a clone of pomsat, pip install '.[plots]'), "
                          "or write .dot") from None
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # noqa: PLC0415  (optional: matplotlib, only when a picture is drawn)
 
     return plt
 
@@ -175,7 +175,7 @@ def _text_width(text: str, size: float) -> float:
 
 
 def _save(fig: Any, path: Path, tight: bool = True) -> None:
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # noqa: PLC0415  (optional: matplotlib, only when a picture is drawn)
 
     try:
         fig.savefig(path, dpi=110, bbox_inches="tight" if tight else None)
@@ -196,8 +196,8 @@ def draw_grid(pomdp: Pomdp, strategy: Strategy, path: Path) -> GridPicture:
     """Draw ``strategy`` on the grid of ``pomdp`` (one panel per memory state and context)."""
     picture = grid_picture(pomdp, strategy)
     plt = _pyplot()
-    from matplotlib.lines import Line2D
-    from matplotlib.patches import Patch, Rectangle
+    from matplotlib.lines import Line2D  # noqa: PLC0415  (optional: matplotlib, only when a picture is drawn)
+    from matplotlib.patches import Patch, Rectangle  # noqa: PLC0415  (optional: matplotlib, only when a picture is drawn)
 
     panels = picture.panels or []
     ncols = min(len(panels), 3) or 1

@@ -204,7 +204,7 @@ def config_order(records: Iterable[Mapping[str, Any]], order: Sequence[str] | No
 
 def suite_order(path: str | Path) -> list[str]:
     """The configuration names of a suite file, in its order."""
-    from pomsat.runners.experiments.suite import load_suite
+    from pomsat.runners.experiments.suite import load_suite  # noqa: PLC0415  (loaded on first use: keeps the import light and the module graph acyclic)
 
     return [str(c["name"]) for c in load_suite(path).configurations]
 

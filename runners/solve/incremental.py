@@ -194,8 +194,8 @@ def run_job(job: str) -> dict[str, Any]:
     with open(job, "rb") as fh:
         spec: Job = pickle.load(fh)
     try:
-        import pysat
-        from pysat.solvers import NoSuchSolverError, Solver
+        import pysat  # noqa: PLC0415  (optional: python-sat)
+        from pysat.solvers import NoSuchSolverError, Solver  # noqa: PLC0415  (optional: python-sat)
     except ImportError:
         raise UsageError("incremental solving needs python-sat (pip install python-sat)") from None
     version = f"python-sat {pysat.__version__} {spec.solver}"

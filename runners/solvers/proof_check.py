@@ -80,7 +80,7 @@ def check_drat(cnf: str, proof: str) -> dict[str, Any]:
     >>> check_drat(str(d / "f.cnf"), str(d / "f.drat"))["ok"]
     True
     """
-    import dratify
+    import dratify  # noqa: PLC0415  (loaded only when a proof is checked)
 
     started = time.perf_counter()
     from pomsat.compiler.cnfcheck import open_cnf  # noqa: PLC0415 - numpy, only when a proof is checked
@@ -99,7 +99,7 @@ def check_drat(cnf: str, proof: str) -> dict[str, Any]:
 
 def checker_version() -> str:
     """``dratify X.Y.Z`` (or just ``dratify`` if its metadata is missing)."""
-    from importlib.metadata import PackageNotFoundError, version
+    from importlib.metadata import PackageNotFoundError, version  # noqa: PLC0415  (standard library, needed only here)
 
     try:
         return f"{CHECKER} {version(CHECKER)}"
@@ -110,7 +110,7 @@ def checker_version() -> str:
 def require_checker() -> None:
     """A UsageError if dratify cannot be imported (``--certify`` needs it)."""
     try:
-        import dratify  # noqa: F401
+        import dratify  # noqa: F401,PLC0415
     except ImportError:
         raise UsageError("--certify needs the DRAT checker dratify (pip install dratify)") from None
 

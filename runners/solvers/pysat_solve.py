@@ -72,7 +72,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--solver", default="cadical195", help="a python-sat solver name (default cadical195)")
     ap.add_argument("cnf")
     args = ap.parse_args(argv)
-    from pysat.solvers import Solver  # here: --help works without python-sat
+    from pysat.solvers import Solver  # noqa: PLC0415  (here: --help works without python-sat)
 
     t0 = time.process_time()
     num_vars, clauses = read_dimacs(args.cnf)

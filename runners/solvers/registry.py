@@ -275,7 +275,7 @@ class SolverEntry:
         return _VERSIONS[key]
 
     def _ask_version(self, path: str) -> str | None:
-        from pomsat.runners.process.executor import Limits, execute  # the executor imports nothing from here
+        from pomsat.runners.process.executor import Limits, execute  # noqa: PLC0415  (the executor imports nothing from here)
 
         with tempfile.TemporaryDirectory(prefix="pomsat-version-") as tmp:
             outcome = execute([*self.command(), *self.version_args], Limits(wall_s=VERSION_TIMEOUT_S, max_output_mb=1),

@@ -2,7 +2,7 @@
 """Fake solver: a right model, plus one more literal (``--extra``, default 44) beyond the header."""
 import sys
 
-from _common import brute_model, options, print_sat, read_cnf
+from _common import brute_model, options, read_cnf
 
 args = options(extra="44")
 nvars, clauses = read_cnf(args.cnf)

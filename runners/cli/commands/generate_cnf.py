@@ -17,13 +17,11 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
-from typing import Any
 
 from pomsat.compiler.compile import preprocess_for
 from pomsat.compiler.errors import UsageError
-from pomsat.compiler.families import family, parse_params
+from pomsat.compiler.families import family
 from pomsat.compiler.model import Pomdp
-from pomsat.compiler.strategy.classes import StrategyClass
 from pomsat.runners.solve.attempt import attempt, fixed_k
 from pomsat.runners.cli.options import add_class_options, classes_from_args, encoding_of, k_from_args
 from pomsat.runners.experiments.generator import canonical_command, family_params

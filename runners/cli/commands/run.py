@@ -77,7 +77,7 @@ def print_competition(result: SolverResult) -> None:
 
 def check_cnf_header(path: str) -> None:
     """A file without a ``p cnf`` header is bad input (one line naming the file and line, exit 2),
-    not a solver ERROR with ``s UNKNOWN`` and exit 0 (issue 23: ``pomsat run README.md``)."""
+    not a solver ERROR with ``s UNKNOWN`` and exit 0 (``pomsat run README.md`` is bad input)."""
     if not Path(path).is_file():
         raise UsageError(f"{path}: no such CNF file")
     try:

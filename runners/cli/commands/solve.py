@@ -26,7 +26,7 @@ from pomsat.runners.solve.facade import SolveRequest, SolveResult, answer
 from pomsat.runners.process.inprocess import DeadlinePassed, wall_deadline
 
 #: how long past ``--time-limit`` (counted from the command's start) the command may run before
-#: it is stopped wherever it is (loading, preprocessing, verifying, shrinking: issue 20)
+#: it is stopped wherever it is (loading, preprocessing, verifying, shrinking)
 BUDGET_GRACE_S = 0.45
 
 
@@ -81,7 +81,7 @@ def request_from_args(args: argparse.Namespace, pomdp: Pomdp | None = None) -> S
     return SolveRequest(
         classes=classes, k=k_from_args(args), encoding=encoding_of(args, pomdp), solver=args.solver, time_limit=args.time_limit,
         # --certify: no preprocessing, so each DRAT proof is of a CNF that states the whole question
-        # (the MDP-region cut is sound, but no proof covers it: issue 23, the paper's M2)
+        # (the MDP-region cut is sound, but no proof covers it: the paper's M2)
         mem_limit_mb=args.mem_limit, preprocess=args.preprocess and not args.certify, symmetry=args.symmetry,
         workdir=_workdir(args.workdir), shrink=args.shrink,
         solvers_file=args.solvers, command_line=["pomsat", *sys.argv[1:]], certify=args.certify,
