@@ -131,7 +131,7 @@ class TrapsOutcome:
 
 def _new_solver(name: str) -> Any:
     try:
-        from pysat.solvers import NoSuchSolverError, Solver
+        from pysat.solvers import NoSuchSolverError, Solver  # noqa: PLC0415 - optional, when used
     except ImportError:
         raise UsageError("the traps engine needs python-sat (pip install python-sat)") from None
     try:
