@@ -26,7 +26,8 @@ def import_path(tree: Path, dest: Path) -> Path:
     pkg.mkdir(parents=True)
     for part in ("compiler", "runners"):
         (pkg / part).symlink_to(tree / part)
-    for item in (tree / "pomsat").iterdir():
+    top = tree / "src" / "pomsat" if (tree / "src" / "pomsat").is_dir() else tree / "pomsat"  # before 5e4b831: pomsat/
+    for item in top.iterdir():
         (pkg / item.name).symlink_to(item)
     return dest
 
