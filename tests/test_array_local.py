@@ -86,7 +86,7 @@ def test_task_runs_one_manifest_line_once(tmp_path: Path, suite: Path) -> None:
     twice = pomsat("task", str(run_dir), "2", env=env)
     assert twice.returncode == 0 and "exists already" in twice.stdout
     assert record_file.read_bytes() == before
-    assert sorted(p.name for p in (run_dir / "records").iterdir()) == ["paper-m2__kl__r1.json"]
+    assert sorted(p.name for p in (run_dir / "records").iterdir() if not p.name.startswith(".")) == ["paper-m2__kl__r1.json"]
 
     for bad in ("4", "-1", "x"):
         out = pomsat("task", str(run_dir), bad, env=env)

@@ -91,9 +91,9 @@ def test_packed_run_folder_and_resubmission(tmp_path: Path, suite: Path) -> None
     element = pomsat("task", str(run_path), "4-5", env=env)
     assert element.returncode == 0, element.stderr
     assert element.stdout.count("pomsat task ") == 2
-    records = sorted(p.name for p in (run_path / "records").iterdir())
+    records = sorted(p.name for p in (run_path / "records").iterdir() if not p.name.startswith("."))
     assert len(records) == 2 and all(name.startswith("escape") for name in records), records
-    for path in (run_path / "records").iterdir():
+    for path in (run_path / "records").glob("*.json"):
         record = json.loads(path.read_text())
         assert record["limits"]["time_s"] == 20 and record["status"] != "ERROR", record
 

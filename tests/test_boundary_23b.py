@@ -218,7 +218,10 @@ def test_the_time_limit_message_names_the_time_limit() -> None:
 def test_report_without_matplotlib_names_no_plot(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     from pomsat.runners.report.render import render_report
 
+    import pomsat.runners.report as report_package
+
     monkeypatch.setitem(sys.modules, "pomsat.runners.report.plots", None)  # as if matplotlib were missing
+    monkeypatch.delattr(report_package, "plots", raising=False)  # imported by an earlier test of the same run
     files = render_report(ROOT / "results" / "paper", tmp_path)
     text = (tmp_path / "report.md").read_text()
     assert "scatter.png" not in text and "cactus.png" not in text

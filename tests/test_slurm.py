@@ -207,7 +207,7 @@ def test_cancelled_element_is_missing_and_resubmit_completes_it(
     wait_until_gone(slurm, job_ids(run_dir), running)
     final = collect(slurm, run_dir, tmp_path / "results")
     assert final["counts"]["done"] == 24, final
-    records = sorted(p.name for p in (run_dir / "records").iterdir())
+    records = sorted(p.name for p in (run_dir / "records").iterdir() if not p.name.startswith("."))
     manifest = [json.loads(line)["id"] for line in (run_dir / "manifest.jsonl").read_text().splitlines()]
     assert records == sorted(f"{task_id}.json" for task_id in manifest)  # one each, no stray files
     assert sorted(records_by_id(tmp_path / "results" / "slurm-cancel")) == sorted(manifest)

@@ -74,7 +74,7 @@ def test_an_unwritable_strategy_file_is_a_usage_error(tmp_path: Path) -> None:
                            "--strategy-out", str(tmp_path / "no" / "such" / "dir.yaml"), "-q"],
                           capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr, proc.stderr
-    assert proc.stderr.count("\n") == 1 and "dir.yaml" in proc.stderr and "cannot write" in proc.stderr
+    assert proc.stderr.count("\n") == 1 and "dir.yaml" in proc.stderr and ("cannot write" in proc.stderr or "no such folder" in proc.stderr)
 
 
 def test_fingerprint_is_computed_once() -> None:

@@ -67,8 +67,10 @@ def nesting_depth(text: str, limit: int) -> int:
                         break
             elif isinstance(event, _CLOSE):
                 depth -= 1
-    except yaml.YAMLError:
-        pass  # the loader reports the syntax error itself
+    except yaml.YAMLError as exc:
+        if "nesting depth" in str(exc):  # PyYAML >= 6.0.5 (libyaml's own bound, 1000 levels) stops first
+            return limit + 1
+        # otherwise the loader reports the syntax error itself
     return deepest
 
 
