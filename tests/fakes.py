@@ -57,6 +57,15 @@ def survivors(marker: str) -> list[psutil.Process]:
     return found
 
 
+def kill_survivors(marker: str) -> None:
+    """Kill what a test left running (its clean-up, after the assertions)."""
+    for proc in survivors(marker):
+        try:
+            proc.kill()
+        except psutil.Error:
+            pass
+
+
 def write_cnf(path: Path, nvars: int, clauses: Iterable[Sequence[int]]) -> Path:
     clauses = [list(c) for c in clauses]
     lines = [f"p cnf {nvars} {len(clauses)}"] + [" ".join(map(str, c + [0])) for c in clauses]

@@ -21,7 +21,7 @@ import yaml
 
 from pomsat.runners.process.executor import Limits, execute
 
-from fakes import FAKES, new_marker, survivors, wait_for, write_cnf
+from fakes import FAKES, kill_survivors, new_marker, survivors, wait_for, write_cnf
 
 PY = sys.executable
 REPO = Path(__file__).resolve().parent.parent
@@ -44,14 +44,6 @@ def seconds_until_gone(marker: str, timeout: float = 5.0) -> float:
             return timeout
         time.sleep(0.01)
     return time.monotonic() - start
-
-
-def kill_survivors(marker: str) -> None:
-    for proc in survivors(marker):
-        try:
-            proc.kill()
-        except psutil.Error:
-            pass
 
 
 # -- 1. escaped descendants ----------------------------------------------------------------------

@@ -25,7 +25,7 @@ import yaml
 from pomsat.runners.process.executor import Limits, execute
 from pomsat.runners.process.supervisor import shared_held
 
-from fakes import FAKES, new_marker, survivors, wait_for, write_cnf
+from fakes import FAKES, kill_survivors, new_marker, survivors, wait_for, write_cnf
 
 PY = sys.executable
 REPO = Path(__file__).resolve().parent.parent
@@ -49,14 +49,6 @@ def gone_within(marker: str, seconds: float) -> bool:
             return False
         time.sleep(0.02)
     return True
-
-
-def kill_survivors(marker: str) -> None:
-    for proc in survivors(marker):
-        try:
-            proc.kill()
-        except psutil.Error:
-            pass
 
 
 def kill_stopped_supervisors() -> None:
