@@ -109,4 +109,6 @@ def test_the_budget_holds_where_auto_used_to_overrun_it() -> None:
     assert sched["stopped"] == "time limit" and sched["minimize"] is True and sched["narrow_budget_s"] is None
     sat = [a for a in out["attempts"] if a["encoding"] != "explicit"]
     assert sat and all(a["status"] is not None or a.get("cancelled") for a in sat), sat
-    assert any(a.get("stopped") == "compile" or a.get("cancelled") for a in sat), sat
+    # stopped at the deadline and saying so: a compile stopped, a run cancelled, or (the traps
+    # engine, which has no compile and ends on its own slice's deadline) a TIMEOUT
+    assert any(a.get("stopped") == "compile" or a.get("cancelled") or a["status"] == "TIMEOUT" for a in sat), sat

@@ -202,6 +202,21 @@ class _Run:
     thread: threading.Thread
 
 
+def ranges_text(sizes: list[int]) -> str:
+    """Sorted memory sizes as runs, so that a reason stays one short line.
+
+    >>> ranges_text([1, 2, 4, 8]), ranges_text([3, 5, 6, 7, 9, 10, 11, 13, 14])
+    ('1, 2, 4, 8', '3, 5-7, 9-11, 13, 14')
+    """
+    runs: list[list[int]] = []
+    for mu in sizes:
+        if runs and mu == runs[-1][-1] + 1:
+            runs[-1].append(mu)
+        else:
+            runs.append([mu])
+    return ", ".join(", ".join(map(str, r)) if len(r) < 3 else f"{r[0]}-{r[-1]}" for r in runs)
+
+
 class _Schedule:
     """The schedule of the module's text: threads post what they found, the caller's thread decides."""
 
@@ -318,9 +333,9 @@ class _Schedule:
                "nothing left to try": "every size left had run out of its time slice"}.get(stopped, stopped)
         parts = [f"{span} not proven insufficient: {why}"]
         if tried:
-            parts.append("tried without a proof: " + ", ".join(map(str, tried)))
+            parts.append("tried without a proof: " + ranges_text(tried))
         if untried:
-            parts.append("never started: " + ", ".join(map(str, untried)))
+            parts.append("never started: " + ranges_text(untried))
         hint = " (--minimize narrows with the whole time limit)" if self.minimize is False else ""
         return "; ".join(parts) + hint
 
