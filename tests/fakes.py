@@ -119,3 +119,16 @@ def bench_records(suite: Path, results: Path, jobs: int, timeout: float, cwd: Pa
     assert proc.returncode == 0, proc.stderr[-3000:]
     name = yaml.safe_load(suite.read_text())["name"]
     return [json.loads(p.read_text()) for p in sorted((results / name / "records").glob("*.json"))]
+
+
+def big_drn(path: Path, states: int, half: str = "0.5") -> Path:
+    """A valid DRN chain of ``states`` states plus a goal, each going on or to the goal with
+    probability ``half`` (written as given: ``0.5`` or ``1/2``); a few MB, slow and large to load."""
+    lines = ["@type: POMDP", "@parameters", "", "@reward_models", "", "@nr_states", str(states + 1),
+             "@nr_choices", str(states + 1), "@model"]
+    for i in range(states):
+        lines += [f"state {i} {{0}}" + (" init" if i == 0 else ""), "\taction go",
+                  f"\t\t{(i + 1) % states} : {half}", f"\t\t{states} : {half}"]
+    lines += [f"state {states} {{1}} goal", "\taction go", f"\t\t{states} : 1"]
+    path.write_text("\n".join(lines) + "\n")
+    return path

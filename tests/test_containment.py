@@ -21,7 +21,7 @@ import yaml
 
 from pomsat.runners.process.executor import Limits, execute
 
-from fakes import FAKES, kill_survivors, new_marker, survivors, wait_for, write_cnf
+from fakes import FAKES, big_drn, kill_survivors, new_marker, survivors, wait_for, write_cnf
 
 PY = sys.executable
 REPO = Path(__file__).resolve().parent.parent
@@ -246,22 +246,12 @@ def test_a_huge_comment_stream_under_the_limit_is_read_as_it_streams(tmp_path: P
 
 
 # -- model loading inside bench / task runs under the task's memory limit --------------------------
-def _big_drn(path: Path, states: int) -> Path:
-    """A valid DRN chain of ``states`` states (a few MB; loading it takes well over 32 MB)."""
-    lines = ["@type: POMDP", "@parameters", "", "@reward_models", "", "@nr_states", str(states + 1),
-             "@nr_choices", str(states + 1), "@model"]
-    for i in range(states):
-        lines += [f"state {i} {{0}}" + (" init" if i == 0 else ""), "\taction go",
-                  f"\t\t{(i + 1) % states} : 0.5", f"\t\t{states} : 0.5"]
-    lines += [f"state {states} {{1}} goal", "\taction go", f"\t\t{states} : 1"]
-    path.write_text("\n".join(lines) + "\n")
-    return path
 
 
 def test_model_loading_in_a_task_runs_under_the_tasks_memory_limit(tmp_path: Path) -> None:
     # 150,000 states need well over 100 MB to load: far from the limit whatever heap the forked
     # worker inherits
-    model = _big_drn(tmp_path / "big.drn", 150_000)
+    model = big_drn(tmp_path / "big.drn", 150_000)
     suite = {"name": "bigload", "limits": {"time_s": 60, "mem_mb": 32}, "repetitions": 1,
              "instances": [{"model": str(model), "target": "label:goal"}],
              "configurations": [{"name": "k", "solver": "kissat", "encoding": "layered"}]}

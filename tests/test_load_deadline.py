@@ -18,23 +18,16 @@ from pathlib import Path
 
 from pomsat.runners.process.inprocess import DeadlinePassed, wall_deadline
 
+from fakes import big_drn
+
 PY = sys.executable
 REPO = Path(__file__).resolve().parent.parent
 
 
-def _big_drn(path: Path, states: int) -> Path:
-    lines = ["@type: POMDP", "@parameters", "", "@reward_models", "", "@nr_states", str(states + 1),
-             "@nr_choices", str(states + 1), "@model"]
-    for i in range(states):
-        lines += [f"state {i} {{0}}" + (" init" if i == 0 else ""), "\taction go",
-                  f"\t\t{(i + 1) % states} : 1/2", f"\t\t{states} : 1/2"]
-    lines += [f"state {states} {{1}} goal", "\taction go", f"\t\t{states} : 1"]
-    path.write_text("\n".join(lines) + "\n")
-    return path
 
 
 def test_a_model_that_loads_longer_than_the_time_limit_is_a_timeout(tmp_path: Path) -> None:
-    model = _big_drn(tmp_path / "big.drn", 300_000)  # several seconds to load under a 1 s limit
+    model = big_drn(tmp_path / "big.drn", 300_000, half="1/2")  # several seconds to load under a 1 s limit
     suite = {"name": "slowload", "limits": {"time_s": 1, "mem_mb": 4096}, "repetitions": 1,
              "instances": [{"model": str(model), "target": "label:goal"}],
              "configurations": [{"name": "k", "solver": "kissat", "encoding": "layered"}]}
@@ -99,7 +92,7 @@ def _solve(tmp_path: Path, *args: str) -> tuple[float, subprocess.CompletedProce
 def test_pomsat_solve_stops_at_its_time_limit_while_loading(tmp_path: Path) -> None:
     """The whole command's budget: a model that takes seconds to load under --time-limit 1 is an
     unknown answer naming the loading (JSON too), not a command that runs on."""
-    model = _big_drn(tmp_path / "big.drn", 300_000)
+    model = big_drn(tmp_path / "big.drn", 300_000, half="1/2")
     elapsed, out = _solve(tmp_path, str(model), "--target", "label:goal", "--time-limit", "1", "--json")
     assert out.returncode == 0, out.stderr
     result = json.loads(out.stdout)

@@ -261,34 +261,30 @@ def test_a_memfd_is_a_file_of_the_run_too(tmp_path: Path, cnf: Path) -> None:
     assert "File too large" in out.stderr_text()
 
 
-def test_a_proof_counts_against_its_own_limit(tmp_path: Path, cnf: Path) -> None:
+def _run_sized_proof(tmp_path: Path, cnf: Path, proof: Path, mb: int):
+    """Run the fake that writes an ``mb``-MB DRAT proof, under a 32 MB proof limit."""
     from pomsat.runners.solvers.registry import load_registry
     from pomsat.runners.solvers.run import run_solver
 
     reg = tmp_path / "prf.yaml"
     reg.write_text(yaml.safe_dump({"solvers": {"prf": {
-        "binary": PY, "args": [str(FAKES / "sized_proof.py"), "{cnf}", "--mb", "300"], "convention": "competition",
+        "binary": PY, "args": [str(FAKES / "sized_proof.py"), "{cnf}", "--mb", str(mb)], "convention": "competition",
         "proof": "drat-text", "proof_args": ["--proof", "{proof}"]}}}))
+    return run_solver(load_registry(reg).get("prf"), cnf, Limits(wall_s=60, max_proof_mb=32), tmp_path / "w", proof=proof)
+
+
+def test_a_proof_counts_against_its_own_limit(tmp_path: Path, cnf: Path) -> None:
     proof = tmp_path / "p.drat"
-    result = run_solver(load_registry(reg).get("prf"), cnf, Limits(wall_s=60, max_proof_mb=32), tmp_path / "w",
-                        proof=proof)
+    result = _run_sized_proof(tmp_path, cnf, proof, mb=300)
     assert result.status == "ERROR" and result.message.startswith("proof limit 32 MB"), result
     # sampled (dense near the limit); the hard cap on every file is the larger limit, the output's
     assert proof.stat().st_size <= (64 + 1) * 2**20 + 1
 
 
 def test_an_old_proof_file_is_not_the_runs(tmp_path: Path, cnf: Path) -> None:
-    from pomsat.runners.solvers.registry import load_registry
-    from pomsat.runners.solvers.run import run_solver
-
-    reg = tmp_path / "prf.yaml"
-    reg.write_text(yaml.safe_dump({"solvers": {"prf": {
-        "binary": PY, "args": [str(FAKES / "sized_proof.py"), "{cnf}", "--mb", "1"], "convention": "competition",
-        "proof": "drat-text", "proof_args": ["--proof", "{proof}"]}}}))
     proof = tmp_path / "p.drat"
     proof.write_bytes(b"x" * (40 << 20))
-    result = run_solver(load_registry(reg).get("prf"), cnf, Limits(wall_s=60, max_proof_mb=32), tmp_path / "w",
-                        proof=proof)
+    result = _run_sized_proof(tmp_path, cnf, proof, mb=1)
     assert result.status == "UNSAT", result
 
 
