@@ -49,7 +49,7 @@ import math
 import queue
 import threading
 import time
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any, Callable
 
 from pomsat.compiler import __version__
 from pomsat.compiler.explicit import ExplicitResult, ExplicitStopped, explicit
@@ -65,6 +65,9 @@ from pomsat.runners.process import forked
 from pomsat.runners.process.executor import Cancel
 from pomsat.runners.solvers.registry import Registry, load_registry
 from pomsat.runners.solve.search import SolveRequest, SolveResult, solve
+
+if TYPE_CHECKING:
+    from pomsat.runners.solve.traps import TrapsOutcome
 
 #: the budget of the whole command when no --time-limit is given, seconds
 AUTO_BUDGET_S = 120.0
@@ -195,11 +198,15 @@ class _State:
 
 @dataclasses.dataclass
 class _Run:
-    """One SAT size running in its own thread, with the token that cancels it."""
+    """One SAT size running in its own thread, with the token that cancels it and the instant its
+    traps search ends (moved later when the size becomes the only one left: :meth:`_Schedule._extend_sole`)."""
 
     mu: int
     token: Cancel
     thread: threading.Thread
+    traps_end: float = math.inf
+    #: the traps search has all the phase: no layered or rank attempt after it
+    traps_only: bool = False
 
 
 def ranges_text(sizes: list[int]) -> str:
@@ -237,11 +244,13 @@ class _Schedule:
         self.first_by: str | None = None
         self.cancelled: list[dict[str, Any]] = []
         self.error: BaseException | None = None
+        self.zygote: forked.Zygote | None = None
 
     # -- the caller's thread ------------------------------------------------------------------
     def run(self) -> SolveResult:
         self.say(f"auto: belief-support algorithm, up to {max(0.0, self.deadline - time.monotonic()):.1f} s")
         child = forked.start(_explicit_until, (self.pomdp, self.deadline))  # before any thread starts
+        self.zygote = _zygote(self.pomdp)  # forks the traps workers (also before any thread starts)
         q_deadline = min(self.deadline, self.started + QUOTIENT_SHARE * self.budget)
         q_child = forked.start(_quotient_until, (self.pomdp, q_deadline)) if QUOTIENT_SHARE > 0 else None
         self.quotient_done = QUOTIENT_SHARE <= 0
@@ -281,6 +290,7 @@ class _Schedule:
                     continue
                 self._take(event)
                 self._cancel_useless()
+                self._extend_sole()
         finally:
             self.halt.set()
             for forked_child in (child, q_child):
@@ -296,6 +306,8 @@ class _Schedule:
                 run.thread.join(max(0.0, grace_end - time.monotonic()))
             while not self.events.empty():  # what the cancelled attempts recorded
                 self._take(self.events.get())
+            if self.zygote is not None:  # its workers die with it
+                self.zygote.close()
         if self.error is not None:
             raise self.error
         if self.direct is not None:
@@ -405,15 +417,37 @@ class _Schedule:
             share = _SLICE["memoryless"] if mu == 1 else _SLICE["double" if self.first_at is None else "narrow"]
             if mu in self.st.given:  # a retry: this size is the one left to try
                 share = _SLICE["narrow"]
+            sole = self._sole_open(mu)
+            if sole:  # the last size between the proof and the winner: all the phase, all traps
+                share = 1.0
             end = time.monotonic() + max(_MIN_SLICE_S, min(left, share * left))
             self.st.given[mu] = end - time.monotonic()
             token = Cancel()
-            thread = threading.Thread(target=self._sat, args=(mu, end, token), name=f"auto-mu{mu}", daemon=True)
-            self.running[mu] = _Run(mu, token, thread)
+            now = time.monotonic()
+            run = _Run(mu, token, threading.Thread(), traps_end=now + (end - now) * (1.0 if sole else _TRAPS_PART),
+                       traps_only=sole)
+            run.thread = threading.Thread(target=self._sat, args=(run, end), name=f"auto-mu{mu}", daemon=True)
+            thread = run.thread
+            self.running[mu] = run
             self.st.launched.add(mu)
             if self.first_at is not None:
                 self.st.narrowed.append(mu)
             thread.start()
+
+    def _sole_open(self, mu: int) -> bool:
+        """Whether ``mu`` is the only size left between the largest proven insufficient and the
+        smallest winner (nothing else running): deciding it decides the question."""
+        hi = self.st.hi
+        return (hi is not None and self.st.lo <= mu < hi and not (set(self.running) - {mu})
+                and all(m == mu for m in range(self.st.lo, hi)))
+
+    def _extend_sole(self) -> None:
+        """A running size that has become the only one left gets the rest of the phase for its
+        traps search (restarting it would throw its learned clauses away)."""
+        for mu, run in self.running.items():
+            if not run.traps_only and self._sole_open(mu):
+                run.traps_only = True
+                run.traps_end = self._phase_end()
 
     def _cancel(self, run: _Run, why: str) -> None:
         if not run.token.cancelled:
@@ -503,27 +537,30 @@ class _Schedule:
             st.failed.add(mu)
 
     # -- worker threads -----------------------------------------------------------------------
-    def _sat(self, mu: int, end: float, token: Cancel) -> None:
-        """Size ``mu`` until ``end``: the traps engine (complete, no k) for :data:`_TRAPS_PART` of the
-        time, then the layered encoding with deepening k for half the rest (SAT is often found at a
-        small k), then the complete rank encoding."""
+    def _sat(self, run: _Run, end: float) -> None:
+        """Size ``run.mu`` until ``end``: the traps engine (complete, no k) until ``run.traps_end``
+        (which the schedule may move), then — unless ``run.traps_only`` — the layered encoding with
+        deepening k for half the rest (SAT is often found at a small k), then the complete rank
+        encoding."""
+        mu, token = run.mu, run.token
         out: list[SolveResult] = []
         try:
-            for encoding, part in (("traps", _TRAPS_PART), ("layered", 0.5), ("rank", 1.0)):
+            self.say(f"auto: memory {mu}, traps engine, {max(0.0, run.traps_end - time.monotonic()):.1f} s")
+            r = _traps(self.pomdp, auto_class(mu), lambda: min(run.traps_end, self.deadline), token, self.zygote)
+            out.append(r)
+            end = max(end, run.traps_end) if run.traps_only else end
+            for encoding, part in (("layered", 0.5), ("rank", 1.0)):
+                if (r.answer != ANSWER_UNKNOWN or r.status in (PREPROCESS, TRIVIAL) or token.cancelled
+                        or run.traps_only or end - time.monotonic() < _MIN_SLICE_S):
+                    break
                 slice_s = max(_MIN_SLICE_S, part * (end - time.monotonic()))
                 workdir = self.req.workdir / f"mu{mu}-{encoding}" if self.req.workdir else None
                 sub = dataclasses.replace(self.req, classes=(auto_class(mu),), encoding=encoding, k="auto",
                                           time_limit=min(slice_s, self.deadline - time.monotonic()),
                                           workdir=workdir, jobs=1, prepass=False)  # memoryless runs beside
                 self.say(f"auto: memory {mu}, {encoding} encoding, {slice_s:.1f} s")
-                if encoding == "traps":
-                    r = _traps(self.pomdp, auto_class(mu), min(slice_s, self.deadline - time.monotonic()), token)
-                else:
-                    r = solve(self.pomdp, sub, self.registry, cancel=token)
+                r = solve(self.pomdp, sub, self.registry, cancel=token)
                 out.append(r)
-                if (r.answer != ANSWER_UNKNOWN or r.status in (PREPROCESS, TRIVIAL) or token.cancelled
-                        or end - time.monotonic() < _MIN_SLICE_S):
-                    break
         except BaseException as exc:  # noqa: BLE001 - handed to the caller's thread
             self.events.put(("error", exc, mu))
             return
@@ -633,14 +670,74 @@ def _explicit_until(pomdp: Pomdp, deadline: float,
     return result, ok, time.perf_counter() - t0
 
 
-def _traps(pomdp: Pomdp, cls: StrategyClass, seconds: float, token: Cancel) -> SolveResult:
-    """The traps engine (:mod:`pomsat.runners.solve.traps`) on ``cls`` in this thread, for ``seconds``
-    or until ``token`` is cancelled: in-process, as a child's start-up (numpy, scipy, python-sat)
-    costs about a second, more than most of its answers here."""
+def _zygote(pomdp: Pomdp) -> forked.Zygote | None:
+    """The copy of this process that forks the traps workers, with the model and the traps engine's
+    modules (numpy, scipy, python-sat) loaded once; None where python-sat or ``fork`` is missing."""
+    try:
+        import pysat.solvers  # noqa: F401, PLC0415 - loaded before the fork, so no worker imports it
+
+        import pomsat.compiler.traps  # noqa: F401, PLC0415 - numpy, scipy, likewise
+        import pomsat.runners.solve.traps  # noqa: F401, PLC0415 - likewise
+    except ImportError:
+        return None
+    return forked.Zygote.create(pomdp)
+
+
+def _traps_worker(pomdp: Pomdp, cls: StrategyClass) -> dict[str, Any]:
+    """A zygote worker's job: :func:`~pomsat.runners.solve.traps.traps_search` until SIGTERM (its
+    figures come back) or SIGKILL, as plain data."""
+    import signal  # noqa: PLC0415 - only in the worker
+    from pomsat.runners.solve.traps import traps_search  # noqa: PLC0415 - loaded before the fork
+
+    asked: list[int] = []
+    signal.signal(signal.SIGTERM, lambda _sig, _frame: asked.append(1))
+    return traps_search(pomdp, cls, stop=lambda: bool(asked)).to_json(pomdp)
+
+
+def _traps_in_worker(zygote: forked.Zygote, pomdp: Pomdp, cls: StrategyClass, until: Callable[[], float],
+                     token: Cancel) -> "TrapsOutcome | None":
+    """:func:`_traps_worker` on a core of its own until ``until()`` (a ``time.monotonic()`` the
+    schedule may move) or ``token`` is cancelled, then stopped (SIGTERM: its figures come back),
+    killed if it does not end within a second; None when the zygote could not start it."""
+    import select  # noqa: PLC0415 - only here
+
+    from pomsat.runners.solve.traps import TrapsOutcome  # noqa: PLC0415 - loaded before the fork
+
+    t0 = time.monotonic()
+    job = zygote.submit(_traps_worker, (cls,))
+    if job is None:
+        return None
+    stopped_at: float | None = None
+    while not select.select([job], [], [], 0.05)[0]:
+        now = time.monotonic()
+        if stopped_at is None and (token.cancelled or now >= until()):
+            job.stop()
+            stopped_at = now
+        elif stopped_at is not None and now > stopped_at + 1.0:
+            job.kill()
+            break
+    reply = job.wait()
+    if reply is None or reply[0] != forked.OK:
+        out = TrapsOutcome(cls, status=TIMEOUT if reply is None else ERROR,
+                           reason="killed after its stop" if reply is None else f"the traps worker failed: {reply[1]}")
+        out.wall_s = time.monotonic() - t0
+        return out
+    return TrapsOutcome.from_json(reply[1], pomdp)
+
+
+def _traps(pomdp: Pomdp, cls: StrategyClass, until: Callable[[], float], token: Cancel,
+           zygote: forked.Zygote | None = None) -> SolveResult:
+    """The traps engine (:mod:`pomsat.runners.solve.traps`) on ``cls`` until ``until()`` (a
+    ``time.monotonic()`` that may move) or until ``token`` is cancelled: in a worker of ``zygote``
+    (a core of its own), else in this thread — not in a fresh child, whose start-up (numpy, scipy,
+    python-sat) costs about a second, more than most of its answers here. The strategy it reports
+    is verified here before it counts."""
     from pomsat.runners.solve.traps import traps_search  # noqa: PLC0415 - numpy, scipy, python-sat
 
     t0 = time.monotonic()
-    out = traps_search(pomdp, cls, deadline=t0 + max(0.0, seconds), stop=lambda: token.cancelled)
+    out = _traps_in_worker(zygote, pomdp, cls, until, token) if zygote is not None else None
+    if out is None:
+        out = traps_search(pomdp, cls, stop=lambda: token.cancelled or time.monotonic() >= until())
     record = out.as_dict()
     if token.cancelled and out.answer == ANSWER_UNKNOWN:
         record.update(cancelled=True, stopped="solve")
