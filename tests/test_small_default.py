@@ -159,3 +159,32 @@ def test_the_quotient_child_when_switched_on(model, monkeypatch: pytest.MonkeyPa
         assert exists_winning(p, MEMORYLESS) is None
     least = 1 if exists_winning(p, MEMORYLESS) is not None else 2
     assert r.strategy.memory == least and r.memory_minimal is True
+
+
+def test_the_last_open_size_gets_the_rest_of_the_phase_for_traps() -> None:
+    """Between the proof (every size below lo insufficient) and the smallest winner only one size
+    is left: deciding it decides the question, so its traps search runs to the phase's end (a
+    running search is extended, not restarted) and no layered or rank attempt follows."""
+    import threading
+    import time
+    from types import SimpleNamespace
+
+    from pomsat.runners.process.executor import Cancel
+    from pomsat.runners.solve.auto import _Run
+
+    p = paper_m3()
+    sched = _Schedule(p, SolveRequest(time_limit=100), load_registry(None), lambda _m: None, 32,
+                      time.monotonic(), 100.0, False)
+    sched.st.best = SimpleNamespace(memory=6)  # only the winner's memory matters here
+    sched.st.lo = 4
+    four, five = (_Run(mu, Cancel(), threading.Thread(), traps_end=time.monotonic() + 1.0) for mu in (4, 5))
+    sched.running = {4: four, 5: five}
+    sched._extend_sole()
+    assert not four.traps_only and not five.traps_only  # two sizes open: neither decides alone
+    assert sched._sole_open(5) is False
+    sched.st.lo = 5  # size 4 refuted
+    del sched.running[4]
+    sched._extend_sole()
+    assert five.traps_only and five.traps_end == pytest.approx(sched._phase_end())
+    assert sched._sole_open(5) and not sched._sole_open(4)
+
