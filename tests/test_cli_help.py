@@ -43,6 +43,42 @@ def test_every_command_has_a_one_line_summary() -> None:
     assert all(name in parser.format_help() for name in COMMANDS)
 
 
+def test_the_listing_prints_what_the_whole_parser_prints() -> None:
+    """``pomsat``, ``--help`` and a mistyped command are answered from the commands' summaries,
+    without importing a command: the same text as with every command registered."""
+    assert build_parser(listing=True).format_help() == build_parser().format_help()
+    assert build_parser(listing=True).format_usage() == build_parser().format_usage()
+
+
+def test_version_and_help_import_no_command() -> None:
+    """The top level imports no command's module (nor numpy, yaml, jinja2): a command's module
+    is imported when it runs, and only its own."""
+    probe = ("import sys\n"
+             "from pomsat.runners.cli.main import main\n"
+             "for words in (['--version'], ['--help'], ['nosuchcommand']):\n"
+             "    try:\n"
+             "        main(words)\n"
+             "    except SystemExit:\n"
+             "        pass\n"
+             "print(sorted(m for m in sys.modules if m.startswith('pomsat.runners.cli.commands.')\n"
+             "             or m.split('.')[0] in ('numpy', 'yaml', 'jinja2', 'scipy')))\n")
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, cwd=REPO, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines()[-1] == "[]", done.stdout
+    assert "invalid choice: 'nosuchcommand'" in done.stderr
+
+
+def test_a_command_imports_its_own_module_only(tmp_path: Path) -> None:
+    """``pomsat generate …`` registers and imports the generate command, no other."""
+    probe = ("import sys\n"
+             "from pomsat.runners.cli.main import main\n"
+             f"code = main(['generate', 'escape:5', '-o', {str(tmp_path / 'e.yaml')!r}])\n"
+             "print(code, sorted(m for m in sys.modules if m.startswith('pomsat.runners.cli.commands.')))\n")
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, cwd=REPO, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines()[-1] == "0 ['pomsat.runners.cli.commands.generate']", done.stdout
+
+
 def test_class_options_are_one_definition() -> None:
     """compile and solve share the class options: --memory and the rest take the same values
     (solve alone adds --strategy auto, and there the encoding is chosen by the schedule)."""

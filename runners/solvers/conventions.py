@@ -31,9 +31,10 @@ import os
 import re
 import warnings
 from dataclasses import dataclass
-from typing import Callable, Iterable, Iterator
+from typing import TYPE_CHECKING, Callable, Iterable, Iterator
 
-import numpy as np
+if TYPE_CHECKING:
+    import numpy as np
 
 from pomsat.compiler.errors import UsageError
 from pomsat.compiler.result import SAT, UNKNOWN, UNSAT
@@ -150,6 +151,7 @@ def literal_array(text: str, max_var: int | None = None) -> np.ndarray | None:
     >>> literal_array("7 -8", max_var=7) is None
     True
     """
+    import numpy as np  # noqa: PLC0415  (start-up: numpy takes ~0.15 s to import, and only a solver's model needs it)
     try:
         data = text.encode("ascii")
     except UnicodeEncodeError:
@@ -191,9 +193,11 @@ def literal_array(text: str, max_var: int | None = None) -> np.ndarray | None:
 def _contradiction(assignment: np.ndarray) -> str | None:
     """The message for a variable set both ways, or None.
 
+    >>> import numpy as np
     >>> _contradiction(np.array([1, -2, 2])), _contradiction(np.array([1, 1, -2]))
     ('model sets variable 2 both true and false', None)
     """
+    import numpy as np  # noqa: PLC0415  (start-up: see literal_array)
     if not assignment.size:
         return None
     top = int(np.abs(assignment).max())
@@ -212,11 +216,13 @@ def _split_final_zero(lits: np.ndarray, max_var: int | None) -> tuple[np.ndarray
     """The model before the final 0 and whether there was one, or None when a 0 stands anywhere
     but last or the model has more literals than the CNF's ``max_var`` variables.
 
+    >>> import numpy as np
     >>> [(m.tolist(), t) for m, t in (_split_final_zero(np.array(x), 3) for x in ([1, -2, 0], [1]))]
     [([1, -2], True), ([1], False)]
     >>> _split_final_zero(np.array([1, 0, 2]), None), _split_final_zero(np.array([1, 2, 3, 4, 0]), 3)
     (None, None)
     """
+    import numpy as np  # noqa: PLC0415  (start-up: see literal_array)
     zeros = np.count_nonzero(lits == 0)
     terminated = zeros == 1 and lits[-1] == 0
     if zeros > int(terminated):
@@ -238,6 +244,7 @@ def _value_lines(vlines: list[tuple[int, str]], where: str, max_var: int | None)
     >>> model.tolist(), terminated
     ([1, -2, 3], True)
     """
+    import numpy as np  # noqa: PLC0415  (start-up: see literal_array)
     fast = literal_array("\n".join(text for _, text in vlines), max_var)
     split = None if fast is None else _split_final_zero(fast, max_var)
     if split is not None:
@@ -399,6 +406,7 @@ def parse_minisat(stdout: str | Iterable[str], model_file: str | None, returncod
     if lits[-1] != 0 or lits.count(0) != 1:
         return Parsed(SAT, error="result file model is not one list of literals ending in 0")
     lits.pop()
+    import numpy as np  # noqa: PLC0415  (start-up: see literal_array)
     model = np.array(lits, dtype=np.int64)
     error = _contradiction(model)
     return Parsed(SAT, None if error else model, error)

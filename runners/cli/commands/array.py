@@ -26,6 +26,7 @@ from pomsat.runners.experiments.records import write_atomic
 from pomsat.runners.experiments.rundir import RunDir
 from pomsat.runners.experiments.suite import Task, expand, load_suite, task_cores
 from pomsat.runners.cli.outputs import output_folder
+from pomsat.runners.cli.commands import COMMANDS
 
 #: the states a resubmission runs again
 RESUBMIT = ("failed", "missing")
@@ -33,7 +34,7 @@ RESUBMIT = ("failed", "missing")
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
-        "array", help="run a suite as SLURM job arrays (or resubmit a run folder's missing tasks)",
+        "array", help=COMMANDS["array"],
         description="Write a run folder for SUITE (manifest, sbatch scripts, logs/, records/) and "
                     "submit it with sbatch; with --resubmit, RUN_DIR's tasks without a record.")
     p.add_argument("target", metavar="SUITE|RUN_DIR",

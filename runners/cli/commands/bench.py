@@ -10,10 +10,11 @@ from pomsat.runners.experiments.bench import bench, summary_lines
 from pomsat.runners.cli.options import positive_int
 from pomsat.runners.experiments.suite import load_suite
 from pomsat.runners.cli.outputs import output_folder
+from pomsat.runners.cli.commands import COMMANDS
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("bench", help="run a suite in a local process pool (resumes: skips tasks with a record)",
+    p = sub.add_parser("bench", help=COMMANDS["bench"],
                        description="Expand a suite file into tasks and run those without a record, "
                        "writing one JSON record per task under RESULTS/<suite>/records/.")
     p.add_argument("suite", metavar="SUITE", help="suite file (YAML, see suites/)")

@@ -19,10 +19,11 @@ from pomsat.compiler.errors import UsageError
 from pomsat.runners.cli.exit_codes import CHECK_FAILED, DONE
 from pomsat.runners.cli.options import positive_number
 from pomsat.runners.solvers.proof_check import check_limits, check_proof_file, require_checker
+from pomsat.runners.cli.commands import COMMANDS
 
 
 def register(subparsers: Any) -> None:
-    p = subparsers.add_parser("check-proof", help="re-check a DRAT proof of a CNF with the independent checker",
+    p = subparsers.add_parser("check-proof", help=COMMANDS["check-proof"],
                               description="Check a text DRAT proof (plain or .xz) of a CNF with dratify, "
                                           "in a child process under the limits given.")
     p.add_argument("cnf", metavar="CNF", help="the DIMACS CNF (plain, .gz or .xz)")

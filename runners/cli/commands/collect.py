@@ -29,6 +29,7 @@ from pomsat.runners.experiments.rundir import RunDir
 from pomsat.runners.experiments.slurm.render import compress_indices
 from pomsat.runners.experiments.suite import Task
 from pomsat.runners.cli.outputs import output_folder
+from pomsat.runners.cli.commands import COMMANDS
 
 #: at most this many conflicts are listed one per line in the text summary
 LISTED = 20
@@ -40,7 +41,7 @@ REASON_WIDTH = 100
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
-        "collect", help="report a SLURM run's progress and merge its records into results/",
+        "collect", help=COMMANDS["collect"],
         description="For each task of RUN_DIR: done, running, pending, failed or missing; copy the "
                     "records of the done ones to RESULTS/<suite>/records/ (the layout of pomsat bench).")
     p.add_argument("run_dir", metavar="RUN_DIR", help="a run folder made by `pomsat array`")

@@ -19,10 +19,11 @@ from pomsat.compiler.strategy.classes import StrategyClass
 from pomsat.runners.solve.attempt import attempt, fixed_k
 from pomsat.runners.cli.outputs import check_output_file
 from pomsat.runners.cli.options import add_class_options, add_model_options, classes_from_args, encoding_of, k_from_args, model_from_args
+from pomsat.runners.cli.commands import COMMANDS
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("compile", help="write the CNF (and symbol map) for one class and k",
+    p = sub.add_parser("compile", help=COMMANDS["compile"],
                        description="Write the DIMACS CNF of one strategy class (one per memory "
                                    "size with --memory auto) and its symbol map beside it.")
     add_model_options(p)

@@ -23,10 +23,11 @@ from pomsat.runners.solvers.conventions import parse
 from pomsat.runners.cli.exit_codes import CHECK_FAILED, DONE
 from pomsat.runners.cli.options import add_model_options, model_from_args
 from pomsat.runners.cli.outputs import check_output_file
+from pomsat.runners.cli.commands import COMMANDS
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("decode", help="turn a solver's model into a strategy and verify it")
+    p = sub.add_parser("decode", help=COMMANDS["decode"])
     add_model_options(p)
     p.add_argument("--map", required=True, metavar="FILE", help="symbol map written by pomsat compile")
     p.add_argument("--assignment", required=True, metavar="FILE", help="solver output (v lines) or minisat result file")

@@ -17,12 +17,13 @@ from pomsat.compiler.strategy.files import dump_strategy
 from pomsat.runners.cli.exit_codes import DONE, INTERNAL_ERROR, add_exit_status_option, for_answer
 from pomsat.runners.solve.explicit import explicit_summary
 from pomsat.runners.cli.options import add_model_options, model_from_args
+from pomsat.runners.cli.commands import COMMANDS
 
 
 def register(subparsers: Any) -> None:
     p = subparsers.add_parser(
         "explicit",
-        help="decide almost-sure reachability for general strategies (belief-support algorithm)",
+        help=COMMANDS["explicit"],
         description="Belief-support fixpoint on (state, support) pairs: is there any strategy, "
         "of any memory, that reaches the targets with probability 1? Exponential in the worst case. "
         "A winning answer comes with a witness controller (memory: belief supports), verified.",

@@ -15,12 +15,13 @@ from pomsat.compiler.errors import UsageError
 from pomsat.compiler.formats.writers import NATIVE_EXTENSIONS, write_cassandra, write_drn, write_native
 from pomsat.runners.cli.options import add_model_options, model_from_args
 from pomsat.runners.cli.outputs import check_output_file
+from pomsat.runners.cli.commands import COMMANDS
 
 
 def register(subparsers: Any) -> None:
     p = subparsers.add_parser(
         "generate",
-        help="write a benchmark family instance (escape:5, rocksample:RS4, hallway:HW3) to a file",
+        help=COMMANDS["generate"],
         description="Generate FAMILY:PRESET (or convert a model file) and write it as native YAML/JSON "
         "or Storm DRN or Cassandra .pomdp, chosen by the output's extension. Presets are the paper's instance names: "
         "Escape3..Escape12 (or 3..12), RS4..RS9 (or 4..9), HW1..HW9 (or 1..9).",

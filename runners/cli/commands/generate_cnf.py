@@ -25,10 +25,11 @@ from pomsat.compiler.model import Pomdp
 from pomsat.runners.solve.attempt import attempt, fixed_k
 from pomsat.runners.cli.options import add_class_options, classes_from_args, encoding_of, k_from_args
 from pomsat.runners.experiments.generator import canonical_command, family_params
+from pomsat.runners.cli.commands import COMMANDS
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("generate-cnf", help="write a family instance's CNF, deterministically (competition generator)",
+    p = sub.add_parser("generate-cnf", help=COMMANDS["generate-cnf"],
                        description="Generate FAMILY:PARAMS and compile it for one strategy class; the "
                                    "same arguments give a byte-identical file on any machine.")
     p.add_argument("spec", metavar="FAMILY:PARAMS",

@@ -15,10 +15,11 @@ from pomsat.runners.experiments.instances import write_instances
 from pomsat.runners.cli.options import positive_int, positive_number
 from pomsat.runners.experiments.suite import Suite, load_suite
 from pomsat.runners.cli.outputs import output_folder
+from pomsat.runners.cli.commands import COMMANDS
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("instances", help="write a suite's instances as xz DIMACS with a CSV and a description")
+    p = sub.add_parser("instances", help=COMMANDS["instances"])
     p.add_argument("suite", metavar="SUITE", help="suite file (instances x configurations)")
     p.add_argument("-o", "--output", required=True, metavar="DIR",
                    help="folder for the *.cnf.xz files, their symbol maps, instances.csv and "

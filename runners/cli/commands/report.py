@@ -9,10 +9,11 @@ from pomsat.compiler.errors import UsageError
 from pomsat.runners.report.summary import LAYOUTS, suite_order
 from pomsat.runners.report.render import render_report
 from pomsat.runners.cli.outputs import output_folder
+from pomsat.runners.cli.commands import COMMANDS
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("report", help="render tables (Markdown, LaTeX), a CSV and plots from run records",
+    p = sub.add_parser("report", help=COMMANDS["report"],
                        description="Read the JSON run records under RESULTS_DIR (results/<suite>, whose "
                        "records/ holds them; the older flat layout is read too) and write report.md, "
                        "report.tex, results.csv, cactus.png and scatter.png beside them (and paper.md "

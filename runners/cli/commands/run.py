@@ -24,6 +24,7 @@ from pomsat.runners.solvers.run import SolverResult, run_solver
 from pomsat.runners.cli.outputs import output_folder
 from pomsat.compiler.cnfcheck import read_header
 from pomsat.compiler.errors import UsageError
+from pomsat.runners.cli.commands import COMMANDS
 
 _S_LINE = {SAT: "SATISFIABLE", UNSAT: "UNSATISFIABLE"}
 
@@ -31,7 +32,7 @@ _S_LINE = {SAT: "SATISFIABLE", UNSAT: "UNSATISFIABLE"}
 def register(subparsers: Any) -> None:
     p = subparsers.add_parser(
         "run",
-        help="run one SAT solver on a CNF under limits and print the record",
+        help=COMMANDS["run"],
         description="Run a solver from the registry on a DIMACS CNF (.cnf, .cnf.gz, .cnf.xz) with "
         "pomsat's time and memory limits, check a SAT model against the CNF, and print the result.",
     )

@@ -24,6 +24,7 @@ from pomsat.runners.cli.outputs import check_output_file, output_folder, write_a
 from pomsat.runners.solve.race import default_jobs
 from pomsat.runners.solve.facade import SolveRequest, SolveResult, answer
 from pomsat.runners.process.inprocess import DeadlinePassed, wall_deadline
+from pomsat.runners.cli.commands import COMMANDS
 
 #: how long past ``--time-limit`` (counted from the command's start) the command may run before
 #: it is stopped wherever it is (loading, preprocessing, verifying, shrinking)
@@ -31,7 +32,7 @@ BUDGET_GRACE_S = 0.45
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("solve", help="find a verified winning strategy, or prove none of that size exists",
+    p = sub.add_parser("solve", help=COMMANDS["solve"],
                        description="Compile to SAT, run a solver, decode and verify the strategy.")
     add_model_options(p)
     add_class_options(p, strategy_auto=True)

@@ -10,12 +10,13 @@ import json
 from typing import Any
 
 from pomsat.runners.solvers.registry import SolverEntry, load_registry
+from pomsat.runners.cli.commands import COMMANDS
 
 
 def register(subparsers: Any) -> None:
     p = subparsers.add_parser(
         "solvers",
-        help="list the solver registry: found or not, path, version",
+        help=COMMANDS["solvers"],
         description="List every solver entry of the registry (packaged solvers.yaml, then "
         "$POMSAT_SOLVERS, then --solvers FILE) with whether its binary is found, where, and its version.",
     )

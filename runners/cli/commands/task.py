@@ -22,11 +22,12 @@ from pomsat.runners.experiments.rundir import RunDir
 from pomsat.runners.experiments.slurm.render import parse_index_list
 from pomsat.runners.experiments.suite import Task
 from pomsat.runners.experiments.tasks import RecordExists, run_task, write_record
+from pomsat.runners.cli.commands import COMMANDS
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
-        "task", help="run one task of a run folder (what each SLURM array element runs)",
+        "task", help=COMMANDS["task"],
         description="Run manifest line INDEX of RUN_DIR (or the lines of a list such as 3,7-9, "
                     "one after another) and write each record to RUN_DIR/records/.")
     p.add_argument("run_dir", metavar="RUN_DIR", help="a run folder made by `pomsat array`")

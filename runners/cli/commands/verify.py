@@ -23,12 +23,13 @@ from pomsat.runners.cli.exit_codes import CHECK_FAILED, DONE
 from pomsat.runners.cli.commands.solve import check_chain_path
 from pomsat.runners.cli.options import add_model_options, model_from_args
 from pomsat.runners.cli.outputs import check_output_file
+from pomsat.runners.cli.commands import COMMANDS
 
 
 def register(subparsers: Any) -> None:
     p = subparsers.add_parser(
         "verify",
-        help="check that a strategy file wins almost surely on a model",
+        help=COMMANDS["verify"],
         description="Build the product chain of the model and the strategy and check that every "
         "reachable (state, memory) pair can reach a target.",
     )
