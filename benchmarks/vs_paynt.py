@@ -264,26 +264,33 @@ def main(argv: list[str] | None = None) -> int:
         row: dict[str, Any] = {"instance": spec}
         p_times, p_min, p_proven, problems = [], None, False, []
         s_times, s_mem, s_min = [], None, False
+        paynt_on, pomsat_on = have_paynt, True  # a tool whose first run proves nothing is not run again
         for rep in range(args.reps):
-            if have_paynt:
+            if paynt_on:
                 work = tmp / f"{drn.stem}-paynt-{rep}"
                 work.mkdir()
                 parsed, wall, log = run_paynt(drn, args.limit, work)
                 (out / "logs").mkdir(exist_ok=True)
                 (out / "logs" / f"{drn.stem}-{rep + 1}.log").write_text(log)
-                p_min, p_proven = parsed["minimum"], parsed["proven"]
+                if parsed["proven"] or not p_proven:
+                    p_min, p_proven = parsed["minimum"], parsed["proven"]
                 row["paynt_refuted_up_to"] = parsed["refuted_up_to"]
                 if p_proven and parsed["found_s"] is not None:
                     p_times.append(parsed["found_s"])
                 problems += [f"run {rep + 1} {msg}" for msg in check_fscs(drn, parsed)]
                 print(f"{spec} paynt run {rep + 1}: minimum {p_min} proven {p_proven} at {parsed['found_s']} "
                       f"(refuted up to {parsed['refuted_up_to']}); {len(problems)} problems", flush=True)
+                paynt_on = bool(p_times)
+            if not pomsat_on:
+                continue
             r = run_pomsat(drn, args.limit)
-            s_mem, s_min = r["memory"], r["minimal"]
+            if r["minimal"] or not s_min:
+                s_mem, s_min = r["memory"], r["minimal"]
             if r["minimal"]:
                 s_times.append(r["wall_s"])
             print(f"{spec} pomsat run {rep + 1}: {r['answer']} memory {r['memory']} minimal {r['minimal']} "
                   f"{r['wall_s']:.2f}s", flush=True)
+            pomsat_on = bool(s_times)
         row.update(paynt_min=p_min if have_paynt else "no paynt", paynt_proven=p_proven,
                    paynt_s=round(statistics.median(p_times), 2) if p_times else "",
                    paynt_runs=len(p_times), pomsat_memory=s_mem, pomsat_proven=s_min,
@@ -306,7 +313,7 @@ def write(out: Path, rows: list[dict[str, Any]], args: argparse.Namespace, have_
     cmd = f"python benchmarks/vs_paynt.py --limit {args.limit:g} --reps {args.reps}" + \
         (" " + " ".join(args.instances) if args.instances else "")
     lines = [f"Command: `{cmd}` (whole processes one after the other, wall limit {args.limit:g} s each; medians "
-             f"of the runs that proved the minimum, their count in brackets). The machine is shared (2 cores, "
+             f"of the runs that proved the minimum, their count in brackets; a tool whose first run proves nothing is run once). The machine is shared (2 cores, "
              "other jobs running): the figures are noisy.", "",
              "| instance | PAYNT minimum | proven | s | pomsat memory | proven | s | faster |",
              "|---|---:|---|---:|---:|---|---:|---|"]
