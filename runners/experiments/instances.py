@@ -28,8 +28,6 @@ import time
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
-import jinja2
-
 from pomsat.compiler import __version__
 from pomsat.compiler.compile import Compiled, preprocess_for
 from pomsat.compiler.errors import UsageError
@@ -257,6 +255,8 @@ _TEX_MATH = {"×": r"$\times$", "μ": r"$\mu$", "≤": r"$\le$", "≥": r"$\ge$"
 def render_description(suite: Suite, rows: list[dict[str, Any]], details: list[dict[str, Any]] | None = None,
                        template: str = "instances.md.j2") -> str:
     """The family's description (Markdown, or LaTeX with ``instances.tex.j2``) of the CSV's ``rows``."""
+    import jinja2  # noqa: PLC0415  (start-up: jinja2 takes ~0.03 s to import; only the description needs it)
+
     from pomsat.compiler.text import tex_escape  # noqa: PLC0415  (loaded on first use: keeps the import light and the module graph acyclic)
 
     env = jinja2.Environment(loader=jinja2.PackageLoader("pomsat.runners", "templates"), autoescape=False,

@@ -31,9 +31,10 @@ import re
 import statistics
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterable, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Iterable, Mapping, Sequence
 
-import jinja2
+if TYPE_CHECKING:
+    import jinja2
 
 from pomsat.compiler.encodings import NEEDS_K
 from pomsat.compiler.errors import UsageError
@@ -477,6 +478,8 @@ def tex_cells(cell: Cell | None) -> str:
 
 def template_environment() -> jinja2.Environment:
     """The report templates' environment, with the escaping filters (md, tex, line, time)."""
+    import jinja2  # noqa: PLC0415  (start-up: jinja2 takes ~0.03 s to import; only rendering a report needs it)
+
     env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(TEMPLATES)), autoescape=False,
                              undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True,
                              keep_trailing_newline=True)

@@ -34,9 +34,10 @@ import re
 import shlex
 from dataclasses import dataclass
 from importlib import resources
-from typing import Iterable, Mapping, Sequence
+from typing import TYPE_CHECKING, Iterable, Mapping, Sequence
 
-import jinja2
+if TYPE_CHECKING:
+    import jinja2
 
 from pomsat.compiler.errors import UsageError
 from pomsat.compiler.text import one_line
@@ -325,6 +326,8 @@ def check_run_dir(path: str, option: str = "run folder") -> None:
 
 
 def _environment() -> jinja2.Environment:
+    import jinja2  # noqa: PLC0415  (start-up: jinja2 takes ~0.03 s to import; only an sbatch script needs it, and pomsat task loads this module to read its index list)
+
     env = jinja2.Environment(undefined=jinja2.StrictUndefined, keep_trailing_newline=True,
                              autoescape=False)
     env.filters["q"] = lambda value: shlex.quote(str(value))
