@@ -188,3 +188,34 @@ def test_the_last_open_size_gets_the_rest_of_the_phase_for_traps() -> None:
     assert five.traps_only and five.traps_end == pytest.approx(sched._phase_end())
     assert sched._sole_open(5) and not sched._sole_open(4)
 
+
+
+def test_without_python_sat_the_default_uses_the_encodings(monkeypatch) -> None:
+    """python-sat is a dependency, but an install without it still answers (no traps attempt)."""
+    from pomsat.runners.solve import auto
+
+    monkeypatch.setattr(auto, "_traps_available", lambda: False)
+    p = memory_needed()
+    r = solve_auto(p, SolveRequest(time_limit=30))
+    assert r.answer == WINNING and verify(p, r.strategy).ok
+    assert all(a.get("encoding") != "traps" for a in r.attempts)
+    assert r.memory_minimal and r.strategy.memory == 2
+
+
+def test_an_error_in_a_size_ends_the_schedule(monkeypatch) -> None:
+    """A SAT size that raises stops the schedule with that error (it used to start the size again
+    and again until the budget ran out)."""
+    from pomsat.compiler.errors import UsageError
+    from pomsat.runners.solve import auto
+
+    calls: list[int] = []
+
+    def broken(*_args, **_kwargs):
+        calls.append(1)
+        raise UsageError("the traps engine needs python-sat (pip install python-sat)")
+
+    monkeypatch.setattr(auto, "_traps", broken)
+    monkeypatch.setattr(auto, "_traps_available", lambda: True)
+    with pytest.raises(UsageError, match="python-sat"):
+        solve_auto(memory_needed(), SolveRequest(time_limit=60))
+    assert len(calls) <= auto._JOBS

@@ -359,6 +359,8 @@ class _Schedule:
     def _settled(self) -> str | None:
         """Why the question is over, or None."""
         st = self.st
+        if self.error is not None:
+            return "error"
         if self.direct is not None or (st.explicit is not None and not st.explicit.winning):
             return "decided"
         if st.hi is not None and st.lo >= st.hi:
@@ -545,13 +547,16 @@ class _Schedule:
         mu, token = run.mu, run.token
         out: list[SolveResult] = []
         try:
-            self.say(f"auto: memory {mu}, traps engine, {max(0.0, run.traps_end - time.monotonic()):.1f} s")
-            r = _traps(self.pomdp, auto_class(mu), lambda: min(run.traps_end, self.deadline), token, self.zygote)
-            out.append(r)
-            end = max(end, run.traps_end) if run.traps_only else end
+            if _traps_available():
+                self.say(f"auto: memory {mu}, traps engine, {max(0.0, run.traps_end - time.monotonic()):.1f} s")
+                r = _traps(self.pomdp, auto_class(mu), lambda: min(run.traps_end, self.deadline), token, self.zygote)
+                out.append(r)
+                end = max(end, run.traps_end) if run.traps_only else end
+            else:  # no python-sat: the encodings and the solver binaries only
+                run.traps_only = False
             for encoding, part in (("layered", 0.5), ("rank", 1.0)):
-                if (r.answer != ANSWER_UNKNOWN or r.status in (PREPROCESS, TRIVIAL) or token.cancelled
-                        or run.traps_only or end - time.monotonic() < _MIN_SLICE_S):
+                if out and (r.answer != ANSWER_UNKNOWN or r.status in (PREPROCESS, TRIVIAL) or token.cancelled
+                            or run.traps_only) or end - time.monotonic() < _MIN_SLICE_S:
                     break
                 slice_s = max(_MIN_SLICE_S, part * (end - time.monotonic()))
                 workdir = self.req.workdir / f"mu{mu}-{encoding}" if self.req.workdir else None
@@ -670,12 +675,26 @@ def _explicit_until(pomdp: Pomdp, deadline: float,
     return result, ok, time.perf_counter() - t0
 
 
+def _traps_available() -> bool:
+    """Whether python-sat imports (the traps engine's solver): without it the schedule uses the
+    encodings and solver binaries only.
+
+    >>> isinstance(_traps_available(), bool)
+    True
+    """
+    try:
+        import pysat.solvers  # noqa: F401, PLC0415 - a dependency, but a broken install must not break the default
+    except ImportError:
+        return False
+    return True
+
+
 def _zygote(pomdp: Pomdp) -> forked.Zygote | None:
     """The copy of this process that forks the traps workers, with the model and the traps engine's
     modules (numpy, scipy, python-sat) loaded once; None where python-sat or ``fork`` is missing."""
+    if not _traps_available():
+        return None
     try:
-        import pysat.solvers  # noqa: F401, PLC0415 - loaded before the fork, so no worker imports it
-
         import pomsat.compiler.traps  # noqa: F401, PLC0415 - numpy, scipy, likewise
         import pomsat.runners.solve.traps  # noqa: F401, PLC0415 - likewise
     except ImportError:
