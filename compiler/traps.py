@@ -52,6 +52,8 @@ from pomsat.compiler.strategy.classes import Strategy, StrategyClass
 
 #: kinds of :class:`Trap`
 CLOSED, LOSING_STATE = "closed", "losing-state"
+#: products up to this many edges get the Python backend of :class:`Chain`, bigger ones numpy
+PYTHON_CHAIN_EDGES = 40_000
 
 
 @dataclass(frozen=True)
@@ -72,23 +74,194 @@ class Trap:
 
 
 class Chain:
-    """The product chain one strategy (a truth assignment of the strategy variables) induces.
+    """The product chain one strategy (a truth table of the strategy variables) induces.
 
     Nodes are pairs ``s * mu + m`` (and a root ``n * mu`` before the initial pairs); ``wins``:
     every reachable pair reaches a target pair; :meth:`traps` explains a loss.
+
+    Two backends build it with the same results (reached pairs, breadth-first tree, order, hence
+    the same traps and clauses): plain Python over lists when the product is small
+    (:attr:`TrapProblem.python_chain`: at a few hundred pairs numpy's and scipy's per-call
+    overheads cost more than the whole search), numpy and scipy when it is big. The tree is the
+    level-by-level one (each level's pairs in increasing order, a pair's parent the first pair of
+    the level before with an edge to it) while the search takes at most :attr:`LEVELS` levels, and
+    otherwise the breadth-first tree of the whole product (the parent: the first pair taken from
+    the queue, each pair's successors in increasing order) — as scipy's search would give it.
     """
 
     #: levels the level-by-level search may take before the whole product is built instead (a
     #: strategy that loses near the initial pairs is refuted without building the product)
     LEVELS = 12
 
-    def __init__(self, problem: "TrapProblem", X: np.ndarray, U: np.ndarray | None) -> None:
-        self.problem, self.X, self.U = problem, X, U
+    def __init__(self, problem: "TrapProblem", value: np.ndarray) -> None:
+        self.problem = problem
         self.root = problem.num_states * problem.mu
         self._paths: dict[int, tuple[int, ...]] = {}
+        val = value.tolist()
+        val[0] = False  # variable 0 is "no variable" (x_full / u_id hold 0 where a key has none)
+        self.val: list[bool] = val
+        self.python = problem.python_chain
+        if self.python:
+            self._python()
+            return
+        self.X, self.U = problem.sigma(value)
         if not self._by_levels(self.LEVELS):
             self._full()
 
+    # -- the Python backend (small products) ---------------------------------------------------
+    def _python(self) -> None:
+        """Forward search, backward search from the targets, all over lists and dicts."""
+        p, mu, root, val = self.problem, self.problem.mu, self.root, self.val
+        groups = p.py_groups()
+        nx: list[list[int]] = [[i for i, v in enumerate(row) if val[v]] for row in p.py_urows()] if mu > 1 else []
+        pred = [-1] * (root + 1)
+        adj: dict[int, list[int]] = {}
+        frontier = sorted(set(p.initial_list))
+        radj: dict[int, list[int]] = {}  # reversed edges, for the backward search
+        for q in frontier:
+            pred[q] = root
+            radj[q] = []
+        levels = [frontier]
+        while frontier:
+            new: list[int] = []
+            for q in frontier:
+                out: list[int] = []
+                if mu == 1:
+                    for xv, succ, _ in groups[0][q]:
+                        if val[xv]:
+                            out += succ
+                else:
+                    s, m = divmod(q, mu)
+                    for xv, succ, _ in groups[m][s]:
+                        if val[xv]:
+                            for tb, k in succ:
+                                for m2 in nx[k]:
+                                    out.append(tb + m2)
+                adj[q] = out
+                for d in out:
+                    if pred[d] < 0:
+                        pred[d] = q
+                        new.append(d)
+                        radj[d] = [q]
+                    else:
+                        radj[d].append(q)
+            if new:
+                new.sort()
+                levels.append(new)
+            frontier = new
+        if len(levels) > self.LEVELS:  # the whole product's breadth-first tree (see the class text)
+            pred = [-1] * (root + 1)
+            order = list(levels[0])
+            for q in order:
+                pred[q] = root
+            for q in order:  # grows while it is read: the queue
+                out = adj[q]
+                for d in (sorted(set(out)) if len(out) > 1 else out):
+                    if pred[d] < 0:
+                        pred[d] = q
+                        order.append(d)
+        else:
+            order = [q for level in levels for q in level]
+        self.pred, self.order, self.adj = pred, order, adj
+        # backward from the reached target pairs
+        target = p.target_list
+        good = [False] * (root + 1)
+        stack = [q for q in order if target[q // mu]]
+        for q in stack:
+            good[q] = True
+        while stack:
+            for r in radj[stack.pop()]:
+                if not good[r]:
+                    good[r] = True
+                    stack.append(r)
+        self.losing_list = sorted(q for q in order if not good[q])
+        self.wins = not self.losing_list
+
+    def _candidates_python(self, look: int) -> tuple[list[tuple[int, str, list[int]]], dict[int, int]]:
+        """The reachable losing-state pairs and the bottom SCCs of the rest of the losing part
+        (iterative Tarjan), with their ranks (places in the search order)."""
+        p, mu, adj = self.problem, self.problem.mu, self.adj
+        rank = {q: i for i, q in enumerate(self.order)}
+        at_ls = p.losing_list
+        found: list[tuple[int, str, list[int]]] = []
+        inner: list[int] = []
+        for q in self.losing_list:
+            if at_ls[q // mu]:
+                found.append((rank[q], LOSING_STATE, [q]))
+            else:
+                inner.append(q)
+        # the successors of a losing pair are losing: inside the losing part, those not at a losing state
+        succ = {q: [d for d in adj[q] if not at_ls[d // mu]] for q in inner}
+        index: dict[int, int] = {}
+        low: dict[int, int] = {}
+        comp: dict[int, int] = {}
+        comps: list[list[int]] = []
+        stack: list[int] = []
+        counter = 0
+        for v0 in inner:
+            if v0 in index:
+                continue
+            index[v0] = low[v0] = counter
+            counter += 1
+            stack.append(v0)
+            work = [(v0, iter(succ[v0]))]
+            while work:
+                v, it = work[-1]
+                for w in it:
+                    if w not in index:
+                        index[w] = low[w] = counter
+                        counter += 1
+                        stack.append(w)
+                        work.append((w, iter(succ[w])))
+                        break
+                    if w not in comp and index[w] < low[v]:  # w on the stack
+                        low[v] = index[w]
+                else:
+                    work.pop()
+                    if work:
+                        u = work[-1][0]
+                        if low[v] < low[u]:
+                            low[u] = low[v]
+                    if low[v] == index[v]:
+                        c = len(comps)
+                        members: list[int] = []
+                        while True:
+                            w = stack.pop()
+                            comp[w] = c
+                            members.append(w)
+                            if w == v:
+                                break
+                        comps.append(members)
+        for c, members in enumerate(comps):
+            if all(comp[d] == c for v in members for d in succ[v]):
+                members.sort()
+                found.append((min(rank[v] for v in members), CLOSED, members))
+        found.sort(key=lambda f: f[0])  # ranks differ (the sets are disjoint)
+        return found[:look], rank
+
+    def _escape_python(self, nodes: Sequence[int]) -> list[int]:
+        p, mu, val = self.problem, self.problem.mu, self.val
+        groups = p.py_groups()
+        inside = set(nodes)
+        lits: set[int] = set()
+        for q in nodes:
+            s, m = divmod(q, mu)
+            for xv, _, live in groups[m][s]:
+                if mu == 1:
+                    if val[xv]:
+                        assert all(t in inside for t in live), "a trap is not closed under its strategy"
+                    elif any(t not in inside for t in live):
+                        lits.add(xv)
+                elif val[xv]:
+                    for tb, urow in live:
+                        for m2, v in enumerate(urow):
+                            if not val[v] and tb + m2 not in inside:
+                                lits.add(v)
+                elif any(tb + m2 not in inside for tb, _ in live for m2 in range(mu)):
+                    lits.add(xv)
+        return sorted(v for v in lits if v > 0)
+
+    # -- the numpy backend (big products) ------------------------------------------------------
     def _by_levels(self, max_levels: int) -> bool:
         """The forward search level by level, building only the reached pairs' edges; False (and
         nothing set) when it needs more than ``max_levels`` levels."""
@@ -192,25 +365,14 @@ class Chain:
         self.src, self.dst = src[on], dst[on]
         self._backward(order[order != root], self.src, self.dst, reach)
 
-    @property
-    def reachable_pairs(self) -> int:
-        return int(self.reach.sum())
-
-    # -- traps ---------------------------------------------------------------------------------
-    def traps(self, max_traps: int = 16) -> list[Trap]:
-        """Up to ``max_traps`` refutations, nearest to the initial pairs first: every reachable
-        losing-state pair, and every bottom SCC of the losing part (losing-state pairs removed).
-        Each clause is falsified by this chain's strategy and by every strategy that keeps the
-        set closed and reachable (docs/encodings.md, "traps")."""
-        if self.wins:
-            return []
+    def _candidates_numpy(self, look: int) -> tuple[list[tuple[int, str, np.ndarray]], np.ndarray]:
+        """As :meth:`_candidates_python`, vectorised (scipy's strongly connected components)."""
         p, mu = self.problem, self.problem.mu
         rank = np.full(self.root + 1, np.iinfo(np.int64).max, dtype=np.int64)
         rank[self.order] = np.arange(len(self.order))
         lose = np.flatnonzero(self.losing)
         at_losing_state = p.losing_state[lose // mu]
         found: list[tuple[int, str, np.ndarray]] = []  # (rank of the entry pair, kind, pairs)
-        look = 4 * max_traps  # traps may repeat a clause: look a little further than max_traps
         at_l = lose[at_losing_state]
         for q in at_l[np.argsort(rank[at_l], kind="stable")[:look]]:
             found.append((int(rank[q]), LOSING_STATE, np.array([q])))
@@ -233,70 +395,12 @@ class Chain:
             for c in bottoms:
                 nodes = inner[members[bounds[c]:bounds[c + 1]]]
                 found.append((int(nearest[c]), CLOSED, nodes))
-        found.sort(key=lambda f: (f[0], len(f[2])))
-        out: list[Trap] = []
-        seen: set[tuple[int, ...]] = set()
-        for _, kind, nodes in found[:look]:
-            if len(out) >= max_traps:
-                break
-            entry = int(nodes[np.argmin(rank[nodes])])
-            path = self.path_literals(entry)
-            if kind == LOSING_STATE and mu > 1 and path:
-                # the last update need not be kept: after the last action the play reaches the
-                # losing state with whichever memory state the (nonempty) update picks
-                path = path[:-1]
-            escape = self.escape_literals(nodes) if kind == CLOSED else []
-            clause = sorted(set(escape) | set(path), key=abs)
-            key = tuple(clause)
-            if key in seen:
-                continue
-            seen.add(key)
-            out.append(Trap(clause, kind, len(nodes), self.path_length(entry), tuple(int(x) for x in nodes)))
-        return out
+        found.sort(key=lambda f: f[0])  # ranks differ (the sets are disjoint)
+        return found[:look], rank
 
-    def path_length(self, node: int) -> int:
-        steps = 0
-        while self.pred[node] != self.root:
-            node = int(self.pred[node])
-            steps += 1
-        return steps
-
-    def path_literals(self, node: int) -> list[int]:
-        """¬x and ¬u of the choices along the BFS tree's (shortest) path from an initial pair.
-
-        Pure Python over lists (a path is short; numpy per step costs more than the step), with
-        the literals of every pair on a path kept for the other traps of this chain."""
-        p, mu = self.problem, self.problem.mu
-        X, U = self.X, self.U  # scalar reads by .item (a whole .tolist() costs more than a path)
-        e_t, e_a, e_zs, e_zt, eptr = p.lists()
-        x_full, u_id = p.x_list(), p.u_list()
-        pred, root, cache = self.pred, self.root, self._paths
-        walk: list[int] = []
-        while node not in cache:
-            prev = int(pred[node])
-            if prev == root or prev < 0:
-                cache[node] = ()
-                break
-            walk.append(node)
-            node = prev
-        for node in reversed(walk):
-            prev = int(pred[node])
-            (s, m), (t, m2) = divmod(prev, mu), divmod(node, mu)
-            for e in range(eptr[s], eptr[s + 1]):
-                if e_t[e] == t and X.item(m, e_zs[e], e_a[e]) and (U is None or U.item(m, e_zt[e], e_a[e], m2)):
-                    break
-            else:  # pragma: no cover - the BFS edge exists, so some played action takes it
-                raise AssertionError("a path step without a played edge")
-            step = (-x_full[m][e_zs[e]][e_a[e]],) if U is None else \
-                (-x_full[m][e_zs[e]][e_a[e]], -u_id[m][e_zt[e]][e_a[e]][m2])
-            cache[node] = cache[prev] + step
-        return list(cache[walk[0]] if walk else cache[node])
-
-    def escape_literals(self, nodes: np.ndarray) -> list[int]:
-        """The choices the strategy did not make by which a play could leave ``nodes`` (a closed
-        set) other than into a losing state: unplayed actions with a successor pair outside the
-        set (under some update), unchosen updates of played actions to a pair outside it."""
+    def _escape_numpy(self, nodes: Sequence[int]) -> list[int]:
         p, mu, X, U = self.problem, self.problem.mu, self.X, self.U
+        nodes = np.asarray(nodes, dtype=np.int64)
         inside = np.zeros(self.root + 1, dtype=bool)
         inside[nodes] = True
         s, m = nodes // mu, nodes % mu
@@ -323,6 +427,85 @@ class Chain:
             assert not (live & played & outside[:, 0]).any(), "a trap is not closed under its strategy"
         out = np.unique(np.concatenate(lits))
         return [int(v) for v in out if v > 0]
+
+    # -- both ----------------------------------------------------------------------------------
+    @property
+    def reachable_pairs(self) -> int:
+        return len(self.order) if self.python else int(self.reach.sum())
+
+    def traps(self, max_traps: int = 16) -> list[Trap]:
+        """Up to ``max_traps`` refutations, nearest to the initial pairs first: every reachable
+        losing-state pair, and every bottom SCC of the losing part (losing-state pairs removed).
+        Each clause is falsified by this chain's strategy and by every strategy that keeps the
+        set closed and reachable (docs/encodings.md, "traps")."""
+        if self.wins:
+            return []
+        mu = self.problem.mu
+        look = 4 * max_traps  # traps may repeat a clause: look a little further than max_traps
+        found, rank = self._candidates_python(look) if self.python else self._candidates_numpy(look)
+        out: list[Trap] = []
+        seen: set[tuple[int, ...]] = set()
+        for _, kind, nodes in found:
+            if len(out) >= max_traps:
+                break
+            entry = int(min(nodes, key=rank.__getitem__)) if self.python else int(nodes[np.argmin(rank[nodes])])
+            path = self.path_literals(entry)
+            if kind == LOSING_STATE and mu > 1 and path:
+                # the last update need not be kept: after the last action the play reaches the
+                # losing state with whichever memory state the (nonempty) update picks
+                path = path[:-1]
+            escape = self.escape_literals(nodes) if kind == CLOSED else []
+            clause = sorted(set(escape) | set(path), key=abs)
+            key = tuple(clause)
+            if key in seen:
+                continue
+            seen.add(key)
+            out.append(Trap(clause, kind, len(nodes), self.path_length(entry), tuple(int(x) for x in nodes)))
+        return out
+
+    def path_length(self, node: int) -> int:
+        steps = 0
+        while self.pred[node] != self.root:
+            node = int(self.pred[node])
+            steps += 1
+        return steps
+
+    def path_literals(self, node: int) -> list[int]:
+        """¬x and ¬u of the choices along the search tree's (shortest) path from an initial pair.
+
+        Pure Python over lists (a path is short; numpy per step costs more than the step), with
+        the literals of every pair on a path kept for the other traps of this chain."""
+        p, mu, val = self.problem, self.problem.mu, self.val
+        e_t, e_a, e_zs, e_zt, eptr = p.lists()
+        x_full, u_id = p.x_list(), p.u_list()
+        pred, root, cache = self.pred, self.root, self._paths
+        walk: list[int] = []
+        while node not in cache:
+            prev = int(pred[node])
+            if prev == root or prev < 0:
+                cache[node] = ()
+                break
+            walk.append(node)
+            node = prev
+        for node in reversed(walk):
+            prev = int(pred[node])
+            (s, m), (t, m2) = divmod(prev, mu), divmod(node, mu)
+            for e in range(eptr[s], eptr[s + 1]):
+                if e_t[e] == t and val[x_full[m][e_zs[e]][e_a[e]]] and (
+                        u_id is None or val[u_id[m][e_zt[e]][e_a[e]][m2]]):
+                    break
+            else:  # pragma: no cover - the search's edge exists, so some played action takes it
+                raise AssertionError("a path step without a played edge")
+            step = (-x_full[m][e_zs[e]][e_a[e]],) if u_id is None else \
+                (-x_full[m][e_zs[e]][e_a[e]], -u_id[m][e_zt[e]][e_a[e]][m2])
+            cache[node] = cache[prev] + step
+        return list(cache[walk[0]] if walk else cache[node])
+
+    def escape_literals(self, nodes: Sequence[int]) -> list[int]:
+        """The choices the strategy did not make by which a play could leave ``nodes`` (a closed
+        set) other than into a losing state: unplayed actions with a successor pair outside the
+        set (under some update), unchosen updates of played actions to a pair outside it."""
+        return self._escape_python(nodes) if self.python else self._escape_numpy(nodes)
 
 
 class TrapProblem:
@@ -401,6 +584,14 @@ class TrapProblem:
         self._edge_lists: tuple | None = None
         self._x_list: list | None = None
         self._u_list: list | None = None
+        #: chains by the Python backend (see :class:`Chain`) while the product has at most
+        #: :data:`PYTHON_CHAIN_EDGES` edges (μ² edges per model edge; μ = 1: one)
+        self.python_chain = len(self.e_s) * mu * mu <= PYTHON_CHAIN_EDGES
+        self.initial_list: list[int] = self.initial_pairs.tolist()
+        self.target_list: list[bool] = is_target.tolist()
+        self.losing_list: list[bool] = self.losing_state.tolist()
+        self._py_groups: list | None = None
+        self._py_urows: list | None = None
         self.base_clauses = self._base_clauses()
 
     def _base_clauses(self) -> list[list[int]]:
@@ -458,6 +649,50 @@ class TrapProblem:
             self._u_list = self.u_id.tolist()
         return self._u_list
 
+    def py_groups(self) -> list[list[list[tuple[int, list, list]]]]:
+        """The product's edges for the Python backend, once: ``[m][s]`` -> per action a of s (in
+        the order of s's first edge with a), ``(x variable, successors, live successors)``; a
+        successor is the state t (μ = 1) or ``(t * μ, update key)`` (the index of
+        :meth:`py_urows`' row), a live one t or ``(t * μ, the μ update variables)``, live: t is
+        not a losing state."""
+        if self._py_groups is None:
+            mu = self.mu
+            e_t, e_a, e_zs, e_zt, eptr = self.lists()
+            x_full, u_id, losing = self.x_list(), self.u_list(), self.losing_list
+            ukey = {key: j for j, key in enumerate(self.update_keys)}
+            nuk = len(self.update_keys)
+            groups: list = []
+            for m in range(mu):
+                per_state: list = []
+                for s in range(self.num_states):
+                    by_action: dict[int, tuple[int, list, list]] = {}
+                    for e in range(eptr[s], eptr[s + 1]):
+                        a, t = e_a[e], e_t[e]
+                        if a not in by_action:
+                            by_action[a] = (x_full[m][e_zs[e]][a], [], [])
+                        _, succ, live = by_action[a]
+                        if u_id is None:
+                            succ.append(t)
+                            if not losing[t]:
+                                live.append(t)
+                        else:
+                            succ.append((t * mu, m * nuk + ukey[(e_zt[e], a)]))
+                            if not losing[t]:
+                                live.append((t * mu, u_id[m][e_zt[e]][a]))
+                    per_state.append(list(by_action.values()))
+                groups.append(per_state)
+            self._py_groups = groups
+        return self._py_groups
+
+    def py_urows(self) -> list[list[int]]:
+        """The update variables by update key (memory m, z', a) for the Python backend: row
+        ``m * len(update_keys) + j`` holds u[m, z', a, m'] for m' = 0..μ-1."""
+        if self._py_urows is None:
+            u_id = self.u_list()
+            self._py_urows = [] if u_id is None else [u_id[m][z][a] for m in range(self.mu)
+                                                      for z, a in self.update_keys]
+        return self._py_urows
+
     def guided_phases(self) -> list[int]:
         """A first guess for the solver (search order only, never a clause): at each observation of
         the obs controller, the action that is *safe* (no successor outside W) at all of the
@@ -502,7 +737,8 @@ class TrapProblem:
     def assignment(self, literals: Iterable[int]) -> np.ndarray:
         """The truth table (index = variable id, 0 unused) of a model's literals."""
         value = np.zeros(self.num_vars + 1, dtype=bool)
-        lits = np.fromiter((int(v) for v in literals), dtype=np.int64)
+        lits = np.array(literals if isinstance(literals, (list, tuple, np.ndarray)) else list(literals),
+                        dtype=np.int64).reshape(-1)
         pos = lits[(lits > 0) & (lits <= self.num_vars)]
         value[pos] = True
         return value
@@ -516,7 +752,8 @@ class TrapProblem:
         return X, U
 
     def chain(self, value: np.ndarray) -> Chain:
-        return Chain(self, *self.sigma(value))
+        """The product chain of the strategy ``value`` (a truth table, :meth:`assignment`)."""
+        return Chain(self, value)
 
     def strategy(self, value: np.ndarray) -> Strategy:
         """The :class:`Strategy` of a model (checked by the independent verifier afterwards)."""
