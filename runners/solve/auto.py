@@ -426,8 +426,8 @@ class _Schedule:
             self.st.given[mu] = end - time.monotonic()
             token = Cancel()
             now = time.monotonic()
-            run = _Run(mu, token, threading.Thread(), traps_end=now + (end - now) * (1.0 if sole else _TRAPS_PART),
-                       traps_only=sole)
+            part = 1.0 if sole or self.zygote is not None else _TRAPS_PART  # beside the encodings: all of it
+            run = _Run(mu, token, threading.Thread(), traps_end=now + (end - now) * part, traps_only=sole)
             run.thread = threading.Thread(target=self._sat, args=(run, end), name=f"auto-mu{mu}", daemon=True)
             thread = run.thread
             self.running[mu] = run
@@ -540,36 +540,69 @@ class _Schedule:
 
     # -- worker threads -----------------------------------------------------------------------
     def _sat(self, run: _Run, end: float) -> None:
-        """Size ``run.mu`` until ``end``: the traps engine (complete, no k) until ``run.traps_end``
-        (which the schedule may move), then — unless ``run.traps_only`` — the layered encoding with
-        deepening k for half the rest (SAT is often found at a small k), then the complete rank
-        encoding."""
+        """Size ``run.mu`` until ``end``. With a zygote, two lanes at once: the traps engine
+        (complete, no k) in a worker until ``run.traps_end`` (which the schedule may move), and in
+        this thread the layered encoding with deepening k (SAT often comes at a small k, where
+        traps can take long) for half the slice, then the complete rank encoding; the first
+        decisive answer stops the other lane. Without one, the same in turn: traps until
+        ``run.traps_end``, then (unless ``run.traps_only``) layered and rank."""
         mu, token = run.mu, run.token
         out: list[SolveResult] = []
         try:
-            if _traps_available():
+            if not _traps_available():  # no python-sat: the encodings and the solver binaries only
+                run.traps_only = False
+                out += self._encodings(run, end, token)
+            elif self.zygote is not None:
+                traps_token, lane = Cancel(token), Cancel(token)
+                box: list[SolveResult] = []
+                failed: list[BaseException] = []
+
+                def traps_lane() -> None:
+                    try:
+                        box.append(_traps(self.pomdp, auto_class(mu), lambda: min(run.traps_end, self.deadline),
+                                          traps_token, self.zygote))
+                    except BaseException as exc:  # noqa: BLE001 - raised again in the size's thread
+                        failed.append(exc)
+                    if failed or _decisive(box[0]):
+                        lane.cancel()
+
+                self.say(f"auto: memory {mu}, traps engine beside the encodings, "
+                         f"{max(0.0, run.traps_end - time.monotonic()):.1f} s")
+                helper = threading.Thread(target=traps_lane, name=f"auto-mu{mu}-traps", daemon=True)
+                helper.start()
+                found = self._encodings(run, end, lane)
+                if any(_decisive(r) for r in found):
+                    traps_token.cancel()
+                helper.join()  # else the traps search goes on alone until its end
+                if failed:
+                    raise failed[0]
+                out += box + found
+            else:
                 self.say(f"auto: memory {mu}, traps engine, {max(0.0, run.traps_end - time.monotonic()):.1f} s")
                 r = _traps(self.pomdp, auto_class(mu), lambda: min(run.traps_end, self.deadline), token, self.zygote)
                 out.append(r)
-                end = max(end, run.traps_end) if run.traps_only else end
-            else:  # no python-sat: the encodings and the solver binaries only
-                run.traps_only = False
-            for encoding, part in (("layered", 0.5), ("rank", 1.0)):
-                if out and (r.answer != ANSWER_UNKNOWN or r.status in (PREPROCESS, TRIVIAL) or token.cancelled
-                            or run.traps_only) or end - time.monotonic() < _MIN_SLICE_S:
-                    break
-                slice_s = max(_MIN_SLICE_S, part * (end - time.monotonic()))
-                workdir = self.req.workdir / f"mu{mu}-{encoding}" if self.req.workdir else None
-                sub = dataclasses.replace(self.req, classes=(auto_class(mu),), encoding=encoding, k="auto",
-                                          time_limit=min(slice_s, self.deadline - time.monotonic()),
-                                          workdir=workdir, jobs=1, prepass=False)  # memoryless runs beside
-                self.say(f"auto: memory {mu}, {encoding} encoding, {slice_s:.1f} s")
-                r = solve(self.pomdp, sub, self.registry, cancel=token)
-                out.append(r)
+                if not (_decisive(r) or token.cancelled or run.traps_only):
+                    out += self._encodings(run, end, token)
         except BaseException as exc:  # noqa: BLE001 - handed to the caller's thread
             self.events.put(("error", exc, mu))
             return
         self.events.put(("sat", mu, out))
+
+    def _encodings(self, run: _Run, end: float, token: Cancel) -> list[SolveResult]:
+        """The layered encoding with deepening k for half of what is left until ``end``, then the
+        complete rank encoding, each stopped by ``token``."""
+        out: list[SolveResult] = []
+        for encoding, part in (("layered", 0.5), ("rank", 1.0)):
+            if token.cancelled or end - time.monotonic() < _MIN_SLICE_S or any(_decisive(r) for r in out):
+                break
+            slice_s = max(_MIN_SLICE_S, part * (end - time.monotonic()))
+            workdir = self.req.workdir / f"mu{run.mu}-{encoding}" if self.req.workdir else None
+            sub = dataclasses.replace(self.req, classes=(auto_class(run.mu),), encoding=encoding, k="auto",
+                                      time_limit=min(slice_s, self.deadline - time.monotonic()),
+                                      workdir=workdir, jobs=1, prepass=False)  # memoryless runs beside
+            self.say(f"auto: memory {run.mu}, {encoding} encoding, {slice_s:.1f} s")
+            out.append(solve(self.pomdp, sub, self.registry, cancel=token))
+        return out
 
     def _explicit(self) -> None:
         """The belief-support algorithm in this thread (where pomsat cannot fork), until the
@@ -673,6 +706,11 @@ def _explicit_until(pomdp: Pomdp, deadline: float,
         if merged.memory < before and verify(pomdp, merged).ok:
             result = dataclasses.replace(result, strategy=merged, witness_note=f"{MERGED} {before} -> {merged.memory}")
     return result, ok, time.perf_counter() - t0
+
+
+def _decisive(r: SolveResult) -> bool:
+    """Whether an attempt settled its size: an answer, or decided without a solver."""
+    return r.answer != ANSWER_UNKNOWN or r.status in (PREPROCESS, TRIVIAL)
 
 
 def _traps_available() -> bool:
