@@ -239,3 +239,33 @@ def test_the_memoryless_pass_inside_agrees_with_the_oracle(cls):
         assert out.answer == (WINNING if exists_winning(model, cls) is not None else NO_STRATEGY)
         if out.strategy is not None:
             assert out.strategy.cls == cls and verify(model, out.strategy).ok
+
+
+def test_a_stop_interrupts_a_running_sat_call():
+    """The search's one watcher thread interrupts a SAT call once halted (and clears the flag)."""
+    import threading
+
+    from pomsat.runners.solve.traps import _Watcher
+
+    class Blocking:
+        def __init__(self):
+            self.interrupted, self.cleared = threading.Event(), 0
+
+        def solve_limited(self, expect_interrupt):
+            assert expect_interrupt
+            return None if self.interrupted.wait(60) else True  # 60 s: a hang guard only
+
+        def interrupt(self):
+            self.interrupted.set()
+
+        def clear_interrupt(self):
+            self.cleared += 1
+
+    sat, halt = Blocking(), threading.Event()
+    watcher = _Watcher(sat, halt.is_set)
+    try:
+        threading.Timer(0.1, halt.set).start()
+        assert watcher.solve() is None and sat.cleared == 1
+    finally:
+        watcher.close()
+    assert not watcher.thread.is_alive()

@@ -195,6 +195,7 @@ def traps_search(pomdp: Pomdp, cls: StrategyClass, *, deadline: float | None = N
         return finish(NO_STRATEGY, UNSAT, "an initial state lies outside the almost-sure winning region of the "
                                           "perfect-information MDP: no strategy of any class")
     sat = _new_solver(solver)
+    watcher = _Watcher(sat, halted)
     try:
         for c in clauses:
             sat.add_clause(c)
@@ -209,7 +210,7 @@ def traps_search(pomdp: Pomdp, cls: StrategyClass, *, deadline: float | None = N
             if halted():
                 return finish(ANSWER_UNKNOWN, TIMEOUT, f"stopped after {out.iterations} iterations")
             t = time.perf_counter()
-            found = _solve(sat, halted)
+            found = watcher.solve()
             out.sat_s += time.perf_counter() - t
             if found is None:
                 return finish(ANSWER_UNKNOWN, TIMEOUT, f"stopped in the SAT call of iteration {out.iterations + 1}")
@@ -249,6 +250,7 @@ def traps_search(pomdp: Pomdp, cls: StrategyClass, *, deadline: float | None = N
                     return finish(NO_STRATEGY, UNSAT, f"no strategy of class {cls.label()}: a trap reachable "
                                                       f"under every strategy (after {out.iterations} iterations)")
     finally:
+        watcher.close()
         sat.delete()
 
 
@@ -281,26 +283,45 @@ def _memoryless_first(pomdp: Pomdp, cls: StrategyClass, out: TrapsOutcome, deadl
     return embedded
 
 
-def _solve(sat: Any, halted: Callable[[], bool]) -> bool | None:
-    """One SAT call that a stop or deadline interrupts (None then), asked every 50 ms."""
-    done = threading.Event()
+class _Watcher:
+    """Interrupts the SAT calls of one search once ``halted()``, asked every 50 ms while a call runs.
 
-    def watch() -> None:
-        while not done.wait(0.05):
-            if halted():
-                sat.interrupt()
-                return
+    One thread for the whole search, not one per call: starting and joining a thread costs about
+    0.15 ms per call on a quiet machine and more under load, as much as a small chain's check.
+    The lock makes an interrupt fall inside a call (the flag is cleared after any interrupted call)."""
 
-    watcher = threading.Thread(target=watch, daemon=True)
-    watcher.start()
-    try:
-        answer = sat.solve_limited(expect_interrupt=True)
-    finally:
-        done.set()
-        watcher.join()
-    if answer is None:
-        sat.clear_interrupt()
-    return answer
+    def __init__(self, sat: Any, halted: Callable[[], bool]) -> None:
+        self.sat, self.halted = sat, halted
+        self.lock = threading.Lock()
+        self.solving = self.interrupted = False
+        self.closed = threading.Event()
+        self.thread = threading.Thread(target=self._run, daemon=True)
+        self.thread.start()
+
+    def _run(self) -> None:
+        while not self.closed.wait(0.05):
+            with self.lock:
+                if self.solving and not self.interrupted and self.halted():
+                    self.sat.interrupt()
+                    self.interrupted = True
+
+    def solve(self) -> bool | None:
+        """One SAT call; None when a stop or the deadline interrupted it."""
+        with self.lock:
+            self.solving, self.interrupted = True, False
+        try:
+            answer = self.sat.solve_limited(expect_interrupt=True)
+        finally:
+            with self.lock:
+                self.solving = False
+                interrupted = self.interrupted
+        if interrupted:
+            self.sat.clear_interrupt()
+        return answer
+
+    def close(self) -> None:
+        self.closed.set()
+        self.thread.join()
 
 
 # -- in a child, under the executor's limits ------------------------------------------------------
