@@ -15,13 +15,18 @@ The schedule (docs/semantics.md, "The default answer path"), under one wall-cloc
    traps engine refuted memoryless faster on every gridworld measured);
 2. the SAT route runs from the start (after :data:`SAT_DELAY_S`), one memory size at a time while
    a forked child still computes, two at once afterwards (one per core): memoryless, then doubling
-   μ = 2, 4, 8, … below the witness, then the sizes in between; each size gets the traps engine
-   (:mod:`pomsat.runners.solve.traps`, in this process, complete) for :data:`_TRAPS_PART` of its
-   slice, then the layered encoding with deepening k (SAT often comes at a small k), then the
-   complete ``rank`` encoding (its UNSAT is a proof, and proves every smaller size insufficient
-   too); once the time limit stops a size's compile, no larger size is started (its slice, a
-   share of what is left, could only be smaller); a size that ran out of its slice runs again
-   when :data:`_RETRY_FACTOR` times that slice is left;
+   μ = 2, 4, 8, … below the witness, then the sizes in between; each size runs two lanes at once,
+   the traps engine (:mod:`pomsat.runners.solve.traps`, complete) in a worker forked from a
+   :class:`~pomsat.runners.process.forked.Zygote` (its own core, the model already loaded) and,
+   in the size's thread, the layered encoding with deepening k (SAT often comes at a small k)
+   for half the slice, then the complete ``rank`` encoding (its UNSAT is a proof, and proves
+   every smaller size insufficient too); the first decisive answer stops the other lane. The
+   only size left between the proof and the smallest winner gets the rest of the phase for its
+   traps search (:meth:`_Schedule._extend_sole`). Where ``fork`` is missing traps runs first in
+   the thread (:data:`_TRAPS_PART` of the slice), then the encodings; without python-sat, the
+   encodings only. Once the time limit stops a size's compile, no larger size is started (its
+   slice, a share of what is left, could only be smaller); a size that ran out of its slice runs
+   again when :data:`_RETRY_FACTOR` times that slice is left;
 3. the first verified answer fixes ``first_answer_s``; from then on the narrowing (smaller sizes,
    between the largest μ proven insufficient and the smallest found) may take the largest of
    :data:`NARROW_FACTOR` times ``first_answer_s``, :data:`NARROW_FLOOR_S` and
@@ -29,7 +34,7 @@ The schedule (docs/semantics.md, "The default answer path"), under one wall-cloc
    (``minimize``: ``True`` for the whole budget, a number of seconds for that much);
 4. when that window, the budget, or the question is over (proven minimal, or nothing left to try),
    every attempt still running is cancelled: a compile stops at its next clause block, a solver's
-   whole process tree is killed (the race's cancel token), a traps search stops at its next poll,
+   whole process tree is killed (the race's cancel token), a traps worker is stopped (SIGTERM, then SIGKILL after a second),
    the belief-support child is killed; each is recorded (``"cancelled": true`` in ``attempts``, listed in
    ``schedule.cancelled``).
 
@@ -95,8 +100,8 @@ MERGE_FACTOR, MERGE_MIN_S, MERGE_MAX_S = 2.0, 0.3, 2.0
 _JOBS = 2
 #: shares of what is left of the current phase given to one size: memoryless, doubling, narrowing
 _SLICE = {"memoryless": 0.25, "double": 0.35, "narrow": 0.5}
-#: share of a size's slice the traps engine gets first (results/vs-storm/README.md: it refutes small
-#: memory where the encodings stall, and finds small strategies at once)
+#: share of a size's slice the traps engine gets first where it cannot run beside the encodings
+#: (no fork): it refutes small memory where the encodings stall
 _TRAPS_PART = 0.8
 #: a size whose attempt ran out of its slice runs again when this many times that slice is left
 _RETRY_FACTOR = 2.0
