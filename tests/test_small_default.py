@@ -219,3 +219,42 @@ def test_an_error_in_a_size_ends_the_schedule(monkeypatch) -> None:
     with pytest.raises(UsageError, match="python-sat"):
         solve_auto(memory_needed(), SolveRequest(time_limit=60))
     assert len(calls) <= auto._JOBS
+
+
+def _oracle_minimum(p, cap: int = 3) -> int | None:
+    """The smallest memory of the default's classes with a winning strategy (up to ``cap``)."""
+    return next((mu for mu in range(1, cap + 1) if exists_winning(p, auto_class(mu)) is not None), None)
+
+
+#: seeds of random_pomdp(min_states=5, max_states=8, max_actions=3, max_obs=1) whose smallest
+#: winning memory is 2 (found by the oracle over seeds 0-299; the others of those are memoryless)
+_NEEDS_MEMORY = (10, 35, 146, 212)
+
+
+@pytest.mark.parametrize("seed", [*_NEEDS_MEMORY, *range(8)])
+def test_minimize_never_contradicts_the_oracle(seed: int) -> None:
+    """``--minimize`` through the two lanes and the zygote's workers: a proven minimum is the
+    oracle's, a winner exists at the memory reported; on blind random models (one observation),
+    where memory matters."""
+    p = random_pomdp(random.Random(seed), min_states=5, max_states=8, max_actions=3, max_obs=1)
+    r = solve_auto(p, SolveRequest(time_limit=60), minimize=True)
+    want = _oracle_minimum(p) if explicit(p).winning else None
+    if r.answer == WINNING:
+        assert r.verified and verify(p, r.strategy).ok
+        if r.memory_minimal and r.strategy.memory <= 3:
+            assert want == r.strategy.memory, (seed, r.reason)
+    elif r.answer == NO_STRATEGY:
+        assert not explicit(p).winning
+    if seed in _NEEDS_MEMORY:  # eight states: decided long before the budget on any machine
+        assert want == 2 and r.answer == WINNING and r.memory_minimal and r.strategy.memory == 2, r.reason
+
+
+@pytest.mark.parametrize("model", [memory_needed, paper_m1, paper_m2, paper_m3])
+def test_minimize_finds_the_oracles_minimum_on_hand_made_models(model) -> None:
+    p = model()
+    r = solve_auto(p, SolveRequest(time_limit=60), minimize=True)
+    want = _oracle_minimum(p)
+    if want is None:
+        assert r.answer != WINNING or r.strategy.memory > 3
+    else:
+        assert r.answer == WINNING and r.memory_minimal and r.strategy.memory == want, r.reason
