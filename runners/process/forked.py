@@ -135,12 +135,15 @@ class Zygote:
 
     def __init__(self, pid: int, sock: Any) -> None:
         self.pid, self._sock = pid, sock
-        self._lock = threading.Lock()
+        self._lock = threading.Lock()  # one request and its reply at a time
+        self._closing = threading.Lock()
         self._closed = False
 
     @classmethod
-    def create(cls, context: Any = None) -> "Zygote | None":
-        """Fork the copy (from the main thread, before other threads start), or None."""
+    def create(cls, context: Any = None, preload: tuple[str, ...] = ()) -> "Zygote | None":
+        """Fork the copy (from the main thread, before other threads start), or None. The copy
+        imports the modules named in ``preload`` first (in its own process, while this one goes on;
+        a job sent meanwhile waits), so that no worker imports them."""
         import socket  # noqa: PLC0415 - only where a schedule forks workers
 
         if not hasattr(os, "fork") or not hasattr(socket, "send_fds"):
@@ -153,6 +156,7 @@ class Zygote:
             try:
                 ours.close()
                 _die_with_parent(parent)
+                _preload(preload)
                 _serve(theirs, context)
             except BaseException:  # noqa: BLE001 - the parent's jobs see no value
                 code = 1
@@ -170,6 +174,7 @@ class Zygote:
             payload = pickle.dumps((function, args), protocol=pickle.HIGHEST_PROTOCOL)
             with self._lock:
                 if self._closed:
+                    os.close(read_fd)
                     return None
                 socket.send_fds(self._sock, [len(payload).to_bytes(8, "little") + payload], [write_fd])
                 pid = int.from_bytes(_read_exactly(self._sock, 8), "little", signed=True)
@@ -195,16 +200,18 @@ class Zygote:
                 pass  # the copy is gone, and its workers with it (PR_SET_PDEATHSIG)
 
     def close(self) -> None:
-        """End the copy (its workers die with it) and reap it."""
-        with self._lock:
+        """End the copy (its workers die with it) and reap it. The copy is killed first, without
+        the lock: a :meth:`submit` waiting for a busy copy's reply then ends at once (EOF)."""
+        with self._closing:
             if self._closed:
                 return
             self._closed = True
-            self._sock.close()
         try:
             os.kill(self.pid, signal.SIGKILL)
         except ProcessLookupError:
             pass
+        with self._lock:
+            self._sock.close()
         os.waitpid(self.pid, 0)
 
 
@@ -242,6 +249,17 @@ class Job:
     def stop(self) -> None:
         """SIGTERM the worker: a job that handles it ends early with its value."""
         self._zygote._signal(self.pid, term=True)
+
+
+def _preload(modules: tuple[str, ...]) -> None:
+    """Import ``modules`` in the zygote; one that fails is left for the job that needs it to report."""
+    import importlib  # noqa: PLC0415 - only in the zygote
+
+    for name in modules:
+        try:
+            importlib.import_module(name)
+        except ImportError:
+            pass
 
 
 #: a request ``_TERM + pid`` asks the zygote to SIGTERM worker pid (``-pid``: SIGKILL; a length: a job)

@@ -107,9 +107,10 @@ _TRAPS_PART = 0.8
 _RETRY_FACTOR = 2.0
 #: no attempt is started with less than this many seconds left
 _MIN_SLICE_S = 0.5
-#: how long the answer waits for cancelled attempts to finish stopping, seconds (an in-process traps
-#: search stops at its next poll, an import or a compile block later; the answer need not wait)
-_JOIN_GRACE_S = 0.25
+#: how long the answer waits for cancelled attempts to finish stopping, seconds (a compile stops a
+#: block later, a traps worker at its next poll; they are listed in ``still_stopping``, and nothing
+#: they do changes the answer: it need not wait)
+_JOIN_GRACE_S = 0.05
 
 
 def auto_class(memory: int) -> StrategyClass:
@@ -713,6 +714,10 @@ def _explicit_until(pomdp: Pomdp, deadline: float,
     return result, ok, time.perf_counter() - t0
 
 
+#: what a traps worker needs, imported by the zygote before it forks any
+_TRAPS_MODULES = ("pysat.solvers", "pomsat.compiler.traps", "pomsat.runners.solve.traps")
+
+
 def _decisive(r: SolveResult) -> bool:
     """Whether an attempt settled its size: an answer, or decided without a solver."""
     return r.answer != ANSWER_UNKNOWN or r.status in (PREPROCESS, TRIVIAL)
@@ -733,16 +738,12 @@ def _traps_available() -> bool:
 
 
 def _zygote(pomdp: Pomdp) -> forked.Zygote | None:
-    """The copy of this process that forks the traps workers, with the model and the traps engine's
-    modules (numpy, scipy, python-sat) loaded once; None where python-sat or ``fork`` is missing."""
+    """The copy of this process that forks the traps workers, with the model loaded; it imports the
+    traps engine's modules (numpy, scipy, python-sat: about 0.3 s) in its own process, so this one
+    takes the belief-support answer meanwhile. None where python-sat or ``fork`` is missing."""
     if not _traps_available():
         return None
-    try:
-        import pomsat.compiler.traps  # noqa: F401, PLC0415 - numpy, scipy, likewise
-        import pomsat.runners.solve.traps  # noqa: F401, PLC0415 - likewise
-    except ImportError:
-        return None
-    return forked.Zygote.create(pomdp)
+    return forked.Zygote.create(pomdp, preload=_TRAPS_MODULES)
 
 
 def _traps_worker(pomdp: Pomdp, cls: StrategyClass) -> dict[str, Any]:
