@@ -258,3 +258,14 @@ def test_minimize_finds_the_oracles_minimum_on_hand_made_models(model) -> None:
         assert r.answer != WINNING or r.strategy.memory > 3
     else:
         assert r.answer == WINNING and r.memory_minimal and r.strategy.memory == want, r.reason
+
+
+def test_without_fork_traps_runs_in_the_sizes_thread(monkeypatch) -> None:
+    """Where no zygote can be made (no fork), each size runs traps in its thread, then the encodings."""
+    from pomsat.runners.process import forked
+
+    monkeypatch.setattr(forked.Zygote, "create", classmethod(lambda cls, *a, **k: None))
+    p = memory_needed()
+    r = solve_auto(p, SolveRequest(time_limit=30), minimize=True)
+    assert r.answer == WINNING and r.memory_minimal and r.strategy.memory == 2 and verify(p, r.strategy).ok
+    assert any(a.get("encoding") == "traps" for a in r.attempts)
