@@ -7,8 +7,10 @@ each of its models into a strategy, builds the product chain the strategy induce
 accepts it (every reachable pair reaches a target) or returns *traps* — sets of reachable pairs,
 closed under the strategy, with no target — and for each a clause that every strategy keeping the
 trap closed and reachable violates. It exists apart from the CNF encodings because its instance
-grows with the traps it learns, not with k × pairs, and because everything here is plain numpy,
-called in whichever process runs the loop.
+grows with the traps it learns, not with k × pairs, and because everything here is plain Python
+and numpy, called in whichever process runs the loop (:class:`Chain` searches small products over
+lists — numpy's per-call overhead dominates at a few hundred pairs — and big ones with numpy and
+scipy, with the same results).
 
 Variables (numbered densely from 1, :class:`TrapProblem`):
 
@@ -52,8 +54,10 @@ from pomsat.compiler.strategy.classes import Strategy, StrategyClass
 
 #: kinds of :class:`Trap`
 CLOSED, LOSING_STATE = "closed", "losing-state"
-#: products up to this many edges get the Python backend of :class:`Chain`, bigger ones numpy
-PYTHON_CHAIN_EDGES = 40_000
+#: products up to this many edges get the Python backend of :class:`Chain`, bigger ones numpy; and
+#: the Python backend while the last chain reached at most ``PYTHON_CHAIN_PAIRS`` pairs (above that
+#: numpy's whole-array steps are cheaper); traps by Python while at most ``PYTHON_TRAP_PAIRS`` pairs lose
+PYTHON_CHAIN_EDGES, PYTHON_CHAIN_PAIRS, PYTHON_TRAP_PAIRS = 40_000, 400, 4_000
 
 
 @dataclass(frozen=True)
@@ -100,13 +104,18 @@ class Chain:
         val = value.tolist()
         val[0] = False  # variable 0 is "no variable" (x_full / u_id hold 0 where a key has none)
         self.val: list[bool] = val
-        self.python = problem.python_chain
+        # the Python backend while the product is small and the last chain reached few pairs
+        self.python = problem.python_chain and problem.reached_hint <= PYTHON_CHAIN_PAIRS
         if self.python:
             self._python()
-            return
-        self.X, self.U = problem.sigma(value)
-        if not self._by_levels(self.LEVELS):
-            self._full()
+        else:
+            self.X, self.U = problem.sigma(value)
+            if not self._by_levels(self.LEVELS):
+                self._full()
+            self.losing_list = np.flatnonzero(self.losing).tolist()
+        problem.reached_hint = self.reachable_pairs
+        #: traps by Python (whichever backend built the chain) while the losing part is small
+        self.python_traps = problem.python_chain and len(self.losing_list) <= PYTHON_TRAP_PAIRS
 
     # -- the Python backend (small products) ---------------------------------------------------
     def _python(self) -> None:
@@ -125,18 +134,11 @@ class Chain:
         while frontier:
             new: list[int] = []
             for q in frontier:
-                out: list[int] = []
                 if mu == 1:
-                    for xv, succ, _ in groups[0][q]:
-                        if val[xv]:
-                            out += succ
+                    out = [d for xv, succ, _ in groups[0][q] if val[xv] for d in succ]
                 else:
                     s, m = divmod(q, mu)
-                    for xv, succ, _ in groups[m][s]:
-                        if val[xv]:
-                            for tb, k in succ:
-                                for m2 in nx[k]:
-                                    out.append(tb + m2)
+                    out = [tb + m2 for xv, succ, _ in groups[m][s] if val[xv] for tb, k in succ for m2 in nx[k]]
                 adj[q] = out
                 for d in out:
                     if pred[d] < 0:
@@ -180,9 +182,16 @@ class Chain:
     def _candidates_python(self, look: int) -> tuple[list[tuple[int, str, list[int]]], dict[int, int]]:
         """The reachable losing-state pairs and the bottom SCCs of the rest of the losing part
         (iterative Tarjan), with their ranks (places in the search order)."""
-        p, mu, adj = self.problem, self.problem.mu, self.adj
-        rank = {q: i for i, q in enumerate(self.order)}
-        at_ls = p.losing_list
+        p, mu = self.problem, self.problem.mu
+        if self.python:
+            adj = self.adj
+            rank = {q: i for i, q in enumerate(self.order)}
+        else:
+            adj = {q: self._successors(q) for q in self.losing_list}
+            rank_of = np.zeros(self.root + 1, dtype=np.int64)
+            rank_of[self.order] = np.arange(len(self.order))
+            rank = dict(zip(self.losing_list, rank_of[self.losing_list].tolist()))
+        at_ls = p.losing_state_list
         found: list[tuple[int, str, list[int]]] = []
         inner: list[int] = []
         for q in self.losing_list:
@@ -238,6 +247,16 @@ class Chain:
                 found.append((min(rank[v] for v in members), CLOSED, members))
         found.sort(key=lambda f: f[0])  # ranks differ (the sets are disjoint)
         return found[:look], rank
+
+    def _successors(self, q: int) -> list[int]:
+        """The successor pairs of pair ``q`` under the strategy (Python, from the static edge groups)."""
+        p, mu, val = self.problem, self.problem.mu, self.val
+        s, m = divmod(q, mu)
+        if mu == 1:
+            return [d for xv, succ, _ in p.py_groups()[0][s] if val[xv] for d in succ]
+        rows = p.py_urows()
+        return [tb + m2 for xv, succ, _ in p.py_groups()[m][s] if val[xv] for tb, k in succ
+                for m2, v in enumerate(rows[k]) if val[v]]
 
     def _escape_python(self, nodes: Sequence[int]) -> list[int]:
         p, mu, val = self.problem, self.problem.mu, self.val
@@ -442,13 +461,13 @@ class Chain:
             return []
         mu = self.problem.mu
         look = 4 * max_traps  # traps may repeat a clause: look a little further than max_traps
-        found, rank = self._candidates_python(look) if self.python else self._candidates_numpy(look)
+        found, rank = self._candidates_python(look) if self.python_traps else self._candidates_numpy(look)
         out: list[Trap] = []
         seen: set[tuple[int, ...]] = set()
         for _, kind, nodes in found:
             if len(out) >= max_traps:
                 break
-            entry = int(min(nodes, key=rank.__getitem__)) if self.python else int(nodes[np.argmin(rank[nodes])])
+            entry = int(min(nodes, key=rank.__getitem__)) if self.python_traps else int(nodes[np.argmin(rank[nodes])])
             path = self.path_literals(entry)
             if kind == LOSING_STATE and mu > 1 and path:
                 # the last update need not be kept: after the last action the play reaches the
@@ -505,7 +524,7 @@ class Chain:
         """The choices the strategy did not make by which a play could leave ``nodes`` (a closed
         set) other than into a losing state: unplayed actions with a successor pair outside the
         set (under some update), unchosen updates of played actions to a pair outside it."""
-        return self._escape_python(nodes) if self.python else self._escape_numpy(nodes)
+        return self._escape_python(nodes) if self.python_traps else self._escape_numpy(nodes)
 
 
 class TrapProblem:
@@ -589,7 +608,9 @@ class TrapProblem:
         self.python_chain = len(self.e_s) * mu * mu <= PYTHON_CHAIN_EDGES
         self.initial_list: list[int] = self.initial_pairs.tolist()
         self.target_list: list[bool] = is_target.tolist()
-        self.losing_list: list[bool] = self.losing_state.tolist()
+        self.losing_state_list: list[bool] = self.losing_state.tolist()
+        #: the last chain's reachable pairs (which backend builds the next chain; both give the same)
+        self.reached_hint = 0
         self._py_groups: list | None = None
         self._py_urows: list | None = None
         self.base_clauses = self._base_clauses()
@@ -658,7 +679,7 @@ class TrapProblem:
         if self._py_groups is None:
             mu = self.mu
             e_t, e_a, e_zs, e_zt, eptr = self.lists()
-            x_full, u_id, losing = self.x_list(), self.u_list(), self.losing_list
+            x_full, u_id, losing = self.x_list(), self.u_list(), self.losing_state_list
             ukey = {key: j for j, key in enumerate(self.update_keys)}
             nuk = len(self.update_keys)
             groups: list = []

@@ -269,3 +269,36 @@ def test_a_stop_interrupts_a_running_sat_call():
     finally:
         watcher.close()
     assert not watcher.thread.is_alive()
+
+
+# -- the chain's two backends ----------------------------------------------------------------------
+def _chain_answers(problem, value):
+    chain = problem.chain(value)
+    return chain.wins, chain.reachable_pairs, [(t.clause, t.kind, t.size, t.path, t.pairs) for t in chain.traps(16)]
+
+
+@pytest.mark.parametrize("make", [lambda rng: random_pomdp(rng, max_states=7, max_actions=3, max_obs=3),
+                                  lambda rng: load_model(rng.choice(["obstacle:6", "refuel:6-8"]))],
+                         ids=["random", "families"])
+def test_the_python_and_numpy_chains_give_the_same_traps(make, monkeypatch):
+    """The Python backend (small products), numpy and scipy (big ones), and numpy's chain with
+    Python's traps give the same reached pairs, trees and traps, deep searches (past the
+    level-by-level search's levels) included."""
+    import pomsat.compiler.traps as traps_module
+
+    rng = random.Random(24)
+    backends = [(10**9, 10**9), (-1, 10**9), (-1, -1)]  # (PYTHON_CHAIN_PAIRS, PYTHON_TRAP_PAIRS)
+    for _ in range(6):
+        model = make(rng)
+        for cls in [StrategyClass(), StrategyClass("fsc", 2), StrategyClass("fsc", 3), StrategyClass("fsc", 2, "paper")]:
+            problem = TrapProblem(model, cls)
+            assert problem.python_chain
+            for _ in range(8):
+                density = rng.random()
+                value = problem.assignment([v if rng.random() < density else -v for v in range(1, problem.num_vars + 1)])
+                answers = []
+                for chain_pairs, trap_pairs in backends:
+                    monkeypatch.setattr(traps_module, "PYTHON_CHAIN_PAIRS", chain_pairs)
+                    monkeypatch.setattr(traps_module, "PYTHON_TRAP_PAIRS", trap_pairs)
+                    answers.append(_chain_answers(problem, value))
+                assert answers[0] == answers[1] == answers[2], (model.name, cls.label())

@@ -2,7 +2,7 @@
 
 ``--encoding traps`` (docs/encodings.md, "traps") asks an incremental python-sat solver only for the
 strategy's variables; each model is decoded, the product chain it induces is checked
-(:mod:`pomsat.compiler.traps`, pure numpy) and either the strategy wins — it is then decoded into a
+(:mod:`pomsat.compiler.traps`, pure Python and numpy) and either the strategy wins — it is then decoded into a
 :class:`~pomsat.compiler.strategy.classes.Strategy`, its model checked against every clause given
 to the solver and the strategy run through the independent verifier — or the chain's traps are
 learned as clauses and the solver asked again. UNSAT is complete: no strategy of the class wins.
