@@ -56,8 +56,10 @@ from pomsat.compiler.strategy.classes import Strategy, StrategyClass
 CLOSED, LOSING_STATE = "closed", "losing-state"
 #: products up to this many edges get the Python backend of :class:`Chain`, bigger ones numpy; and
 #: the Python backend while the last chain reached at most ``PYTHON_CHAIN_PAIRS`` pairs (above that
-#: numpy's whole-array steps are cheaper); traps by Python while at most ``PYTHON_TRAP_PAIRS`` pairs lose
-PYTHON_CHAIN_EDGES, PYTHON_CHAIN_PAIRS, PYTHON_TRAP_PAIRS = 40_000, 400, 4_000
+#: numpy's whole-array steps are cheaper: intercept:7-2 at ~900 reached pairs, 1.4 ms by numpy and
+#: 2.3 ms by Python; obstacle:8 μ = 4 at ~100, 1.4 and 0.4 ms); traps by Python while at most
+#: ``PYTHON_TRAP_PAIRS`` pairs lose (avoid:7-2 at ~2,100 losing pairs: scipy's faster)
+PYTHON_CHAIN_EDGES, PYTHON_CHAIN_PAIRS, PYTHON_TRAP_PAIRS = 40_000, 400, 1_000
 
 
 @dataclass(frozen=True)
@@ -187,7 +189,10 @@ class Chain:
             adj = self.adj
             rank = {q: i for i, q in enumerate(self.order)}
         else:
-            adj = {q: self._successors(q) for q in self.losing_list}
+            adj = {q: [] for q in self.losing_list}
+            on = self.losing[self.src]
+            for a, b in zip(self.src[on].tolist(), self.dst[on].tolist()):
+                adj[a].append(b)
             rank_of = np.zeros(self.root + 1, dtype=np.int64)
             rank_of[self.order] = np.arange(len(self.order))
             rank = dict(zip(self.losing_list, rank_of[self.losing_list].tolist()))
@@ -247,16 +252,6 @@ class Chain:
                 found.append((min(rank[v] for v in members), CLOSED, members))
         found.sort(key=lambda f: f[0])  # ranks differ (the sets are disjoint)
         return found[:look], rank
-
-    def _successors(self, q: int) -> list[int]:
-        """The successor pairs of pair ``q`` under the strategy (Python, from the static edge groups)."""
-        p, mu, val = self.problem, self.problem.mu, self.val
-        s, m = divmod(q, mu)
-        if mu == 1:
-            return [d for xv, succ, _ in p.py_groups()[0][s] if val[xv] for d in succ]
-        rows = p.py_urows()
-        return [tb + m2 for xv, succ, _ in p.py_groups()[m][s] if val[xv] for tb, k in succ
-                for m2, v in enumerate(rows[k]) if val[v]]
 
     def _escape_python(self, nodes: Sequence[int]) -> list[int]:
         p, mu, val = self.problem, self.problem.mu, self.val
