@@ -112,8 +112,14 @@ class Chain:
             self._python()
         else:
             self.X, self.U = problem.sigma(value)
-            if not self._by_levels(self.LEVELS):
+            if problem.deep_hint:  # the last chain was deep: the whole product first
                 self._full()
+                if self._depth() < self.LEVELS:  # shallow after all: the level-by-level tree
+                    self._by_levels(self.LEVELS)
+                    problem.deep_hint = False
+            elif not self._by_levels(self.LEVELS):
+                self._full()
+                problem.deep_hint = True
             self.losing_list = np.flatnonzero(self.losing).tolist()
         problem.reached_hint = self.reachable_pairs
         #: traps by Python (whichever backend built the chain) while the losing part is small
@@ -379,6 +385,15 @@ class Chain:
         self.src, self.dst = src[on], dst[on]
         self._backward(order[order != root], self.src, self.dst, reach)
 
+    def _depth(self) -> int:
+        """The longest shortest path from an initial pair in the whole product's tree, up to
+        :attr:`LEVELS` (the last pair in breadth-first order is a farthest one)."""
+        node, steps = int(self.order[-1]), 0
+        while node != self.root and self.pred[node] != self.root and steps < self.LEVELS:
+            node = int(self.pred[node])
+            steps += 1
+        return steps
+
     def _candidates_numpy(self, look: int) -> tuple[list[tuple[int, str, np.ndarray]], np.ndarray]:
         """As :meth:`_candidates_python`, vectorised (scipy's strongly connected components)."""
         p, mu = self.problem, self.problem.mu
@@ -606,6 +621,8 @@ class TrapProblem:
         self.losing_state_list: list[bool] = self.losing_state.tolist()
         #: the last chain's reachable pairs (which backend builds the next chain; both give the same)
         self.reached_hint = 0
+        #: the last numpy-built chain needed more than Chain.LEVELS levels (the next one tries the whole product first)
+        self.deep_hint = False
         self._py_groups: list | None = None
         self._py_urows: list | None = None
         self.base_clauses = self._base_clauses()
