@@ -56,10 +56,11 @@ from pomsat.compiler.strategy.classes import Strategy, StrategyClass
 CLOSED, LOSING_STATE = "closed", "losing-state"
 #: products up to this many edges get the Python backend of :class:`Chain`, bigger ones numpy; and
 #: the Python backend while the last chain reached at most ``PYTHON_CHAIN_PAIRS`` pairs (above that
-#: numpy's whole-array steps are cheaper: intercept:7-2 at ~900 reached pairs, 1.4 ms by numpy and
-#: 2.3 ms by Python; obstacle:8 μ = 4 at ~100, 1.4 and 0.4 ms); traps by Python while at most
+#: numpy's whole-array steps are cheaper: Python takes ~3 µs a reached pair, numpy ~0.75 ms and
+#: little more per pair — intercept:7-2 at ~900 reached pairs, 0.76 ms by numpy and 2.9 ms by
+#: Python; obstacle:8 μ = 4 at ~100, 0.97 and 0.31 ms); traps by Python while at most
 #: ``PYTHON_TRAP_PAIRS`` pairs lose (avoid:7-2 at ~2,100 losing pairs: scipy's faster)
-PYTHON_CHAIN_EDGES, PYTHON_CHAIN_PAIRS, PYTHON_TRAP_PAIRS = 40_000, 400, 1_000
+PYTHON_CHAIN_EDGES, PYTHON_CHAIN_PAIRS, PYTHON_TRAP_PAIRS = 40_000, 300, 1_000
 
 
 @dataclass(frozen=True)
