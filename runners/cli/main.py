@@ -42,8 +42,12 @@ def build_parser(only: str | None = None, *, listing: bool = False) -> argparse.
     )
     parser.add_argument("--version", action="version", version=f"pomsat {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for name in COMMANDS if only not in COMMANDS else (only,):
-        if listing and only not in COMMANDS:
+    if only is not None and only in COMMANDS:
+        names, stand_ins = (only,), False
+    else:
+        names, stand_ins = tuple(COMMANDS), listing
+    for name in names:
+        if stand_ins:
             sub.add_parser(name, help=COMMANDS[name])
         else:
             importlib.import_module(f"pomsat.runners.cli.commands.{name.replace('-', '_')}").register(sub)
