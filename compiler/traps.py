@@ -490,7 +490,8 @@ class Chain:
             if key in seen:
                 continue
             seen.add(key)
-            out.append(Trap(clause, kind, len(nodes), self.path_length(entry), tuple(int(x) for x in nodes)))
+            steps = len(self._paths[entry]) // (1 if self.problem.u_id is None else 2)  # = path_length(entry)
+            out.append(Trap(clause, kind, len(nodes), steps, tuple(int(x) for x in nodes)))
         return out
 
     def path_length(self, node: int) -> int:
