@@ -42,11 +42,9 @@ True
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Iterable, Sequence
+from typing import Any, Iterable, Sequence
 
 import numpy as np
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import breadth_first_order, connected_components
 
 from pomsat.compiler.model import Pomdp
 from pomsat.compiler.preprocess import mdp_winning_region, reachable_states
@@ -54,6 +52,27 @@ from pomsat.compiler.strategy.classes import Strategy, StrategyClass
 
 #: kinds of :class:`Trap`
 CLOSED, LOSING_STATE = "closed", "losing-state"
+
+
+# scipy's sparse graphs, for big products only: importing scipy costs about 0.3 s, more than the
+# whole search of most small models (the default path's workers would pay it before their first
+# chain), so it is imported at the first call
+def csr_matrix(*args: Any, **kwargs: Any) -> Any:
+    from scipy.sparse import csr_matrix as make  # noqa: PLC0415 - see above
+
+    return make(*args, **kwargs)
+
+
+def breadth_first_order(*args: Any, **kwargs: Any) -> Any:
+    from scipy.sparse.csgraph import breadth_first_order as search  # noqa: PLC0415 - see above
+
+    return search(*args, **kwargs)
+
+
+def connected_components(*args: Any, **kwargs: Any) -> Any:
+    from scipy.sparse.csgraph import connected_components as search  # noqa: PLC0415 - see above
+
+    return search(*args, **kwargs)
 #: products up to this many edges get the Python backend of :class:`Chain`, bigger ones numpy; and
 #: the Python backend while the last chain reached at most ``PYTHON_CHAIN_PAIRS`` pairs (above that
 #: numpy's whole-array steps are cheaper: Python takes ~3 µs a reached pair, numpy ~0.75 ms and
@@ -491,7 +510,8 @@ class Chain:
                 continue
             seen.add(key)
             steps = len(self._paths[entry]) // (1 if self.problem.u_id is None else 2)  # = path_length(entry)
-            out.append(Trap(clause, kind, len(nodes), steps, tuple(int(x) for x in nodes)))
+            pairs = tuple(nodes.tolist() if isinstance(nodes, np.ndarray) else nodes)
+            out.append(Trap(clause, kind, len(nodes), steps, pairs))
         return out
 
     def path_length(self, node: int) -> int:
