@@ -743,7 +743,12 @@ def _zygote(pomdp: Pomdp) -> forked.Zygote | None:
     takes the belief-support answer meanwhile. None where python-sat or ``fork`` is missing."""
     if not _traps_available():
         return None
-    return forked.Zygote.create(pomdp, preload=_TRAPS_MODULES)
+    from pomsat.compiler.traps import PYTHON_CHAIN_PAIRS  # noqa: PLC0415 - numpy only (scipy is lazy there)
+
+    # scipy's graphs build the chains of products over PYTHON_CHAIN_PAIRS reached pairs: loaded once
+    # here, not by every worker, where memory 2 may get there
+    big = 2 * pomdp.num_states > PYTHON_CHAIN_PAIRS
+    return forked.Zygote.create(pomdp, preload=_TRAPS_MODULES + (("scipy.sparse.csgraph",) if big else ()))
 
 
 def _traps_worker(pomdp: Pomdp, cls: StrategyClass) -> dict[str, Any]:
