@@ -103,3 +103,12 @@ def test_bad_usage_exits_2_without_traceback() -> None:
         proc = pomsat(*args)
         assert proc.returncode == 2, (args, proc.stderr)
         assert "Traceback" not in proc.stderr and proc.stderr.strip()
+
+
+def test_the_quick_start_says_its_memory_is_proven_minimal() -> None:
+    """The README's first command: M3's default answer is memoryless, and the text says that this
+    is the smallest memory (as it says 'smallest memory: proven' for a minimal FSC)."""
+    proc = pomsat("solve", str(EX / "paper-m3.yaml"))
+    assert proc.returncode == 0, proc.stderr
+    assert "class: memoryless" in proc.stdout
+    assert "smallest memory: proven" in proc.stdout

@@ -215,6 +215,8 @@ def render_text(result: dict) -> str:
         lines.append("verified: yes (independent product-chain check)")
         if result.get("memory_minimal") is not None and cls["kind"] == "fsc":
             lines.append(f"smallest memory: {'proven' if result['memory_minimal'] else 'not proven'}")
+        elif result.get("memory_minimal") and cls["kind"] == "memoryless":
+            lines.append("smallest memory: proven (memoryless: no smaller strategy exists)")
     if result.get("reason"):
         lines.append(f"reason: {result['reason']}")
     if "certificate" in result:
