@@ -41,18 +41,8 @@ class Forked:
 
     def wait(self) -> tuple[str, Any] | None:
         """Block until the child has written its value and exited (or was killed)."""
-        chunks = []
-        with os.fdopen(self._fd, "rb") as pipe:
-            while True:
-                chunk = pipe.read(1 << 20)
-                if not chunk:
-                    break
-                chunks.append(chunk)
+        reply = _read_reply(self._fd)
         self._reap()
-        try:
-            reply = pickle.loads(b"".join(chunks))
-        except (pickle.UnpicklingError, EOFError, ValueError, AttributeError):
-            return None  # killed before it wrote everything
         return None if self.killed else reply
 
     def kill(self) -> None:
@@ -89,18 +79,44 @@ def start(function: Callable[..., Any], args: tuple[Any, ...]) -> Forked | None:
         try:
             os.close(read_fd)
             _die_with_parent(parent)
-            try:
-                reply: tuple[str, Any] = (OK, function(*args))
-            except BaseException as exc:  # noqa: BLE001 - reported to the parent
-                reply = (ERROR, f"{type(exc).__name__}: {exc}")
-            with os.fdopen(write_fd, "wb") as pipe:
-                pipe.write(pickle.dumps(reply, protocol=pickle.HIGHEST_PROTOCOL))
+            _compute_and_write(function, args, write_fd)
         except BaseException:  # noqa: BLE001 - the parent sees no value
             code = 1
         finally:
             os._exit(code)
     os.close(write_fd)
     return Forked(pid, read_fd)
+
+
+def _compute_and_write(function: Callable[..., Any], args: tuple[Any, ...], write_fd: int) -> None:
+    """A child's work: ``function(*args)`` (or the exception it raised, as text), pickled into ``write_fd``."""
+    try:
+        reply: tuple[str, Any] = (OK, function(*args))
+    except BaseException as exc:  # noqa: BLE001 - reported to the parent
+        reply = (ERROR, f"{type(exc).__name__}: {exc}")
+    with os.fdopen(write_fd, "wb") as pipe:
+        pipe.write(pickle.dumps(reply, protocol=pickle.HIGHEST_PROTOCOL))
+
+
+def _run_job(payload: bytes, context: Any) -> Any:
+    """A zygote worker's job: the pickled ``(function, args)`` called as ``function(context, *args)``."""
+    function, args = pickle.loads(payload)
+    return function(context, *args)
+
+
+def _read_reply(fd: int) -> tuple[str, Any] | None:
+    """What a child pickled into the pipe ``fd`` (read to EOF), or None if it died before it wrote all."""
+    chunks = []
+    with os.fdopen(fd, "rb") as pipe:
+        while True:
+            chunk = pipe.read(1 << 20)
+            if not chunk:
+                break
+            chunks.append(chunk)
+    try:
+        return pickle.loads(b"".join(chunks))  # type: ignore[no-any-return]
+    except (pickle.UnpicklingError, EOFError, ValueError, AttributeError):
+        return None  # killed before it wrote everything
 
 
 def _die_with_parent(parent: int) -> None:
@@ -228,17 +244,7 @@ class Job:
 
     def wait(self) -> tuple[str, Any] | None:
         """Block until the worker has written its value and exited (or was killed)."""
-        chunks = []
-        with os.fdopen(self._fd, "rb") as pipe:
-            while True:
-                chunk = pipe.read(1 << 20)
-                if not chunk:
-                    break
-                chunks.append(chunk)
-        try:
-            reply = pickle.loads(b"".join(chunks))
-        except (pickle.UnpicklingError, EOFError, ValueError, AttributeError):
-            return None  # killed before it wrote everything
+        reply = _read_reply(self._fd)
         return None if self.killed else reply
 
     def kill(self) -> None:
@@ -323,13 +329,7 @@ def _serve(sock: Any, context: Any) -> None:
             try:
                 sock.close()
                 _die_with_parent(me)
-                try:
-                    function, args = pickle.loads(payload)
-                    reply: tuple[str, Any] = (OK, function(context, *args))
-                except BaseException as exc:  # noqa: BLE001 - reported to the parent
-                    reply = (ERROR, f"{type(exc).__name__}: {exc}")
-                with os.fdopen(write_fd, "wb") as pipe:
-                    pipe.write(pickle.dumps(reply, protocol=pickle.HIGHEST_PROTOCOL))
+                _compute_and_write(_run_job, (payload, context), write_fd)
             except BaseException:  # noqa: BLE001 - the parent sees no value
                 code = 1
             finally:
