@@ -40,6 +40,7 @@ import statistics
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 from typing import Any
@@ -180,7 +181,9 @@ def paynt_fsc(pomdp: Any, holes: list[tuple[str, int, int, str]], k: int) -> Any
 
 
 def run_paynt(drn: Path, limit: float, workdir: Path) -> tuple[dict[str, Any], float, str]:
-    """One PAYNT process on ``drn`` killed at ``limit``: (parsed log, wall seconds, log text)."""
+    """One PAYNT process on ``drn``: (parsed log, wall seconds, log text). PAYNT goes on to larger k
+    after its first feasible one until killed, so it is stopped as soon as its log proves the
+    minimum (a feasible k after every smaller one explored and infeasible), else at ``limit``."""
     props = workdir / "props.props"
     props.write_text(PROPERTY + "\n")
     sketch = workdir / drn.name
@@ -189,12 +192,19 @@ def run_paynt(drn: Path, limit: float, workdir: Path) -> tuple[dict[str, Any], f
     t0 = time.monotonic()
     proc = subprocess.Popen(["paynt", str(workdir), "--sketch", sketch.name, "--props", props.name, "--fsc-synthesis"],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True)
-    try:
-        out, _ = proc.communicate(timeout=limit)
-    except subprocess.TimeoutExpired:
+    lines: list[str] = []
+    reader = threading.Thread(target=lambda: lines.extend(proc.stdout or []), daemon=True)
+    reader.start()
+    while proc.poll() is None and time.monotonic() - t0 < limit:
+        time.sleep(0.2)
+        if parse_paynt_log("".join(list(lines)), started)["proven"]:
+            break
+    if proc.poll() is None:
         os.killpg(proc.pid, signal.SIGKILL)
-        out, _ = proc.communicate()
+    proc.wait()
+    reader.join(timeout=10)
     wall = time.monotonic() - t0
+    out = "".join(lines)
     return parse_paynt_log(out, started), wall, out
 
 
