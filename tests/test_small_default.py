@@ -269,3 +269,21 @@ def test_without_fork_traps_runs_in_the_sizes_thread(monkeypatch) -> None:
     r = solve_auto(p, SolveRequest(time_limit=30), minimize=True)
     assert r.answer == WINNING and r.memory_minimal and r.strategy.memory == 2 and verify(p, r.strategy).ok
     assert any(a.get("encoding") == "traps" for a in r.attempts)
+
+
+def test_the_last_open_size_runs_again_with_what_is_left() -> None:
+    """A size that ran out of its share and is now the only one left starts again when more time
+    is left than it had (before: only with twice its share, so --minimize could stop with most of
+    its budget unused and 'nothing left to try')."""
+    import time
+    from types import SimpleNamespace
+
+    sched = _Schedule(paper_m3(), SolveRequest(time_limit=120), load_registry(None), lambda _m: None, 32,
+                      time.monotonic(), 120.0, True)
+    sched.first_at = time.monotonic()
+    sched.st.best = SimpleNamespace(memory=5)  # only the winner's memory matters here
+    sched.st.lo = 4
+    sched.st.failed = {4}
+    sched.st.given = {4: 40.0}
+    assert sched._next_size(left=30.0) is None  # less than it had: starting again cannot help
+    assert sched._next_size(left=60.0) == 4 and 4 not in sched.st.failed

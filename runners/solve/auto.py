@@ -380,7 +380,8 @@ class _Schedule:
 
     def _next_size(self, ignore_wall: bool = False, left: float | None = None) -> int | None:
         """The next size to start; with ``left`` (seconds of the phase), also a size that ran out
-        of its slice before, when at least :data:`_RETRY_FACTOR` times that slice is now there."""
+        of its slice before, when at least :data:`_RETRY_FACTOR` times that slice is now there, or
+        when it is the only size left and more than that slice is there."""
         mu = self._fresh_size(ignore_wall)
         if mu is not None or left is None:
             return mu
@@ -389,7 +390,13 @@ class _Schedule:
         cap = self.max_memory if hi is None else min(self.max_memory, hi - 1)
         share = _SLICE["narrow" if self.first_at is not None else "double"]
         for mu in sorted(st.failed):
-            if st.lo <= mu <= cap and mu not in self.running and share * left >= _RETRY_FACTOR * st.given.get(mu, 0.0):
+            if not st.lo <= mu <= cap or mu in self.running:
+                continue
+            given = st.given.get(mu, 0.0)
+            # the only size left runs again with all that is left, when that is more than it had
+            # (it had a share, beside other sizes; obstacle:8 --minimize: memory 4 ran out at 45 s
+            # of 120 and the schedule stopped with "nothing left to try")
+            if share * left >= _RETRY_FACTOR * given or (self._sole_open(mu) and left > given):
                 st.failed.discard(mu)
                 return mu
         return None
