@@ -442,12 +442,11 @@ class _Schedule:
             part = 1.0 if sole or self.zygote is not None else _TRAPS_PART  # beside the encodings: all of it
             run = _Run(mu, token, threading.Thread(), traps_end=now + (end - now) * part, traps_only=sole)
             run.thread = threading.Thread(target=self._sat, args=(run, end), name=f"auto-mu{mu}", daemon=True)
-            thread = run.thread
             self.running[mu] = run
             self.st.launched.add(mu)
             if self.first_at is not None:
                 self.st.narrowed.append(mu)
-            thread.start()
+            run.thread.start()
 
     def _sole_open(self, mu: int) -> bool:
         """Whether ``mu`` is the only size left between the largest proven insufficient and the
@@ -592,7 +591,7 @@ class _Schedule:
                 out += box + found
             else:
                 self.say(f"auto: memory {mu}, traps engine, {max(0.0, run.traps_end - time.monotonic()):.1f} s")
-                r = _traps(self.pomdp, auto_class(mu), lambda: min(run.traps_end, self.deadline), token, self.zygote)
+                r = _traps(self.pomdp, auto_class(mu), lambda: min(run.traps_end, self.deadline), token)
                 out.append(r)
                 if not (_decisive(r) or token.cancelled or run.traps_only):
                     out += self._encodings(run, end, token)
